@@ -1,0 +1,219 @@
+//! Boundaries of the computational box: reflecting walls (mirror ghost particles) and periodic
+//! axes (minimum image in the neighbour search, no ghosts).
+
+use crate::error::{Error, Result};
+use crate::math::{Real, Vector};
+
+/// What closes one side of the box.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    /// A free-slip reflecting wall: particles are mirrored across it, and a particle that
+    /// would cross it is reflected back, so nothing leaks through.
+    Wall,
+    /// The opposite side's twin; both sides of an axis must be periodic together.
+    Periodic,
+}
+
+/// The computational box `[lo, hi]` and what closes each side (`sides[axis][0]` is the low
+/// side, `[1]` the high side).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Domain<R: Real, const D: usize> {
+    /// Low corner [m].
+    pub lo: Vector<R, D>,
+    /// High corner [m].
+    pub hi: Vector<R, D>,
+    /// Boundary kind of each side.
+    pub sides: [[Side; 2]; D],
+}
+
+/// Names of the sides as the Python API spells them.
+pub const SIDE_NAMES: [[&str; 2]; 2] = [["x-", "x+"], ["y-", "y+"]];
+
+impl<R: Real, const D: usize> Domain<R, D> {
+    /// Checks the box is non-empty and the periodic sides come in pairs.
+    pub fn validate(&self) -> Result<()> {
+        for a in 0..D {
+            if !(self.lo[a].is_finite() && self.hi[a].is_finite()) || self.lo[a] >= self.hi[a] {
+                return Err(Error::invalid(
+                    "lo, hi",
+                    format!(
+                        "need finite lo < hi on every axis; axis {a} has lo = {}, hi = {}",
+                        self.lo[a], self.hi[a]
+                    ),
+                ));
+            }
+            let [low, high] = self.sides[a];
+            if (low == Side::Periodic) != (high == Side::Periodic) {
+                return Err(Error::invalid(
+                    format!("boundaries['{}']", SIDE_NAMES[a][(low != Side::Periodic) as usize]),
+                    format!(
+                        "'{}' is periodic but '{}' is not; an axis is periodic on both sides or \
+                         on neither",
+                        SIDE_NAMES[a][(low != Side::Periodic) as usize],
+                        SIDE_NAMES[a][(low == Side::Periodic) as usize]
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Which axes are periodic.
+    pub fn periodic(&self) -> [bool; D] {
+        std::array::from_fn(|a| self.sides[a][0] == Side::Periodic)
+    }
+
+    /// Box length along each axis [m].
+    pub fn extent(&self) -> Vector<R, D> {
+        self.hi - self.lo
+    }
+
+    /// Brings a drifted particle back into the box: reflects position and the normal velocity
+    /// components `v` at walls, wraps periodic axes.
+    #[inline]
+    pub fn enforce(&self, x: &mut Vector<R, D>, velocities: &mut [&mut Vector<R, D>]) {
+        for a in 0..D {
+            let (lo, hi) = (self.lo[a], self.hi[a]);
+            if self.sides[a][0] == Side::Periodic {
+                let l = hi - lo;
+                if x[a] < lo || x[a] >= hi {
+                    let mut y = lo + (x[a] - lo) - ((x[a] - lo) / l).floor() * l;
+                    if y >= hi || y < lo {
+                        y = lo;
+                    }
+                    x[a] = y;
+                }
+                continue;
+            }
+            let mut crossed = false;
+            if x[a] < lo {
+                x[a] = lo + (lo - x[a]);
+                crossed = true;
+            }
+            if x[a] > hi {
+                x[a] = hi - (x[a] - hi);
+                crossed = true;
+            }
+            if crossed {
+                // A particle faster than a box length per step: pin it inside.
+                x[a] = x[a].max(lo).min(hi);
+                for v in velocities.iter_mut() {
+                    v[a] = -v[a];
+                }
+            }
+        }
+    }
+}
+
+/// Mirror images of the particles near walls, rebuilt every step.
+#[derive(Clone, Debug, Default)]
+pub struct Ghosts<R: Real, const D: usize> {
+    /// Ghost positions [m].
+    pub x: Vec<Vector<R, D>>,
+    /// The real particle each ghost mirrors.
+    pub source: Vec<u32>,
+    /// Bit `a` set: mirrored across a wall normal to axis `a` (velocity component `a` flips).
+    pub flip: Vec<u8>,
+}
+
+impl<R: Real, const D: usize> Ghosts<R, D> {
+    /// Mirrors every real particle within `radius` of a wall; particles near a corner get the
+    /// images across both walls and the corner image.
+    pub fn build(&mut self, domain: &Domain<R, D>, real: &[Vector<R, D>], radius: R) {
+        self.x.clear();
+        self.source.clear();
+        self.flip.clear();
+        for a in 0..D {
+            let count = self.x.len();
+            for side in 0..2 {
+                if domain.sides[a][side] != Side::Wall {
+                    continue;
+                }
+                let wall = if side == 0 { domain.lo[a] } else { domain.hi[a] };
+                // Images of real particles, then of the ghosts made on earlier axes (corners).
+                for i in 0..real.len() + count {
+                    let (x, source, flip) = if i < real.len() {
+                        (real[i], i as u32, 0u8)
+                    } else {
+                        let g = i - real.len();
+                        (self.x[g], self.source[g], self.flip[g])
+                    };
+                    if (x[a] - wall).abs() < radius {
+                        let mut image = x;
+                        image[a] = wall + wall - x[a];
+                        self.x.push(image);
+                        self.source.push(source);
+                        self.flip.push(flip | (1 << a));
+                    }
+                }
+            }
+        }
+    }
+
+    /// Number of ghosts.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+}
+
+/// The velocity of a ghost whose source moves with `v`.
+#[inline(always)]
+pub fn mirrored<R: Real, const D: usize>(v: &Vector<R, D>, flip: u8) -> Vector<R, D> {
+    let mut out = *v;
+    for a in 0..D {
+        if flip & (1 << a) != 0 {
+            out[a] = -out[a];
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square() -> Domain<f64, 2> {
+        Domain {
+            lo: Vector::<f64, 2>::new(0.0, 0.0),
+            hi: Vector::<f64, 2>::new(1.0, 2.0),
+            sides: [[Side::Wall, Side::Wall], [Side::Wall, Side::Wall]],
+        }
+    }
+
+    #[test]
+    fn corner_particle_gets_three_images() {
+        let mut ghosts = Ghosts::default();
+        ghosts.build(&square(), &[Vector::<f64, 2>::new(0.05, 0.1)], 0.2);
+        let mut images: Vec<_> = ghosts.x.iter().map(|x| (x[0], x[1])).collect();
+        images.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert_eq!(images, vec![(-0.05, -0.1), (-0.05, 0.1), (0.05, -0.1)]);
+        assert!(ghosts.flip.contains(&0b11));
+    }
+
+    #[test]
+    fn walls_reflect_and_periodic_axes_wrap() {
+        let mut d = square();
+        d.sides[1] = [Side::Periodic, Side::Periodic];
+        let mut x = Vector::<f64, 2>::new(-0.1, 2.3);
+        let mut v = Vector::<f64, 2>::new(-1.0, 1.0);
+        d.enforce(&mut x, &mut [&mut v]);
+        assert!((x[0] - 0.1).abs() < 1e-15 && (x[1] - 0.3).abs() < 1e-12);
+        assert_eq!(v, Vector::<f64, 2>::new(1.0, 1.0));
+        let mut far = Vector::<f64, 2>::new(7.5, -4.1);
+        d.enforce(&mut far, &mut []);
+        assert!(far[0] >= 0.0 && far[0] <= 1.0 && far[1] >= 0.0 && far[1] < 2.0);
+    }
+
+    #[test]
+    fn unpaired_periodic_side_is_refused() {
+        let mut d = square();
+        d.sides[0] = [Side::Periodic, Side::Wall];
+        let err = d.validate().unwrap_err().to_string();
+        assert!(err.contains("x-") && err.contains("x+"), "{err}");
+    }
+}

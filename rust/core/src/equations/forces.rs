@@ -1,0 +1,151 @@
+//! Acceleration (pressure gradient plus artificial viscosity) and depth rate of one particle.
+//!
+//! With the shallow-water "pressure" P = g A^2 / 2 (per unit water density) and the depth A as
+//! the SPH density, P/A^2 = g/2 is constant, which makes every form below short.
+
+use super::viscosity::Viscosity;
+use super::Cloud;
+use crate::kernel::{Kernel, SUPPORT};
+use crate::math::{Real, Vector};
+use crate::neighbors::CellGrid;
+
+/// Time derivatives of one particle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Rates<R: Real, const D: usize> {
+    /// dv/dt [m/s^2].
+    pub accel: Vector<R, D>,
+    /// dA/dt [m/s] from the continuity equation (zero where the depth is a summation).
+    pub ddepth: R,
+    /// SPH estimate of div v [1/s], for the viscosity switch.
+    pub div_v: R,
+}
+
+/// Summation formulation with grad-h terms (Rodriguez-Paz & Bonet 2005, eq. for the internal
+/// force; transcribed in PySPH `swe/basic.py`):
+/// a_i = -sum_j m_j [ (g/2)/Omega_i grad W(h_i) + (g/2)/Omega_j grad W(h_j) + Pi_ij grad W_bar ].
+/// Pairwise antisymmetric: momentum is conserved to round-off; energy in continuous time.
+pub fn summation<R: Real, const D: usize, V: Viscosity<R>>(
+    k: usize,
+    cloud: &Cloud<R, D>,
+    grid: &CellGrid<R, D>,
+    kernel: &Kernel<R, D>,
+    gravity: R,
+    viscosity: V,
+) -> Rates<R, D> {
+    let half = R::of(0.5);
+    let half_g = half * gravity;
+    let (xi, vi, hi) = (cloud.x[k], cloud.v[k], cloud.h[k]);
+    let (ai, ci, alpha_i) = (cloud.depth[k], cloud.sound[k], cloud.alpha[k]);
+    let inv_omega_i = R::one() / cloud.omega[k];
+    let support2 = R::of(SUPPORT * SUPPORT);
+    let mut accel = Vector::<R, D>::zeros();
+    let mut vdotgrad = R::zero();
+    grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
+        let hj = cloud.h[j];
+        let hmax = hi.max(hj);
+        if r2 >= support2 * hmax * hmax || r2 == R::zero() {
+            return;
+        }
+        let dist = r2.sqrt();
+        let gi = kernel.dw_dr_over_r(dist, hi);
+        let gj = kernel.dw_dr_over_r(dist, hj);
+        let mj = cloud.mass[j];
+        let vij = vi - cloud.v[j];
+        let vr = vij.dot(&r);
+        let pi = viscosity.pi(
+            vr,
+            r2,
+            half * (hi + hj),
+            half * (ci + cloud.sound[j]),
+            half * (ai + cloud.depth[j]),
+            half * (alpha_i + cloud.alpha[j]),
+        );
+        let coefficient = half_g * (gi * inv_omega_i + gj / cloud.omega[j]) + pi * half * (gi + gj);
+        accel -= r * (mj * coefficient);
+        vdotgrad += mj * vr * gi;
+    });
+    // dA_i/dt = (1/Omega_i) sum_j m_j v_ij . grad W(h_i); div v = -(dA/dt)/A.
+    let ddepth = vdotgrad * inv_omega_i;
+    Rates {
+        accel,
+        ddepth,
+        div_v: -ddepth / ai,
+    }
+}
+
+/// How the evolved-depth formulation writes the pressure gradient.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PressureForm {
+    /// a_i = -sum_j m_j (P_i + P_j)/(A_i A_j) grad W_ij: antisymmetric, conserves momentum.
+    Symmetric,
+    /// a_i = -(g/M1_i) sum_j V_j (A_j - A_i) grad W_ij: exactly zero for a uniform depth on any
+    /// particle arrangement, which an absorbing layer needs (its sink flattens A under
+    /// particles that are not on a lattice). Does not conserve momentum.
+    Difference,
+}
+
+/// Evolved-depth (continuity) formulation with a fixed smoothing length per particle
+/// (physics spec section 2.3):
+/// dA_i/dt = (A_i / M1_i) sum_j V_j v_ij . grad W_ij, with V_j = m_j / A_j the particle's area
+/// and M1_i = -(1/D) sum_j V_j r_ij . grad W_ij the kernel's discrete first moment (1 on a
+/// complete support), which removes the gradient's truncation error at first order.
+pub fn continuity<R: Real, const D: usize, V: Viscosity<R>>(
+    k: usize,
+    cloud: &Cloud<R, D>,
+    grid: &CellGrid<R, D>,
+    kernel: &Kernel<R, D>,
+    gravity: R,
+    viscosity: V,
+    form: PressureForm,
+) -> Rates<R, D> {
+    let half = R::of(0.5);
+    let (xi, vi, hi) = (cloud.x[k], cloud.v[k], cloud.h[k]);
+    let (ai, ci, alpha_i) = (cloud.depth[k], cloud.sound[k], cloud.alpha[k]);
+    let mut accel = Vector::<R, D>::zeros();
+    let mut depth_difference = Vector::<R, D>::zeros();
+    let mut vdotgrad = R::zero();
+    let mut moment = R::zero();
+    grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
+        if r2 == R::zero() {
+            return;
+        }
+        let hbar = half * (hi + cloud.h[j]);
+        let dist = r2.sqrt();
+        let g = kernel.dw_dr_over_r(dist, hbar);
+        if g == R::zero() {
+            return;
+        }
+        let (mj, aj) = (cloud.mass[j], cloud.depth[j]);
+        let area_j = mj / aj;
+        let vij = vi - cloud.v[j];
+        let vr = vij.dot(&r);
+        let pi = viscosity.pi(
+            vr,
+            r2,
+            hbar,
+            half * (ci + cloud.sound[j]),
+            half * (ai + aj),
+            half * (alpha_i + cloud.alpha[j]),
+        );
+        let pressure = match form {
+            PressureForm::Symmetric => half * gravity * (ai / aj + aj / ai),
+            PressureForm::Difference => {
+                depth_difference += r * (area_j * (aj - ai) * g);
+                R::zero()
+            }
+        };
+        accel -= r * (mj * (pressure + pi) * g);
+        vdotgrad += area_j * vr * g;
+        moment -= area_j * g * r2;
+    });
+    let moment = moment / R::of(D as f64);
+    if form == PressureForm::Difference {
+        accel -= depth_difference * (gravity / moment);
+    }
+    let div_v = -vdotgrad / moment;
+    Rates {
+        accel,
+        ddepth: -ai * div_v,
+        div_v,
+    }
+}

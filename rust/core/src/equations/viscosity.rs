@@ -1,0 +1,113 @@
+//! Artificial viscosity Pi_ij, added to the pressure term of compressing pairs only.
+//!
+//! Each form is a type, so a pair loop is compiled once per form and a scene without viscosity
+//! pays nothing for it ([`NoViscosity`] folds away).
+
+use crate::math::Real;
+
+/// A pairwise viscous term. `vr` = v_ij . x_ij, `r2` = |x_ij|^2, and the barred quantities are
+/// pair averages: smoothing length, wave speed, depth and coefficient alpha.
+pub trait Viscosity<R: Real>: Copy + Send + Sync {
+    /// Pi_ij [m/s^2], zero for separating pairs (`vr >= 0`).
+    fn pi(&self, vr: R, r2: R, h: R, c: R, depth: R, alpha: R) -> R;
+}
+
+/// No artificial viscosity.
+#[derive(Clone, Copy, Debug)]
+pub struct NoViscosity;
+
+impl<R: Real> Viscosity<R> for NoViscosity {
+    #[inline(always)]
+    fn pi(&self, _: R, _: R, _: R, _: R, _: R, _: R) -> R {
+        R::zero()
+    }
+}
+
+/// Monaghan (1992): Pi = -alpha c mu / A with mu = h v_ij.x_ij / (r^2 + 0.01 h^2).
+#[derive(Clone, Copy, Debug)]
+pub struct Monaghan;
+
+impl<R: Real> Viscosity<R> for Monaghan {
+    #[inline(always)]
+    fn pi(&self, vr: R, r2: R, h: R, c: R, depth: R, alpha: R) -> R {
+        if vr >= R::zero() {
+            return R::zero();
+        }
+        let mu = h * vr / (r2 + R::of(0.01) * h * h);
+        -alpha * c * mu / depth
+    }
+}
+
+/// Lax-Friedrichs (Riemann-type) flux of Ata & Soulaimani (2005), PySPH's default for shallow
+/// water: Pi = -c v_ij.x_ij / (A sqrt(r^2 + 0.01 h^2)). It has no coefficient; `alpha` (the
+/// switch's value, 1 without a switch) scales it.
+#[derive(Clone, Copy, Debug)]
+pub struct LaxFriedrichs;
+
+impl<R: Real> Viscosity<R> for LaxFriedrichs {
+    #[inline(always)]
+    fn pi(&self, vr: R, r2: R, h: R, c: R, depth: R, alpha: R) -> R {
+        if vr >= R::zero() {
+            return R::zero();
+        }
+        -alpha * c * vr / (depth * (r2 + R::of(0.01) * h * h).sqrt())
+    }
+}
+
+/// Morris & Monaghan (1997) switch: each particle's alpha relaxes to `alpha_min` over
+/// tau = h / (decay c) and grows where the flow compresses,
+/// d alpha/dt = -(alpha - alpha_min)/tau + max(-div v, 0)(alpha_max - alpha).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MorrisMonaghan<R> {
+    /// Floor of alpha (0 lets smooth waves travel undamped).
+    pub alpha_min: R,
+    /// Ceiling of alpha, reached in bores.
+    pub alpha_max: R,
+    /// Decay constant l in tau = h / (l c); 0.1-0.2 in the literature.
+    pub decay: R,
+}
+
+impl<R: Real> MorrisMonaghan<R> {
+    /// One implicit-Euler step of the switch equation (unconditionally stays in
+    /// [alpha_min, alpha_max]).
+    #[inline]
+    pub fn advance(&self, alpha: R, div_v: R, h: R, c: R, dt: R) -> R {
+        let source = (-div_v).max(R::zero());
+        let inv_tau = self.decay * c / h;
+        (alpha + dt * (self.alpha_min * inv_tau + source * self.alpha_max))
+            / (R::one() + dt * (inv_tau + source))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn only_compressing_pairs_are_damped() {
+        for vr in [0.0, 0.5] {
+            assert_eq!(Monaghan.pi(vr, 1.0, 1.0, 3.0, 1.0, 1.0), 0.0);
+            assert_eq!(LaxFriedrichs.pi(vr, 1.0, 1.0, 3.0, 1.0, 1.0), 0.0);
+        }
+        assert!(Monaghan.pi(-0.5, 1.0, 1.0, 3.0, 1.0, 1.0) > 0.0);
+        assert!(LaxFriedrichs.pi(-0.5_f64, 1.0, 1.0, 3.0, 1.0, 1.0) > 0.0);
+    }
+
+    #[test]
+    fn switch_relaxes_to_floor_and_rises_under_compression() {
+        let s = MorrisMonaghan {
+            alpha_min: 0.0,
+            alpha_max: 1.0,
+            decay: 0.2,
+        };
+        let mut a = 1.0;
+        for _ in 0..1000 {
+            a = s.advance(a, 0.0, 0.1, 3.0, 0.01);
+        }
+        assert!(a < 1e-6);
+        for _ in 0..1000 {
+            a = s.advance(a, -100.0, 0.1, 3.0, 0.01);
+        }
+        assert!(a > 0.9 && a <= 1.0);
+    }
+}

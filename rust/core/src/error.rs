@@ -1,0 +1,46 @@
+//! The crate's error type: one variant per thing that can go wrong, each with a message that
+//! says what was expected and how to fix it.
+
+/// The error returned by every fallible function of the crate.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum Error {
+    /// An argument is outside what the solver accepts; `argument` names it as the user wrote it.
+    #[error("invalid `{argument}`: {message}")]
+    InvalidArgument {
+        /// The argument's name, e.g. `"dx"` or `"boundaries['x-']"`.
+        argument: String,
+        /// What was wrong and what is allowed.
+        message: String,
+    },
+    /// The state became non-finite, or a depth non-positive, during a run.
+    #[error(
+        "simulation diverged at step {step} (last good time t = {time} s): particle {particle} \
+         has {quantity} = {value}; reduce `cfl`, refine `dx`, or raise the artificial viscosity"
+    )]
+    Diverged {
+        /// Step number at which the bad value appeared.
+        step: u64,
+        /// Simulated time of the last good state [s].
+        time: f64,
+        /// Index of the offending particle, in the order the particles were given.
+        particle: usize,
+        /// Which quantity went bad, e.g. `"depth"`.
+        quantity: &'static str,
+        /// The bad value.
+        value: f64,
+    },
+}
+
+impl Error {
+    /// Shorthand for [`Error::InvalidArgument`].
+    pub fn invalid(argument: impl Into<String>, message: impl Into<String>) -> Self {
+        Self::InvalidArgument {
+            argument: argument.into(),
+            message: message.into(),
+        }
+    }
+}
+
+/// Result alias of the crate.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,68 @@
+//! Scalar and vector types shared by the whole crate, so the physics never names `Vector2`.
+
+use nalgebra::{RealField, SVector};
+
+/// Floating-point precision of a simulation (`f32` or `f64`).
+///
+/// Everything in the solver is generic over it; the choice is made once, at the boundary.
+pub trait Real:
+    RealField + Copy + Default + Send + Sync + bytemuck::Pod + std::fmt::Debug + std::fmt::Display + 'static
+{
+    /// Converts an `f64` constant or parameter to this precision.
+    fn of(x: f64) -> Self;
+    /// Widens to `f64` (diagnostics and reductions are accumulated in `f64`).
+    fn to_f64(self) -> f64;
+    /// Relative tolerance for the smoothing-length Newton iteration at this precision.
+    fn newton_tolerance() -> Self;
+}
+
+impl Real for f64 {
+    #[inline(always)]
+    fn of(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    fn newton_tolerance() -> Self {
+        1e-10
+    }
+}
+
+impl Real for f32 {
+    #[inline(always)]
+    fn of(x: f64) -> Self {
+        x as f32
+    }
+    #[inline(always)]
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+    fn newton_tolerance() -> Self {
+        1e-5
+    }
+}
+
+/// A point or vector in `D` dimensions.
+pub type Vector<R, const D: usize> = SVector<R, D>;
+
+/// `x^D` for the spatial dimension `D` (1 or 2); avoids `powi` in hot loops.
+#[inline(always)]
+pub fn pow_dim<R: Real, const D: usize>(x: R) -> R {
+    match D {
+        1 => x,
+        2 => x * x,
+        _ => x.powi(D as i32),
+    }
+}
+
+/// `x^(1/D)` for the spatial dimension `D`.
+#[inline(always)]
+pub fn root_dim<R: Real, const D: usize>(x: R) -> R {
+    match D {
+        1 => x,
+        2 => x.sqrt(),
+        _ => x.powf(R::of(1.0 / D as f64)),
+    }
+}
