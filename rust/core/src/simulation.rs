@@ -144,10 +144,45 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         };
         let pool = sim.pool.clone();
         pool.install(|| -> Result<()> {
+            if sim.config.formulation == Formulation::Summation {
+                sim.calibrate_masses()?;
+            }
             sim.evaluate()?;
             sim.check_state()
         })?;
         Ok(sim)
+    }
+
+    /// Scales the particles' water volumes until the summation depth equals the requested
+    /// initial depth at every particle. A kernel sum over a lattice is not exactly 1/dx^D
+    /// (for Wendland C2 at h = 1.3 dx it is 0.25 % high), so without this still water of
+    /// depth H would read slightly deeper than H.
+    fn calibrate_masses(&mut self) -> Result<()> {
+        let target = self.state.depth.clone();
+        let support = R::of(SUPPORT);
+        let tolerance = R::of(1e3) * R::newton_tolerance();
+        for _ in 0..20 {
+            let hmax = self.state.h.iter().cloned().fold(R::zero(), |a, b| a.max(b));
+            let mut headroom = R::of(GRID_HEADROOM);
+            loop {
+                self.build_cloud(support * hmax * headroom)?;
+                if self.solve_depths() {
+                    break;
+                }
+                headroom *= R::of(1.5);
+            }
+            let mut worst = R::zero();
+            for i in 0..target.len() {
+                let ratio = target[i] / self.state.depth[i];
+                worst = worst.max((ratio - R::one()).abs());
+                self.state.mass[i] *= ratio;
+            }
+            if worst <= tolerance {
+                break;
+            }
+        }
+        self.state.depth.copy_from_slice(&target);
+        Ok(())
     }
 
     /// Simulated time [s].

@@ -1,0 +1,114 @@
+"""Exact solutions of the shallow-water equations to compare simulations against."""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+
+__all__ = ["dalembert", "stoker", "stoker_star_state"]
+
+
+def dalembert(
+    x,
+    t: float,
+    eta0: Callable[[np.ndarray], np.ndarray],
+    depth: float = 1.0,
+    gravity: float = 9.81,
+):
+    """Linear solution for an initial hump ``eta0`` released at rest on an infinite domain.
+
+    The hump splits into two halves travelling at +-c, c = sqrt(g H):
+    ``eta = (eta0(x - c t) + eta0(x + c t)) / 2``, ``u = sqrt(g/H) (eta0(x - c t) - eta0(x + c t)) / 2``.
+    Exact for the linearised equations; the nonlinear solution differs by O(a/H).
+
+    Parameters
+    ----------
+    x : array_like
+        Positions [m].
+    t : float
+        Time [s].
+    eta0 : callable
+        Initial elevation, ``x -> eta`` on 1-D arrays [m].
+    depth, gravity : float
+        Still-water depth H [m] and g [m/s^2].
+
+    Returns
+    -------
+    eta, u : numpy.ndarray
+        Surface elevation [m] and velocity [m/s] at ``x``.
+    """
+    x = np.asarray(x, dtype=np.float64)
+    c = math.sqrt(gravity * depth)
+    right, left = eta0(x - c * t), eta0(x + c * t)
+    return 0.5 * (right + left), 0.5 * math.sqrt(gravity / depth) * (right - left)
+
+
+def stoker_star_state(h_left: float, h_right: float, gravity: float = 9.81):
+    """Depth and velocity between the rarefaction and the bore of a wet dam break.
+
+    Solves 2 (sqrt(g hL) - sqrt(g h)) = (h - hR) sqrt(g (h + hR) / (2 h hR)) for h by
+    bisection (the left side falls and the right side rises with h on [hR, hL]).
+
+    Returns
+    -------
+    h_star, u_star : float
+        [m], [m/s]
+    """
+    if not (h_left > h_right > 0):
+        raise ValueError(f"need h_left > h_right > 0, got {h_left} and {h_right}")
+    g = gravity
+
+    def residual(h):
+        rarefaction = 2.0 * (math.sqrt(g * h_left) - math.sqrt(g * h))
+        shock = (h - h_right) * math.sqrt(g * (h + h_right) / (2.0 * h * h_right))
+        return rarefaction - shock
+
+    lo, hi = h_right, h_left
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if residual(mid) > 0:
+            lo = mid
+        else:
+            hi = mid
+    h = 0.5 * (lo + hi)
+    return h, 2.0 * (math.sqrt(g * h_left) - math.sqrt(g * h))
+
+
+def stoker(x, t: float, h_left: float, h_right: float, x_dam: float = 0.0, gravity: float = 9.81):
+    """Stoker's exact solution of the dam break onto still water of depth ``h_right``.
+
+    A rarefaction moves left into the reservoir, a bore right into the tail water (Stoker
+    1957). Valid until either wave reaches a wall.
+
+    Parameters
+    ----------
+    x : array_like
+        Positions [m].
+    t : float
+        Time after the dam is removed [s], > 0.
+    h_left, h_right : float
+        Depths upstream and downstream [m], h_left > h_right > 0.
+    x_dam : float
+        Position of the dam [m].
+
+    Returns
+    -------
+    h, u : numpy.ndarray
+        Depth [m] and velocity [m/s] at ``x``.
+    """
+    if t <= 0:
+        raise ValueError(f"`t` must be > 0, got {t}")
+    g = gravity
+    x = np.asarray(x, dtype=np.float64)
+    h_star, u_star = stoker_star_state(h_left, h_right, gravity)
+    c_left, c_star = math.sqrt(g * h_left), math.sqrt(g * h_star)
+    shock_speed = h_star * u_star / (h_star - h_right)
+    xi = (x - x_dam) / t
+    h = np.where(xi < -c_left, h_left, np.where(xi < u_star - c_star, 0.0, np.where(xi < shock_speed, h_star, h_right)))
+    u = np.where((xi >= u_star - c_star) & (xi < shock_speed), u_star, 0.0)
+    fan = (xi >= -c_left) & (xi < u_star - c_star)
+    h = np.where(fan, (2.0 * c_left - xi) ** 2 / (9.0 * g), h)
+    u = np.where(fan, 2.0 / 3.0 * (xi + c_left), u)
+    return h, u

@@ -1,0 +1,259 @@
+"""Simulation: runs a :class:`~shallowsph.Scene` with the Rust core."""
+
+from __future__ import annotations
+
+import math
+import os
+from typing import Optional
+
+import numpy as np
+
+from . import _core
+from .scene import SIDES, Scene
+
+__all__ = ["Simulation"]
+
+KERNELS = ("cubic_spline", "wendland_c2", "wendland_c4")
+FORMULATIONS = ("auto", "summation", "continuity")
+PRESSURES = ("auto", "symmetric", "difference")
+VISCOSITIES = ("monaghan", "lax_friedrichs", "none")
+SWITCHES = ("morris_monaghan", None)
+PRECISIONS = ("float64", "float32")
+
+
+def _choice(name: str, value, allowed) -> object:
+    if value not in allowed:
+        raise ValueError(f"`{name}` must be one of {allowed}, got {value!r}")
+    return value
+
+
+def _number(name: str, value, *, low: float, high: float = math.inf, low_open=True) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"`{name}` must be a number, got {type(value).__name__}")
+    value = float(value)
+    ok = math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
+    if not ok:
+        bound = f"> {low}" if low_open else f">= {low}"
+        upper = "" if high == math.inf else f" and <= {high}"
+        raise ValueError(f"`{name}` must be a finite number {bound}{upper}, got {value}")
+    return value
+
+
+class Simulation:
+    """A shallow-water SPH run of a scene.
+
+    Parameters
+    ----------
+    scene : Scene
+        What to simulate.
+    kernel : {"wendland_c2", "cubic_spline", "wendland_c4"}
+        Smoothing kernel (all with support 2h).
+    smoothing : float, default 1.3
+        Smoothing length over particle spacing, h = smoothing * dx, in [0.8, 4].
+    threads : int, optional
+        Worker threads; default all cores. Results are bitwise identical for any count.
+    cfl : float, default 0.3
+        Courant number of the adaptive step dt = cfl min h / (c + |v|), c = sqrt(g A).
+    formulation : {"auto", "summation", "continuity"}
+        How the depth is obtained. ``"summation"``: kernel summation with variable smoothing
+        length and grad-h terms (Rodriguez-Paz & Bonet 2005). ``"continuity"``: depth evolved
+        by the continuity equation with a fixed h. ``"auto"`` is summation.
+    pressure : {"auto", "symmetric", "difference"}
+        Pressure-gradient form of the continuity formulation: ``"symmetric"`` conserves
+        momentum, ``"difference"`` is exact for a uniform depth on any particle arrangement.
+        ``"auto"`` is symmetric.
+    viscosity : {"monaghan", "lax_friedrichs", "none"}
+        Artificial viscosity, acting on compressing pairs only.
+    alpha : float, default 1.0
+        Viscosity coefficient; with a switch it is the initial value's ceiling, see
+        ``alpha_max``.
+    switch : {"morris_monaghan", None}
+        Per-particle viscosity switch (Morris & Monaghan 1997): alpha decays to ``alpha_min``
+        in smooth flow and rises to ``alpha_max`` in bores. ``None`` keeps ``alpha`` constant.
+    alpha_min, alpha_max : float, default 0.0 and 1.0
+        Range of the switch.
+    switch_decay : float, default 0.2
+        Decay constant l of the switch, tau = h / (l c).
+    precision : {"float64", "float32"}
+        Floating-point precision of the particle state.
+
+    Examples
+    --------
+    >>> import numpy as np, shallowsph as ss
+    >>> scene = ss.Scene(lo=(0.0,), hi=(20.0,), dx=0.1,
+    ...                  eta=lambda p: 0.01 * np.exp(-((p[:, 0] - 10.0) / 1.0) ** 2))
+    >>> sim = ss.Simulation(scene)
+    >>> sim.run(until=1.0)
+    >>> sim.time
+    1.0
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        kernel: str = "wendland_c2",
+        smoothing: float = 1.3,
+        threads: Optional[int] = None,
+        *,
+        cfl: float = 0.3,
+        formulation: str = "auto",
+        pressure: str = "auto",
+        viscosity: str = "monaghan",
+        alpha: float = 1.0,
+        switch: Optional[str] = "morris_monaghan",
+        alpha_min: float = 0.0,
+        alpha_max: float = 1.0,
+        switch_decay: float = 0.2,
+        precision: str = "float64",
+    ):
+        if not isinstance(scene, Scene):
+            raise TypeError(f"`scene` must be a shallowsph.Scene, got {type(scene).__name__}")
+        _choice("kernel", kernel, KERNELS)
+        _choice("formulation", formulation, FORMULATIONS)
+        _choice("pressure", pressure, PRESSURES)
+        _choice("viscosity", viscosity, VISCOSITIES)
+        _choice("switch", switch, SWITCHES)
+        _choice("precision", precision, PRECISIONS)
+        smoothing = _number("smoothing", smoothing, low=0.8, high=4.0, low_open=False)
+        cfl = _number("cfl", cfl, low=0.0, high=1.0)
+        alpha = _number("alpha", alpha, low=0.0, low_open=False)
+        alpha_min = _number("alpha_min", alpha_min, low=0.0, low_open=False)
+        alpha_max = _number("alpha_max", alpha_max, low=0.0, low_open=False)
+        if alpha_min > alpha_max:
+            raise ValueError(f"`alpha_min` ({alpha_min}) must not exceed `alpha_max` ({alpha_max})")
+        switch_decay = _number("switch_decay", switch_decay, low=0.0)
+        if threads is not None:
+            if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)):
+                raise TypeError(f"`threads` must be an int or None, got {type(threads).__name__}")
+            if threads < 1:
+                raise ValueError(f"`threads` must be >= 1, got {threads}")
+            threads = int(threads)
+        if formulation == "auto":
+            formulation = "summation"
+        if pressure == "auto":
+            pressure = "symmetric"
+        self.scene = scene
+        self.options = dict(
+            kernel=kernel,
+            smoothing=smoothing,
+            cfl=cfl,
+            gravity=scene.gravity,
+            formulation=formulation,
+            pressure=pressure,
+            viscosity=viscosity,
+            alpha=alpha,
+            switch=switch,
+            alpha_min=alpha_min,
+            alpha_max=alpha_max,
+            switch_decay=switch_decay,
+            threads=threads,
+        )
+        self.precision = precision
+        state = scene.initial_state()
+        sides = [(s, scene.boundaries[s]) for axis in SIDES[: scene.dim] for s in axis]
+        self._sim = _core.CoreSimulation(
+            list(scene.lo),
+            list(scene.hi),
+            sides,
+            state["position"],
+            state["velocity"],
+            state["depth"],
+            state["area"],
+            precision,
+            self.options,
+        )
+        self._initial = self.diagnostics()
+
+    # -- running ---------------------------------------------------------------------------
+    def run(self, until: float) -> None:
+        """Advances to exactly ``t = until`` [s].
+
+        The GIL is released while computing; Ctrl-C raises KeyboardInterrupt between chunks of
+        about 0.1 s and leaves the simulation at a consistent earlier time.
+        """
+        if isinstance(until, bool) or not isinstance(until, (int, float, np.integer, np.floating)):
+            raise TypeError(f"`until` must be a number, got {type(until).__name__}")
+        until = float(until)
+        if not math.isfinite(until) or until < self.time:
+            raise ValueError(
+                f"`until` must be a finite time >= the current time {self.time} s, got {until}"
+            )
+        self._sim.advance(until)
+
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+        return self._sim.time
+
+    @property
+    def steps(self) -> int:
+        """Time steps taken."""
+        return self._sim.steps
+
+    @property
+    def dim(self) -> int:
+        """Spatial dimension."""
+        return self._sim.dim
+
+    def __len__(self) -> int:
+        return len(self._sim)
+
+    # -- results ---------------------------------------------------------------------------
+    def particles(self) -> dict:
+        """Particle arrays, in the lattice order of :meth:`Scene.lattice`.
+
+        Returns
+        -------
+        dict
+            ``"position"`` (N, dim) [m], ``"velocity"`` (N, dim) [m/s], ``"depth"`` (N,) [m],
+            ``"volume"`` (N,) water volume per particle [m^(dim+1)], ``"smoothing_length"``
+            (N,) [m], ``"alpha"`` (N,) viscosity coefficient. New arrays in the simulation's
+            precision.
+        """
+        return self._sim.particles()
+
+    def depth_at(self, points) -> np.ndarray:
+        """Water depth interpolated at ``points`` [m].
+
+        Shepard-normalised SPH interpolation, ``sum_j m_j W_j / sum_j (m_j/A_j) W_j``, exact for
+        a uniform depth; NaN where no particle is within a kernel support.
+
+        Parameters
+        ----------
+        points : array_like, shape (M, dim)
+
+        Returns
+        -------
+        numpy.ndarray, shape (M,)
+        """
+        pts = np.asarray(points, dtype=np.float64)
+        if pts.ndim == 1 and self.dim == 1:
+            pts = pts[:, None]
+        if pts.ndim != 2 or pts.shape[1] != self.dim:
+            raise ValueError(
+                f"`points` must have shape (M, {self.dim}), got {np.shape(points)}"
+            )
+        if not np.all(np.isfinite(pts)):
+            raise ValueError("`points` must be finite")
+        return self._sim.depth_at(np.ascontiguousarray(pts))
+
+    def diagnostics(self) -> dict:
+        """Totals over the water, per unit water density.
+
+        Returns
+        -------
+        dict
+            ``"volume"``: water volume [m^(dim+1)]; ``"momentum"`` (dim,): sum m v;
+            ``"energy"``: kinetic + potential, sum m (|v|^2 + g A) / 2; ``"kinetic"`` and
+            ``"potential"`` separately. Multiply by the water density (kg/m^3) for SI mass,
+            momentum and energy.
+        """
+        d = self._sim.diagnostics()
+        d["energy"] = d["kinetic"] + d["potential"]
+        return d
+
+    def __repr__(self) -> str:
+        return (
+            f"Simulation(t={self.time:.6g} s, steps={self.steps}, n={len(self)}, "
+            f"dim={self.dim}, {self.options['formulation']}, {self.options['kernel']})"
+        )

@@ -1,0 +1,34 @@
+//! Core errors mapped one to one onto Python exceptions.
+
+use pyo3::exceptions::{PyException, PyValueError};
+use pyo3::prelude::*;
+use shallowsph_core::Error;
+
+pyo3::create_exception!(
+    _core,
+    ShallowSphError,
+    PyException,
+    "Base class of every exception shallowsph raises of its own."
+);
+pyo3::create_exception!(
+    _core,
+    SimulationDiverged,
+    ShallowSphError,
+    "The state became non-finite or a depth non-positive during a run."
+);
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("ShallowSphError", py.get_type::<ShallowSphError>())?;
+    m.add("SimulationDiverged", py.get_type::<SimulationDiverged>())?;
+    Ok(())
+}
+
+/// The Python exception for a core error.
+pub fn to_py(error: Error) -> PyErr {
+    match &error {
+        Error::InvalidArgument { .. } => PyValueError::new_err(error.to_string()),
+        Error::Diverged { .. } => SimulationDiverged::new_err(error.to_string()),
+        _ => ShallowSphError::new_err(error.to_string()),
+    }
+}

@@ -1,0 +1,309 @@
+//! `CoreSimulation`: one Python class over the four `Simulation<R, D>` instantiations.
+
+use std::time::{Duration, Instant};
+
+use numpy::{PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use shallowsph_core::{
+    Config, Domain, Formulation, InitialState, KernelKind, MorrisMonaghan, PressureForm, Real,
+    Side, Simulation, Vector, ViscosityKind,
+};
+
+use crate::convert::{scalar_array, scalars, vector_array, vectors};
+use crate::errors::to_py;
+
+enum Inner {
+    F64D1(Simulation<f64, 1>),
+    F64D2(Simulation<f64, 2>),
+    F32D1(Simulation<f32, 1>),
+    F32D2(Simulation<f32, 2>),
+}
+
+/// Runs `$body` with `$sim` bound to the concrete simulation, `$r` to its precision and `$d`
+/// to its dimension.
+macro_rules! dispatch {
+    ($inner:expr, $sim:ident, $body:expr) => {
+        match $inner {
+            Inner::F64D1($sim) => $body,
+            Inner::F64D2($sim) => $body,
+            Inner::F32D1($sim) => $body,
+            Inner::F32D2($sim) => $body,
+        }
+    };
+}
+
+/// How long `advance` computes with the GIL released before checking for Ctrl-C.
+const CHUNK: Duration = Duration::from_millis(100);
+
+/// The compiled simulation; `shallowsph.Simulation` wraps it.
+#[pyclass(module = "shallowsph._core")]
+pub struct CoreSimulation {
+    inner: Inner,
+}
+
+fn side(name: &str, value: &str) -> PyResult<Side> {
+    match value {
+        "wall" => Ok(Side::Wall),
+        "periodic" => Ok(Side::Periodic),
+        other => Err(PyValueError::new_err(format!(
+            "`boundaries['{name}']` must be 'wall' or 'periodic', got {other:?}"
+        ))),
+    }
+}
+
+/// Numerical options as passed from Python.
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct Options {
+    kernel: String,
+    smoothing: f64,
+    cfl: f64,
+    gravity: f64,
+    formulation: String,
+    pressure: String,
+    viscosity: String,
+    alpha: f64,
+    switch: Option<String>,
+    alpha_min: f64,
+    alpha_max: f64,
+    switch_decay: f64,
+    threads: Option<usize>,
+}
+
+fn config<R: Real>(o: &Options) -> PyResult<Config<R>> {
+    let kernel = KernelKind::from_name(&o.kernel).ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "`kernel` must be 'cubic_spline', 'wendland_c2' or 'wendland_c4', got {:?}",
+            o.kernel
+        ))
+    })?;
+    let pressure = match o.pressure.as_str() {
+        "symmetric" => PressureForm::Symmetric,
+        "difference" => PressureForm::Difference,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "`pressure` must be 'symmetric' or 'difference', got {other:?}"
+            )))
+        }
+    };
+    let formulation = match o.formulation.as_str() {
+        "summation" => Formulation::Summation,
+        "continuity" => Formulation::Continuity(pressure),
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "`formulation` must be 'summation' or 'continuity', got {other:?}"
+            )))
+        }
+    };
+    let viscosity = match o.viscosity.as_str() {
+        "none" => ViscosityKind::None,
+        "monaghan" => ViscosityKind::Monaghan,
+        "lax_friedrichs" => ViscosityKind::LaxFriedrichs,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "`viscosity` must be 'monaghan', 'lax_friedrichs' or 'none', got {other:?}"
+            )))
+        }
+    };
+    let switch = match o.switch.as_deref() {
+        None => None,
+        Some("morris_monaghan") => Some(MorrisMonaghan {
+            alpha_min: R::of(o.alpha_min),
+            alpha_max: R::of(o.alpha_max),
+            decay: R::of(o.switch_decay),
+        }),
+        Some(other) => {
+            return Err(PyValueError::new_err(format!(
+                "`switch` must be 'morris_monaghan' or None, got {other:?}"
+            )))
+        }
+    };
+    Ok(Config {
+        kernel,
+        smoothing: R::of(o.smoothing),
+        cfl: R::of(o.cfl),
+        gravity: R::of(o.gravity),
+        formulation,
+        viscosity,
+        alpha: R::of(o.alpha),
+        switch,
+        threads: o.threads,
+    })
+}
+
+#[allow(clippy::too_many_arguments)]
+fn build<R: Real, const D: usize>(
+    lo: &[f64],
+    hi: &[f64],
+    sides: &[(String, String)],
+    position: &PyReadonlyArray2<'_, f64>,
+    velocity: &PyReadonlyArray2<'_, f64>,
+    depth: &PyReadonlyArray1<'_, f64>,
+    area: &PyReadonlyArray1<'_, f64>,
+    options: &Options,
+) -> PyResult<Simulation<R, D>> {
+    let names = shallowsph_core::boundary::SIDE_NAMES;
+    let mut kinds = [[Side::Wall; 2]; D];
+    for (a, kind) in kinds.iter_mut().enumerate() {
+        for s in 0..2 {
+            kind[s] = side(names[a][s], &sides[2 * a + s].1)?;
+        }
+    }
+    let domain = Domain {
+        lo: Vector::<R, D>::from_fn(|a, _| R::of(lo[a])),
+        hi: Vector::<R, D>::from_fn(|a, _| R::of(hi[a])),
+        sides: kinds,
+    };
+    let position = vectors::<R, D>("position", position)?;
+    let n = position.len();
+    let initial = InitialState {
+        velocity: vectors::<R, D>("velocity", velocity)?,
+        depth: scalars("depth", depth, n)?,
+        area: scalars("area", area, n)?,
+        position,
+    };
+    Simulation::new(domain, initial, config(options)?).map_err(to_py)
+}
+
+#[pymethods]
+impl CoreSimulation {
+    /// Builds a simulation. `sides` lists (name, kind) for x-, x+, y-, y+ in that order.
+    #[new]
+    #[allow(clippy::too_many_arguments)]
+    #[pyo3(signature = (lo, hi, sides, position, velocity, depth, area, precision, options))]
+    fn new(
+        py: Python<'_>,
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+        sides: Vec<(String, String)>,
+        position: PyReadonlyArray2<'_, f64>,
+        velocity: PyReadonlyArray2<'_, f64>,
+        depth: PyReadonlyArray1<'_, f64>,
+        area: PyReadonlyArray1<'_, f64>,
+        precision: &str,
+        options: Options,
+    ) -> PyResult<Self> {
+        let dim = lo.len();
+        if hi.len() != dim || sides.len() != 2 * dim {
+            return Err(PyValueError::new_err(format!(
+                "`lo`, `hi` and `sides` disagree on the dimension: {} {} {}",
+                lo.len(),
+                hi.len(),
+                sides.len()
+            )));
+        }
+        let (p, v, d, s) = (&position, &velocity, &depth, &area);
+        let args = (&lo[..], &hi[..], &sides[..]);
+        let inner = match (precision, dim) {
+            ("float64", 1) => Inner::F64D1(build(args.0, args.1, args.2, p, v, d, s, &options)?),
+            ("float64", 2) => Inner::F64D2(build(args.0, args.1, args.2, p, v, d, s, &options)?),
+            ("float32", 1) => Inner::F32D1(build(args.0, args.1, args.2, p, v, d, s, &options)?),
+            ("float32", 2) => Inner::F32D2(build(args.0, args.1, args.2, p, v, d, s, &options)?),
+            ("float64" | "float32", _) => {
+                return Err(PyValueError::new_err(format!(
+                    "the dimension must be 1 or 2, got {dim}"
+                )))
+            }
+            (other, _) => {
+                return Err(PyValueError::new_err(format!(
+                    "`precision` must be 'float64' or 'float32', got {other:?}"
+                )))
+            }
+        };
+        let _ = py;
+        Ok(Self { inner })
+    }
+
+    /// Advances to exactly `until` [s]: computes in chunks with the GIL released and checks
+    /// for Ctrl-C (KeyboardInterrupt) between them. The state stays consistent after one.
+    fn advance(&mut self, py: Python<'_>, until: f64) -> PyResult<()> {
+        loop {
+            let done = dispatch!(&mut self.inner, sim, {
+                py.detach(|| sim.advance(until, Some(Instant::now() + CHUNK)))
+            })
+            .map_err(to_py)?;
+            py.check_signals()?;
+            if done {
+                return Ok(());
+            }
+        }
+    }
+
+    /// Simulated time [s].
+    #[getter]
+    fn time(&self) -> f64 {
+        dispatch!(&self.inner, sim, sim.time())
+    }
+
+    /// Steps taken.
+    #[getter]
+    fn steps(&self) -> u64 {
+        dispatch!(&self.inner, sim, sim.steps())
+    }
+
+    /// The next time step [s].
+    #[getter]
+    fn next_dt(&self) -> f64 {
+        dispatch!(&self.inner, sim, sim.next_dt())
+    }
+
+    /// Spatial dimension.
+    #[getter]
+    fn dim(&self) -> usize {
+        match self.inner {
+            Inner::F64D1(_) | Inner::F32D1(_) => 1,
+            Inner::F64D2(_) | Inner::F32D2(_) => 2,
+        }
+    }
+
+    /// Number of particles.
+    fn __len__(&self) -> usize {
+        dispatch!(&self.inner, sim, sim.len())
+    }
+
+    /// Particle arrays (new arrays, in the order the particles were given).
+    fn particles<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let out = PyDict::new(py);
+        dispatch!(&self.inner, sim, {
+            let st = sim.state();
+            out.set_item("position", vector_array(py, &st.x)?)?;
+            out.set_item("velocity", vector_array(py, &st.v)?)?;
+            out.set_item("depth", scalar_array(py, &st.depth))?;
+            out.set_item("volume", scalar_array(py, &st.mass))?;
+            out.set_item("smoothing_length", scalar_array(py, &st.h))?;
+            out.set_item("alpha", scalar_array(py, &st.alpha))?;
+        });
+        Ok(out)
+    }
+
+    /// Depth interpolated at `points` (M, dim) [m].
+    fn depth_at<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        dispatch!(&self.inner, sim, {
+            let p = vectors(
+                "points",
+                &points,
+            )?;
+            let values = py.detach(|| sim.depth_at(&p));
+            Ok(scalar_array(py, &values))
+        })
+    }
+
+    /// Totals: volume, momentum (dim,), kinetic and potential energy.
+    fn diagnostics<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let out = PyDict::new(py);
+        dispatch!(&self.inner, sim, {
+            let d = sim.diagnostics();
+            out.set_item("volume", d.volume)?;
+            out.set_item("momentum", numpy::PyArray1::from_slice(py, &d.momentum))?;
+            out.set_item("kinetic", d.kinetic)?;
+            out.set_item("potential", d.potential)?;
+        });
+        Ok(out)
+    }
+}
