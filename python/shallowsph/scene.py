@@ -125,6 +125,66 @@ class Scene:
                 "increase `dx` or shrink the domain"
             )
 
+    @classmethod
+    def from_particles(
+        cls,
+        lo: Sequence[float],
+        hi: Sequence[float],
+        position,
+        depth,
+        velocity=None,
+        area=None,
+        boundaries: Optional[Mapping[str, object]] = None,
+        gravity: float = 9.81,
+    ) -> "Scene":
+        """A scene from explicit particles instead of a lattice.
+
+        Parameters
+        ----------
+        lo, hi : sequence of float
+            Corners of the domain [m]; every particle must lie inside.
+        position : array_like, shape (N, dim)
+            Particle positions [m].
+        depth : array_like, shape (N,)
+            Water depth at each particle [m], > 0.
+        velocity : array_like, shape (N, dim), optional
+            Velocities [m/s]; default at rest.
+        area : float or array_like, shape (N,), optional
+            Bed area each particle stands for [m^dim] (dx^dim on a lattice); default: the box
+            area divided by N. The water volume of a particle is ``depth * area``.
+        boundaries, gravity
+            As for :class:`Scene`.
+        """
+        lo_t = cls._corner("lo", lo)
+        position = np.ascontiguousarray(position, dtype=np.float64)
+        dim = len(lo_t)
+        if position.ndim != 2 or position.shape[1] != dim or len(position) == 0:
+            raise ValueError(f"`position` must have shape (N, {dim}) with N >= 1, got {position.shape}")
+        n = len(position)
+        box = math.prod(h - l for l, h in zip(lo_t, cls._corner("hi", hi)))
+        area = np.broadcast_to(np.asarray(box / n if area is None else area, dtype=np.float64), (n,))
+        if not np.all(np.isfinite(area) & (area > 0)):
+            raise ValueError("`area` must be finite and > 0")
+        dx = float(np.mean(area) ** (1.0 / dim))
+        scene = cls(lo, hi, dx=dx, depth=1.0, boundaries=boundaries, gravity=gravity)
+        depth = _field("depth", np.asarray(depth, dtype=np.float64), position, (n,))
+        if not np.all(depth > 0):
+            raise ValueError("`depth` must be > 0 at every particle (dry beds are not modelled)")
+        inside = np.all((position >= np.array(scene.lo)) & (position <= np.array(scene.hi)), axis=1)
+        if not np.all(inside):
+            bad = int(np.flatnonzero(~inside)[0])
+            raise ValueError(f"`position` {position[bad].tolist()} lies outside [lo, hi]")
+        velocity = _field("velocity", 0.0 if velocity is None else velocity, position, (n, dim))
+        scene._particles = {
+            "position": position,
+            "velocity": velocity,
+            "depth": np.ascontiguousarray(depth),
+            "area": np.ascontiguousarray(area),
+        }
+        scene.counts = (n,)
+        scene.depth = float(np.median(depth))
+        return scene
+
     @staticmethod
     def _corner(name: str, value) -> tuple:
         try:
@@ -161,13 +221,17 @@ class Scene:
 
     @property
     def spacing(self) -> tuple:
-        """Actual particle spacing along each axis [m]."""
+        """Actual particle spacing along each axis [m] (for explicit particles: the mean)."""
+        if getattr(self, "_particles", None) is not None:
+            return (self.dx,) * self.dim
         return tuple((h - l) / n for l, h, n in zip(self.lo, self.hi, self.counts))
 
     @property
     def n_particles(self) -> int:
         """Number of particles."""
         return math.prod(self.counts)
+
+    _particles = None
 
     def lattice(self) -> np.ndarray:
         """Particle positions, shape ``(N, dim)`` [m], x varying fastest."""
@@ -181,6 +245,8 @@ class Scene:
 
     def initial_state(self) -> dict:
         """The initial particle arrays: position, velocity, depth and area."""
+        if getattr(self, "_particles", None) is not None:
+            return {k: v.copy() for k, v in self._particles.items()}
         p = self.lattice()
         n = len(p)
         still = self.still_depth(p)
