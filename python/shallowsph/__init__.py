@@ -8,13 +8,19 @@ The main objects:
 """
 
 from ._core import ShallowSphError, SimulationDiverged, __version__
+from .layers import AbsorbingLayer
 from .scene import Scene
 from .simulation import Simulation
+from .reflection import Reflection, reflection, infinity_scene
 from . import analysis
 
 __all__ = [
+    "AbsorbingLayer",
     "Scene",
     "Simulation",
+    "Reflection",
+    "reflection",
+    "infinity_scene",
     "ShallowSphError",
     "SimulationDiverged",
     "analysis",

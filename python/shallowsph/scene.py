@@ -7,6 +7,8 @@ from typing import Callable, Mapping, Optional, Sequence
 
 import numpy as np
 
+from .layers import AbsorbingLayer
+
 __all__ = ["Scene"]
 
 #: Side names per axis, low side first.
@@ -66,9 +68,13 @@ class Scene:
         Initial depth-averaged velocity [m/s], ``p -> (N, dim)``; default at rest.
     boundaries : mapping, optional
         Per side (``"x-"``, ``"x+"``, and in 2D ``"y-"``, ``"y+"``): ``"wall"`` (reflecting,
-        free slip) or ``"periodic"`` (both sides of an axis). Omitted sides are walls.
+        free slip), ``"periodic"`` (both sides of an axis), or an
+        :class:`~shallowsph.AbsorbingLayer`, added outside the domain on that side. Omitted
+        sides are walls.
     gravity : float, default 9.81
         Gravitational acceleration g [m/s^2].
+    corners : {"sum", "max"}, default "sum"
+        How sigma combines where two layers meet in a 2D corner.
 
     Examples
     --------
@@ -89,6 +95,7 @@ class Scene:
         velocity: Optional[Callable[[np.ndarray], np.ndarray]] = None,
         boundaries: Optional[Mapping[str, object]] = None,
         gravity: float = 9.81,
+        corners: str = "sum",
     ):
         lo = self._corner("lo", lo)
         hi = self._corner("hi", hi)
@@ -109,6 +116,13 @@ class Scene:
         self.eta = eta
         self.velocity = velocity
         self.boundaries = self._boundaries(boundaries)
+        if len({layer.split for layer in self.layers.values()}) > 1:
+            raise ValueError(
+                "`boundaries`: all absorbing layers of a scene must share one `split` setting"
+            )
+        if corners not in ("sum", "max"):
+            raise ValueError(f"`corners` must be 'sum' or 'max', got {corners!r}")
+        self.corners = corners
         counts = []
         for a in range(self.dim):
             length = hi[a] - lo[a]
@@ -118,7 +132,12 @@ class Scene:
                 )
             counts.append(max(1, int(round(length / self.dx))))
         self.counts = tuple(counts)
-        n = math.prod(counts)
+        # Whole particle spacings of layer on the low and high side of each axis.
+        self.layer_counts = tuple(
+            tuple(self._layer_count(SIDES[a][s], self.spacing[a]) for s in range(2))
+            for a in range(self.dim)
+        )
+        n = self.n_particles
         if n > 50_000_000:
             raise ValueError(
                 f"the scene would have {n:,} particles (about {n * 500 / 2**30:.0f} GiB); "
@@ -167,6 +186,11 @@ class Scene:
             raise ValueError("`area` must be finite and > 0")
         dx = float(np.mean(area) ** (1.0 / dim))
         scene = cls(lo, hi, dx=dx, depth=1.0, boundaries=boundaries, gravity=gravity)
+        if scene.layers:
+            raise ValueError(
+                "`boundaries`: absorbing layers need the lattice a Scene lays out; "
+                "Scene.from_particles takes walls and periodic sides only"
+            )
         depth = _field("depth", np.asarray(depth, dtype=np.float64), position, (n,))
         if not np.all(depth > 0):
             raise ValueError("`depth` must be > 0 at every particle (dry beds are not modelled)")
@@ -181,7 +205,6 @@ class Scene:
             "depth": np.ascontiguousarray(depth),
             "area": np.ascontiguousarray(area),
         }
-        scene.counts = (n,)
         scene.depth = float(np.median(depth))
         return scene
 
@@ -206,12 +229,22 @@ class Scene:
         for side, kind in boundaries.items():
             if side not in names:
                 raise ValueError(f"`boundaries` has an unknown side {side!r}; sides are {names}")
+            if isinstance(kind, AbsorbingLayer):
+                out[side] = kind
+                continue
             if not isinstance(kind, str) or kind not in BOUNDARY_KINDS:
                 raise ValueError(
-                    f"`boundaries[{side!r}]` must be one of {BOUNDARY_KINDS}, got {kind!r}"
+                    f"`boundaries[{side!r}]` must be one of {BOUNDARY_KINDS} or an "
+                    f"AbsorbingLayer, got {kind!r}"
                 )
             out[side] = kind
         for low, high in SIDES[: self.dim]:
+            for a, b in ((low, high), (high, low)):
+                if isinstance(out[a], AbsorbingLayer) and out[b] == "periodic":
+                    raise ValueError(
+                        f"`boundaries[{a!r}]` is an absorbing layer but {b!r} is periodic; a "
+                        "periodic axis has no open side to absorb at"
+                    )
             if (out[low] == "periodic") != (out[high] == "periodic"):
                 raise ValueError(
                     f"`boundaries`: {low!r} is {out[low]!r} but {high!r} is {out[high]!r}; "
@@ -222,20 +255,53 @@ class Scene:
     @property
     def spacing(self) -> tuple:
         """Actual particle spacing along each axis [m] (for explicit particles: the mean)."""
-        if getattr(self, "_particles", None) is not None:
+        if self._particles is not None:
             return (self.dx,) * self.dim
         return tuple((h - l) / n for l, h, n in zip(self.lo, self.hi, self.counts))
 
+    def _layer_count(self, side: str, spacing: float) -> int:
+        layer = self.boundaries[side]
+        if not isinstance(layer, AbsorbingLayer):
+            return 0
+        return max(1, int(round(layer.width / spacing)))
+
+    @property
+    def layers(self) -> dict:
+        """The absorbing layers, by side."""
+        return {s: b for s, b in self.boundaries.items() if isinstance(b, AbsorbingLayer)}
+
+    @property
+    def box_lo(self) -> tuple:
+        """Low corner of the computational box, layers included [m]."""
+        return tuple(l - n[0] * s for l, n, s in zip(self.lo, self.layer_counts, self.spacing))
+
+    @property
+    def box_hi(self) -> tuple:
+        """High corner of the computational box, layers included [m]."""
+        return tuple(h + n[1] * s for h, n, s in zip(self.hi, self.layer_counts, self.spacing))
+
+    @property
+    def box_counts(self) -> tuple:
+        """Particles along each axis, layers included."""
+        return tuple(c + n[0] + n[1] for c, n in zip(self.counts, self.layer_counts))
+
     @property
     def n_particles(self) -> int:
-        """Number of particles."""
-        return math.prod(self.counts)
+        """Number of particles, layers included."""
+        if self._particles is not None:
+            return len(self._particles["position"])
+        return math.prod(self.box_counts)
 
     _particles = None
 
     def lattice(self) -> np.ndarray:
         """Particle positions, shape ``(N, dim)`` [m], x varying fastest."""
-        axes = [l + (np.arange(n) + 0.5) * s for l, n, s in zip(self.lo, self.counts, self.spacing)]
+        if self._particles is not None:
+            return self._particles["position"].copy()
+        axes = [
+            l + (np.arange(n) + 0.5) * s
+            for l, n, s in zip(self.box_lo, self.box_counts, self.spacing)
+        ]
         grids = np.meshgrid(*axes, indexing="xy")
         return np.stack([g.ravel() for g in grids], axis=1)
 
@@ -245,12 +311,14 @@ class Scene:
 
     def initial_state(self) -> dict:
         """The initial particle arrays: position, velocity, depth and area."""
-        if getattr(self, "_particles", None) is not None:
+        if self._particles is not None:
             return {k: v.copy() for k, v in self._particles.items()}
         p = self.lattice()
         n = len(p)
         still = self.still_depth(p)
-        eta = _field("eta", 0.0 if self.eta is None else self.eta, p, (n,))
+        inside = self.in_domain(p)
+        eta = np.zeros(n)
+        eta[inside] = _field("eta", 0.0 if self.eta is None else self.eta, p[inside], (int(inside.sum()),))
         depth = still + eta
         if not np.all(depth > 0):
             bad = int(np.flatnonzero(~(depth > 0))[0])
@@ -258,9 +326,62 @@ class Scene:
                 f"the initial water depth `depth + eta` must be > 0 everywhere; it is "
                 f"{depth[bad]} at {p[bad].tolist()} (dry beds are not modelled)"
             )
-        velocity = _field("velocity", 0.0 if self.velocity is None else self.velocity, p, (n, self.dim))
+        velocity = np.zeros((n, self.dim))
+        velocity[inside] = _field(
+            "velocity", 0.0 if self.velocity is None else self.velocity, p[inside],
+            (int(inside.sum()), self.dim),
+        )
+        # Layer particles start in the layer's outer state (still water by default).
+        for spec in self.layer_specs():
+            side = SIDES[spec["axis"]][int(spec["high"])]
+            layer = self.layers[side]
+            into = p[:, spec["axis"]] - spec["inner"] if spec["high"] else spec["inner"] - p[:, spec["axis"]]
+            mask = into > 0
+            if layer.depth_out is not None:
+                depth[mask] = layer.depth_out
+            velocity[mask] = spec["velocity_out"]
         area = np.full(n, math.prod(self.spacing))
         return {"position": p, "velocity": velocity, "depth": depth, "area": area}
+
+    def in_domain(self, points) -> np.ndarray:
+        """Whether each of ``points`` (M, dim) lies in the physical domain [lo, hi]."""
+        points = np.asarray(points, dtype=float)
+        return np.all((points >= np.array(self.lo)) & (points <= np.array(self.hi)), axis=1)
+
+    def layer_specs(self) -> list:
+        """The layers as the core takes them: axis, side, inner edge, width and sink."""
+        specs = []
+        for side, layer in self.layers.items():
+            axis = 0 if side[0] == "x" else 1
+            high = side[1] == "+"
+            count = self.layer_counts[axis][int(high)]
+            width = count * self.spacing[axis]
+            inner = self.hi[axis] if high else self.lo[axis]
+            edge = np.array(self.hi if high else self.lo, dtype=float)[None, :]
+            edge[0, axis] = inner
+            depth_out = layer.depth_out or float(self.still_depth(edge)[0])
+            c = math.sqrt(self.gravity * depth_out)
+            resized = AbsorbingLayer(width, profile=layer.profile, order=layer.order,
+                                     sigma_max=layer.sigma_max, damp=layer.damp,
+                                     depth_out=depth_out, velocity_out=layer.velocity_out,
+                                     split=layer.split)
+            velocity_out = layer.velocity_out or (0.0,) * self.dim
+            if len(velocity_out) != self.dim:
+                raise ValueError(
+                    f"`boundaries[{side!r}].velocity_out` must have {self.dim} components, "
+                    f"got {velocity_out}"
+                )
+            if velocity_out[axis] != 0.0:
+                raise ValueError(
+                    f"`boundaries[{side!r}].velocity_out` must have no component normal to the "
+                    "layer: its outer edge is a wall, which no current can cross"
+                )
+            specs.append(dict(
+                axis=axis, high=high, inner=inner, width=width, profile=layer.profile,
+                order=layer.order, sigma_max=resized.resolved_sigma_max(c), c=c,
+                depth_out=depth_out, velocity_out=list(velocity_out), damp=layer.damp,
+            ))
+        return specs
 
     def __repr__(self) -> str:
         return (

@@ -128,10 +128,13 @@ class Simulation:
             if threads < 1:
                 raise ValueError(f"`threads` must be >= 1, got {threads}")
             threads = int(threads)
+        layered = bool(scene.layers)
+        # The layer's sink needs the depth as a state variable it can relax, and a pressure
+        # gradient that vanishes for the uniform depth it leaves (docs/absorbing-layers.md).
         if formulation == "auto":
-            formulation = "summation"
+            formulation = "continuity" if layered else "summation"
         if pressure == "auto":
-            pressure = "symmetric"
+            pressure = "difference" if layered else "symmetric"
         self.scene = scene
         self.options = dict(
             kernel=kernel,
@@ -150,10 +153,19 @@ class Simulation:
         )
         self.precision = precision
         state = scene.initial_state()
-        sides = [(s, scene.boundaries[s]) for axis in SIDES[: scene.dim] for s in axis]
+        sides = [
+            (s, "wall" if s in scene.layers else scene.boundaries[s])
+            for axis in SIDES[: scene.dim]
+            for s in axis
+        ]
+        absorbing = None
+        if layered:
+            split = next(iter(scene.layers.values())).split
+            absorbing = (scene.layer_specs(), scene.corners, list(scene.lo), list(scene.hi), split)
+        self._still_depth = scene.still_depth(state["position"])
         self._sim = _core.CoreSimulation(
-            list(scene.lo),
-            list(scene.hi),
+            list(scene.box_lo),
+            list(scene.box_hi),
             sides,
             state["position"],
             state["velocity"],
@@ -161,8 +173,10 @@ class Simulation:
             state["area"],
             precision,
             self.options,
+            absorbing,
         )
-        self._initial = self.diagnostics()
+        #: Diagnostics at t = 0, for water budgets.
+        self.initial_diagnostics = self.diagnostics()
 
     # -- running ---------------------------------------------------------------------------
     def run(self, until: float) -> None:
@@ -212,45 +226,95 @@ class Simulation:
         """
         return self._sim.particles()
 
-    def depth_at(self, points) -> np.ndarray:
-        """Water depth interpolated at ``points`` [m].
+    def _points(self, points) -> np.ndarray:
+        pts = np.asarray(points, dtype=np.float64)
+        if pts.ndim == 1 and self.dim == 1:
+            pts = pts[:, None]
+        if pts.ndim != 2 or pts.shape[1] != self.dim:
+            raise ValueError(f"`points` must have shape (M, {self.dim}), got {np.shape(points)}")
+        if not np.all(np.isfinite(pts)):
+            raise ValueError("`points` must be finite")
+        return np.ascontiguousarray(pts)
 
-        Shepard-normalised SPH interpolation, ``sum_j m_j W_j / sum_j (m_j/A_j) W_j``, exact for
-        a uniform depth; NaN where no particle is within a kernel support.
+    def sample(self, points, *, include_layers: bool = False) -> dict:
+        """Depth and velocity interpolated at ``points``.
+
+        Shepard-normalised SPH interpolation, ``f(x) = sum_j V_j f_j W_j / sum_j V_j W_j`` with
+        ``V_j = m_j / A_j``: exact for uniform fields; NaN where no particle is within a kernel
+        support, and outside the physical domain unless ``include_layers``.
 
         Parameters
         ----------
         points : array_like, shape (M, dim)
+            Where to sample [m].
+        include_layers : bool, default False
+            Also sample inside absorbing layers.
+
+        Returns
+        -------
+        dict
+            ``"depth"`` (M,) [m] and ``"velocity"`` (M, dim) [m/s].
+        """
+        pts = self._points(points)
+        depth, velocity = self._sim.interpolate(pts)
+        if not include_layers and self.scene.layers:
+            outside = ~self.scene.in_domain(pts)
+            depth[outside] = np.nan
+            velocity[outside] = np.nan
+        return {"depth": depth, "velocity": velocity}
+
+    def depth_at(self, points, *, include_layers: bool = False) -> np.ndarray:
+        """Water depth interpolated at ``points`` (M, dim) [m]; see :meth:`sample`.
 
         Returns
         -------
         numpy.ndarray, shape (M,)
         """
-        pts = np.asarray(points, dtype=np.float64)
-        if pts.ndim == 1 and self.dim == 1:
-            pts = pts[:, None]
-        if pts.ndim != 2 or pts.shape[1] != self.dim:
-            raise ValueError(
-                f"`points` must have shape (M, {self.dim}), got {np.shape(points)}"
-            )
-        if not np.all(np.isfinite(pts)):
-            raise ValueError("`points` must be finite")
-        return self._sim.depth_at(np.ascontiguousarray(pts))
+        return self.sample(points, include_layers=include_layers)["depth"]
 
     def diagnostics(self) -> dict:
-        """Totals over the water, per unit water density.
+        """Totals over the physical domain (layers excluded), per unit water density.
 
         Returns
         -------
         dict
-            ``"volume"``: water volume [m^(dim+1)]; ``"momentum"`` (dim,): sum m v;
-            ``"energy"``: kinetic + potential, sum m (|v|^2 + g A) / 2; ``"kinetic"`` and
-            ``"potential"`` separately. Multiply by the water density (kg/m^3) for SI mass,
-            momentum and energy.
+            - ``"volume"``: water volume in the physical domain [m^(dim+1)];
+            - ``"momentum"`` (dim,): sum m v [m^(dim+2)/s];
+            - ``"energy"``: kinetic + potential, sum m (|v|^2 + g A) / 2 [m^(dim+3)/s^2], with
+              ``"kinetic"`` and ``"potential"`` separately;
+            - ``"wave_energy"``: energy of the disturbance, sum a (A |v|^2 + g (A - H)^2) / 2 with
+              a = m/A the particle's area and H the still depth: 0 for still water;
+            - ``"volume_exchanged"``: net volume that entered the domain from the layers
+              since t = 0, so ``volume == initial volume + volume_exchanged`` to round-off;
+            - ``"volume_layers"``: water in the layers; ``"volume_sink"``: net volume the
+              layers' sinks added since t = 0, so ``volume + volume_layers`` equals the initial
+              total plus ``volume_sink``.
+
+            Multiply by the water density (kg/m^3) for SI mass, momentum and energy.
         """
-        d = self._sim.diagnostics()
-        d["energy"] = d["kinetic"] + d["potential"]
-        return d
+        core = self._sim.diagnostics()
+        p = self._sim.particles()
+        inside = ~p["in_layer"]
+        m = p["volume"].astype(np.float64)
+        v = p["velocity"].astype(np.float64)
+        a = p["depth"].astype(np.float64)
+        g = self.scene.gravity
+        mi, vi, ai, hi = m[inside], v[inside], a[inside], self._still_depth[inside]
+        kinetic = 0.5 * float(np.sum(mi * np.sum(vi**2, axis=1)))
+        potential = 0.5 * g * float(np.sum(mi * ai))
+        area = mi / ai
+        wave = 0.5 * float(np.sum(area * (ai * np.sum(vi**2, axis=1) + g * (ai - hi) ** 2)))
+        return {
+            "volume": float(np.sum(mi)),
+            "momentum": np.sum(mi[:, None] * vi, axis=0),
+            "energy": kinetic + potential,
+            "kinetic": kinetic,
+            "potential": potential,
+            "wave_energy": wave,
+            "volume_exchanged": core["volume_exchanged"],
+            "volume_layers": float(np.sum(m[~inside])),
+            "volume_sink": core["volume_sink"],
+        }
 
     def __repr__(self) -> str:
         return (

@@ -45,7 +45,10 @@ impl<R: Real, const D: usize> Domain<R, D> {
             let [low, high] = self.sides[a];
             if (low == Side::Periodic) != (high == Side::Periodic) {
                 return Err(Error::invalid(
-                    format!("boundaries['{}']", SIDE_NAMES[a][(low != Side::Periodic) as usize]),
+                    format!(
+                        "boundaries['{}']",
+                        SIDE_NAMES[a][(low != Side::Periodic) as usize]
+                    ),
                     format!(
                         "'{}' is periodic but '{}' is not; an axis is periodic on both sides or \
                          on neither",
@@ -129,7 +132,11 @@ impl<R: Real, const D: usize> Ghosts<R, D> {
                 if domain.sides[a][side] != Side::Wall {
                     continue;
                 }
-                let wall = if side == 0 { domain.lo[a] } else { domain.hi[a] };
+                let wall = if side == 0 {
+                    domain.lo[a]
+                } else {
+                    domain.hi[a]
+                };
                 // Images of real particles, then of the ghosts made on earlier axes (corners).
                 for i in 0..real.len() + count {
                     let (x, source, flip) = if i < real.len() {

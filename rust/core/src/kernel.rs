@@ -160,7 +160,11 @@ mod tests {
         (0..n)
             .map(|i| {
                 let r = (i as f64 + 0.5) * dr;
-                let shell = if D == 1 { 2.0 } else { 2.0 * std::f64::consts::PI * r };
+                let shell = if D == 1 {
+                    2.0
+                } else {
+                    2.0 * std::f64::consts::PI * r
+                };
                 k.w(r, h) * shell * dr
             })
             .sum()
@@ -192,8 +196,14 @@ mod tests {
             let fd_h = (k.w(r, h + e) - k.w(r, h - e)) / (2.0 * e);
             // Central differences are O(e^2) accurate for smooth shapes; the cubic spline's
             // second derivative jumps at q = 1, which still leaves O(e) there.
-            assert!((fd_r - dw_dr).abs() < 1e-6 * scale, "{kind:?} {D}D dW/dr at r={r}");
-            assert!((fd_h - dw_dh).abs() < 1e-6 * scale, "{kind:?} {D}D dW/dh at r={r}");
+            assert!(
+                (fd_r - dw_dr).abs() < 1e-6 * scale,
+                "{kind:?} {D}D dW/dr at r={r}"
+            );
+            assert!(
+                (fd_h - dw_dh).abs() < 1e-6 * scale,
+                "{kind:?} {D}D dW/dh at r={r}"
+            );
             assert!((w - k.w(r, h)).abs() <= 1e-14 * scale);
             assert!((k.dw_dr_over_r(r, h) * r - dw_dr).abs() < 1e-12 * scale);
         }

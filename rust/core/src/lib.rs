@@ -39,6 +39,7 @@
 //! assert_eq!(sim.diagnostics().volume, before); // water volume is conserved exactly
 //! ```
 
+pub mod absorbing;
 pub mod boundary;
 pub mod equations;
 pub mod error;
@@ -49,6 +50,7 @@ pub mod neighbors;
 pub mod scene;
 pub mod simulation;
 
+pub use absorbing::{CornerRule, Layer, Layers, Profile};
 pub use boundary::{Domain, Side};
 pub use equations::forces::PressureForm;
 pub use equations::viscosity::MorrisMonaghan;

@@ -6,7 +6,15 @@ use nalgebra::{RealField, SVector};
 ///
 /// Everything in the solver is generic over it; the choice is made once, at the boundary.
 pub trait Real:
-    RealField + Copy + Default + Send + Sync + bytemuck::Pod + std::fmt::Debug + std::fmt::Display + 'static
+    RealField
+    + Copy
+    + Default
+    + Send
+    + Sync
+    + bytemuck::Pod
+    + std::fmt::Debug
+    + std::fmt::Display
+    + 'static
 {
     /// Converts an `f64` constant or parameter to this precision.
     fn of(x: f64) -> Self;

@@ -70,7 +70,9 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
     fn cell_coords(&self, x: &Vector<R, D>) -> [usize; D] {
         let mut c = [0usize; D];
         for a in 0..D {
-            let f = ((x[a] - self.origin[a]) * self.inv_cell[a]).floor().to_f64();
+            let f = ((x[a] - self.origin[a]) * self.inv_cell[a])
+                .floor()
+                .to_f64();
             c[a] = f.clamp(0.0, (self.dims[a] - 1) as f64) as usize;
         }
         c

@@ -79,7 +79,10 @@ impl<R: Real> Config<R> {
             if x.is_finite() && x > R::zero() {
                 Ok(())
             } else {
-                Err(Error::invalid(name, format!("must be a finite number > 0, got {x}")))
+                Err(Error::invalid(
+                    name,
+                    format!("must be a finite number > 0, got {x}"),
+                ))
             }
         };
         positive("smoothing", self.smoothing)?;
@@ -102,20 +105,29 @@ impl<R: Real> Config<R> {
             ));
         }
         if !(self.alpha.is_finite() && self.alpha >= R::zero()) {
-            return Err(Error::invalid("alpha", format!("must be >= 0, got {}", self.alpha)));
+            return Err(Error::invalid(
+                "alpha",
+                format!("must be >= 0, got {}", self.alpha),
+            ));
         }
         if let Some(s) = self.switch {
             if !(s.alpha_min >= R::zero() && s.alpha_min <= s.alpha_max && s.alpha_max.is_finite())
             {
                 return Err(Error::invalid(
                     "alpha_min, alpha_max",
-                    format!("need 0 <= alpha_min <= alpha_max, got {} and {}", s.alpha_min, s.alpha_max),
+                    format!(
+                        "need 0 <= alpha_min <= alpha_max, got {} and {}",
+                        s.alpha_min, s.alpha_max
+                    ),
                 ));
             }
             positive("switch decay", s.decay)?;
         }
         if self.threads == Some(0) {
-            return Err(Error::invalid("threads", "must be at least 1 (or None for all cores)"));
+            return Err(Error::invalid(
+                "threads",
+                "must be at least 1 (or None for all cores)",
+            ));
         }
         Ok(())
     }
@@ -139,7 +151,10 @@ impl<R: Real, const D: usize> InitialState<R, D> {
     pub fn validate(&self) -> Result<()> {
         let n = self.position.len();
         if n == 0 {
-            return Err(Error::invalid("position", "a scene needs at least one particle"));
+            return Err(Error::invalid(
+                "position",
+                "a scene needs at least one particle",
+            ));
         }
         for (name, len) in [
             ("velocity", self.velocity.len()),
@@ -155,7 +170,10 @@ impl<R: Real, const D: usize> InitialState<R, D> {
         }
         for i in 0..n {
             if !self.position[i].iter().all(|x| x.is_finite()) {
-                return Err(Error::invalid("position", format!("particle {i} is not finite")));
+                return Err(Error::invalid(
+                    "position",
+                    format!("particle {i} is not finite"),
+                ));
             }
             if !self.velocity[i].iter().all(|x| x.is_finite()) {
                 return Err(Error::invalid(

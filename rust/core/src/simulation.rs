@@ -4,6 +4,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use crate::absorbing::Layers;
 use crate::boundary::{mirrored, Domain, Ghosts, Side};
 use crate::equations::forces::{self, Rates};
 use crate::equations::viscosity::{LaxFriedrichs, Monaghan, NoViscosity, Viscosity};
@@ -36,6 +37,10 @@ pub struct State<R: Real, const D: usize> {
     pub ddepth: Vec<R>,
     /// div v [1/s] at the current time.
     pub div_v: Vec<R>,
+    /// Depth parts of the split-field layers (empty otherwise): sum_a parts[a] = depth.
+    pub depth_parts: Vec<Vector<R, D>>,
+    /// Their rates, -A d(v_a)/d(x_a) [m/s].
+    pub ddepth_parts: Vec<Vector<R, D>>,
 }
 
 /// Totals over the particles, accumulated in `f64` in particle order.
@@ -49,6 +54,10 @@ pub struct Diagnostics<const D: usize> {
     pub kinetic: f64,
     /// Potential energy sum_i m_i g A_i / 2 [m^(D+3)/s^2] (per unit water density).
     pub potential: f64,
+    /// Net water volume the layers' sinks added since t = 0 [m^(D+1)].
+    pub volume_sink: f64,
+    /// Net water volume that entered the physical domain from the layers since t = 0.
+    pub volume_exchanged: f64,
 }
 
 /// A running simulation in `D` dimensions at precision `R`.
@@ -65,6 +74,7 @@ pub struct Simulation<R: Real, const D: usize> {
     v_eval: Vec<Vector<R, D>>,
     depth_eval: Vec<R>,
     ddepth_previous: Vec<R>,
+    ddepth_parts_previous: Vec<Vector<R, D>>,
     ghosts: Ghosts<R, D>,
     points: Vec<Vector<R, D>>,
     order: Vec<u32>,
@@ -72,6 +82,11 @@ pub struct Simulation<R: Real, const D: usize> {
     cloud: Cloud<R, D>,
     grid: CellGrid<R, D>,
     rates: Vec<Rates<R, D>>,
+    // Absorbing layers and their water budget (absent: no cost).
+    layers: Option<Layers<R, D>>,
+    inside: Vec<bool>,
+    volume_sink: f64,
+    volume_exchanged: f64,
 }
 
 /// Headroom of the neighbour grid over the largest support when h can grow (summation).
@@ -79,15 +94,36 @@ const GRID_HEADROOM: f64 = 1.25;
 
 impl<R: Real, const D: usize> Simulation<R, D> {
     /// Builds a simulation from initial particles; computes the initial depths and rates.
-    pub fn new(domain: Domain<R, D>, initial: InitialState<R, D>, config: Config<R>) -> Result<Self> {
+    pub fn new(
+        domain: Domain<R, D>,
+        initial: InitialState<R, D>,
+        config: Config<R>,
+    ) -> Result<Self> {
+        Self::with_layers(domain, initial, config, None)
+    }
+
+    /// As [`Simulation::new`], with absorbing layers inside `domain` (the computational box,
+    /// whose sides at the layers' outer edges are walls).
+    pub fn with_layers(
+        domain: Domain<R, D>,
+        initial: InitialState<R, D>,
+        config: Config<R>,
+        layers: Option<Layers<R, D>>,
+    ) -> Result<Self> {
         domain.validate()?;
+        if let Some(l) = &layers {
+            l.validate()?;
+        }
         initial.validate()?;
         config.validate()?;
         for (i, x) in initial.position.iter().enumerate() {
             if (0..D).any(|a| x[a] < domain.lo[a] || x[a] > domain.hi[a]) {
                 return Err(Error::invalid(
                     "position",
-                    format!("particle {i} at {:?} lies outside the box [lo, hi]", x.as_slice()),
+                    format!(
+                        "particle {i} at {:?} lies outside the box [lo, hi]",
+                        x.as_slice()
+                    ),
                 ));
             }
         }
@@ -97,10 +133,17 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
-            .map_err(|e| Error::invalid("threads", format!("cannot start {threads} threads: {e}")))?;
+            .map_err(|e| {
+                Error::invalid("threads", format!("cannot start {threads} threads: {e}"))
+            })?;
         let pool = std::sync::Arc::new(pool);
         let n = initial.position.len();
-        let mass: Vec<R> = initial.depth.iter().zip(&initial.area).map(|(a, s)| *a * *s).collect();
+        let mass: Vec<R> = initial
+            .depth
+            .iter()
+            .zip(&initial.area)
+            .map(|(a, s)| *a * *s)
+            .collect();
         let h: Vec<R> = initial
             .area
             .iter()
@@ -120,6 +163,8 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             accel: vec![Vector::zeros(); n],
             ddepth: vec![R::zero(); n],
             div_v: vec![R::zero(); n],
+            depth_parts: Vec::new(),
+            ddepth_parts: Vec::new(),
         };
         let grid = CellGrid::new(domain.lo, domain.hi, R::one(), domain.periodic());
         let mut sim = Self {
@@ -127,6 +172,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             v_eval: state.v.clone(),
             depth_eval: state.depth.clone(),
             ddepth_previous: vec![R::zero(); n],
+            ddepth_parts_previous: Vec::new(),
             domain,
             config,
             state,
@@ -141,7 +187,32 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             cloud: Cloud::default(),
             grid,
             rates: Vec::new(),
+            inside: Vec::new(),
+            layers,
+            volume_sink: 0.0,
+            volume_exchanged: 0.0,
         };
+        if let Some(l) = &sim.layers {
+            sim.inside = sim.state.x.iter().map(|x| l.in_domain(x)).collect();
+            if l.split {
+                if sim.config.formulation == Formulation::Summation {
+                    return Err(Error::invalid(
+                        "formulation",
+                        "a split-field absorbing layer damps parts of an evolved depth; use \
+                         the 'continuity' formulation, or an unsplit layer (split=False)",
+                    ));
+                }
+                let share = R::one() / R::of(D as f64);
+                sim.state.depth_parts = sim
+                    .state
+                    .depth
+                    .iter()
+                    .map(|a| Vector::from_element(*a * share))
+                    .collect();
+                sim.state.ddepth_parts = vec![Vector::zeros(); n];
+                sim.ddepth_parts_previous = vec![Vector::zeros(); n];
+            }
+        }
         let pool = sim.pool.clone();
         pool.install(|| -> Result<()> {
             if sim.config.formulation == Formulation::Summation {
@@ -162,7 +233,12 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         let support = R::of(SUPPORT);
         let tolerance = R::of(1e3) * R::newton_tolerance();
         for _ in 0..20 {
-            let hmax = self.state.h.iter().cloned().fold(R::zero(), |a, b| a.max(b));
+            let hmax = self
+                .state
+                .h
+                .iter()
+                .cloned()
+                .fold(R::zero(), |a, b| a.max(b));
             let mut headroom = R::of(GRID_HEADROOM);
             loop {
                 self.build_cloud(support * hmax * headroom)?;
@@ -244,7 +320,11 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 let dt = integrator::clamp_to_end(self.dt_next.to_f64(), remaining);
                 self.step(R::of(dt))?;
                 // Land exactly on `until`, whatever the rounding of the last increments.
-                self.time = if dt >= remaining { until } else { self.time + R::of(dt).to_f64() };
+                self.time = if dt >= remaining {
+                    until
+                } else {
+                    self.time + R::of(dt).to_f64()
+                };
                 self.steps += 1;
                 if deadline.is_some_and(|d| Instant::now() >= d) {
                     return Ok(self.time >= until);
@@ -260,8 +340,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         let evolve_depth = matches!(self.config.formulation, Formulation::Continuity(_));
         let domain = &self.domain;
         let st = &mut self.state;
-        st.x
-            .par_iter_mut()
+        st.x.par_iter_mut()
             .zip(st.v.par_iter_mut())
             .zip(st.accel.par_iter())
             .zip(self.v_eval.par_iter_mut())
@@ -272,16 +351,24 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             });
         if evolve_depth {
             std::mem::swap(&mut st.ddepth, &mut self.ddepth_previous);
+            std::mem::swap(&mut st.ddepth_parts, &mut self.ddepth_parts_previous);
             integrator::predict_depth(&st.depth, &self.ddepth_previous, dt, &mut self.depth_eval);
         }
         self.evaluate()?;
         let st = &mut self.state;
-        st.v
-            .par_iter_mut()
+        st.v.par_iter_mut()
             .zip(st.accel.par_iter())
             .for_each(|(v, a)| *v += *a * half);
         if evolve_depth {
             integrator::correct_depth(&mut st.depth, &self.ddepth_previous, &st.ddepth, dt);
+            st.depth_parts
+                .par_iter_mut()
+                .zip(
+                    self.ddepth_parts_previous
+                        .par_iter()
+                        .zip(st.ddepth_parts.par_iter()),
+                )
+                .for_each(|(q, (d0, d1))| *q += (*d0 + *d1) * half);
         }
         if let Some(switch) = self.config.switch {
             let g = self.config.gravity;
@@ -293,7 +380,68 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                     *alpha = switch.advance(*alpha, *div_v, *h, (g * *depth).sqrt(), dt);
                 });
         }
+        if self.layers.is_some() {
+            self.absorb(dt);
+        }
         self.check_state()
+    }
+
+    /// The layers' sink over `dt`, and the water budget: volume the sink adds or removes, and
+    /// volume carried across the physical domain's edges by particles. Sums are taken in
+    /// particle order so they do not depend on threads.
+    fn absorb(&mut self, dt: R) {
+        let Some(layers) = &self.layers else { return };
+        let st = &mut self.state;
+        // Per particle: (volume the sink added, volume carried into the domain).
+        let budget = |x: &Vector<R, D>, old: R, new: R, inside: &mut bool| {
+            let now_inside = layers.in_domain(x);
+            let crossed = match (*inside, now_inside) {
+                (false, true) => new.to_f64(),
+                (true, false) => -new.to_f64(),
+                _ => 0.0,
+            };
+            *inside = now_inside;
+            (new.to_f64() - old.to_f64(), crossed)
+        };
+        let fields =
+            st.x.par_iter()
+                .zip(st.v.par_iter_mut())
+                .zip(st.depth.par_iter_mut())
+                .zip(st.mass.par_iter_mut())
+                .zip(self.inside.par_iter_mut());
+        let changes: Vec<(f64, f64)> = if layers.split {
+            fields
+                .zip(st.depth_parts.par_iter_mut())
+                .map(|(((((x, v), depth), mass), inside), parts)| {
+                    let old = *mass;
+                    *mass = layers.apply_split(x, v, parts, depth, old, dt);
+                    budget(x, old, *mass, inside)
+                })
+                .collect()
+        } else {
+            fields
+                .map(|((((x, v), depth), mass), inside)| {
+                    let old = *mass;
+                    *mass = layers.apply(x, v, depth, old, dt);
+                    budget(x, old, *mass, inside)
+                })
+                .collect()
+        };
+        for (sink, crossed) in changes {
+            self.volume_sink += sink;
+            self.volume_exchanged += crossed;
+        }
+        if self.config.formulation != Formulation::Summation {
+            self.depth_eval.copy_from_slice(&self.state.depth);
+        }
+    }
+
+    /// Which particles are in the physical domain (all, without layers).
+    pub fn in_domain(&self) -> Vec<bool> {
+        match &self.layers {
+            Some(_) => self.inside.clone(),
+            None => vec![true; self.len()],
+        }
     }
 
     /// Refuses a state with a non-finite value or a non-positive depth.
@@ -328,7 +476,12 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     fn evaluate(&mut self) -> Result<()> {
         let summation = self.config.formulation == Formulation::Summation;
         let support = R::of(SUPPORT);
-        let hmax = self.state.h.par_iter().cloned().reduce(R::zero, |a, b| a.max(b));
+        let hmax = self
+            .state
+            .h
+            .par_iter()
+            .cloned()
+            .reduce(R::zero, |a, b| a.max(b));
         let mut headroom = R::of(if summation { GRID_HEADROOM } else { 1.0 });
         loop {
             self.build_cloud(support * hmax * headroom)?;
@@ -419,7 +572,18 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         let solutions: Vec<_> = self
             .slot
             .par_iter()
-            .map(|&k| depth::solve(k as usize, cloud, grid, kernel, eta, cloud.h[k as usize], h_max, tolerance))
+            .map(|&k| {
+                depth::solve(
+                    k as usize,
+                    cloud,
+                    grid,
+                    kernel,
+                    eta,
+                    cloud.h[k as usize],
+                    h_max,
+                    tolerance,
+                )
+            })
             .collect();
         if solutions.iter().any(|s| !s.within_grid) {
             return false;
@@ -463,7 +627,9 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             .map(|&k| {
                 let k = k as usize;
                 match formulation {
-                    Formulation::Summation => forces::summation(k, cloud, grid, kernel, g, viscosity),
+                    Formulation::Summation => {
+                        forces::summation(k, cloud, grid, kernel, g, viscosity)
+                    }
                     Formulation::Continuity(form) => {
                         forces::continuity(k, cloud, grid, kernel, g, viscosity, form)
                     }
@@ -481,6 +647,12 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 *dd = r.ddepth;
                 *dv = r.div_v;
             });
+        if !st.ddepth_parts.is_empty() {
+            st.ddepth_parts
+                .par_iter_mut()
+                .zip(self.rates.par_iter())
+                .for_each(|(q, r)| *q = r.ddepth_axis);
+        }
         let cfl = self.config.cfl;
         self.dt_next = (0..st.x.len())
             .into_par_iter()
@@ -500,6 +672,8 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             momentum: [0.0; D],
             kinetic: 0.0,
             potential: 0.0,
+            volume_sink: self.volume_sink,
+            volume_exchanged: self.volume_exchanged,
         };
         for i in 0..st.x.len() {
             let m = st.mass[i].to_f64();
@@ -516,29 +690,33 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         d
     }
 
-    /// Shepard-normalised SPH interpolation of the depth at `points` [m]; NaN where no particle
-    /// is within reach. Wall images are included, so values next to a wall are not biased.
-    pub fn depth_at(&self, points: &[Vector<R, D>]) -> Vec<R> {
+    /// Shepard-normalised SPH interpolation of depth and velocity at `points` [m]:
+    /// f(x) = sum_j V_j f_j W_j / sum_j V_j W_j with V_j = m_j / A_j, exact for uniform
+    /// fields; NaN where no particle is within reach. Wall images are included, so values next
+    /// to a wall are not biased.
+    pub fn interpolate(&self, points: &[Vector<R, D>]) -> Vec<(R, Vector<R, D>)> {
         let (cloud, grid, kernel, st) = (&self.cloud, &self.grid, &self.kernel, &self.state);
         let support = R::of(SUPPORT);
         self.pool.install(|| {
             points
                 .par_iter()
                 .map(|x| {
-                    let (mut num, mut den) = (R::zero(), R::zero());
+                    let (mut depth, mut velocity, mut weight) =
+                        (R::zero(), Vector::<R, D>::zeros(), R::zero());
                     grid.for_each_neighbor(x, grid.radius(), &cloud.x, |k, _, r2| {
                         let i = cloud.source[k] as usize;
                         let h = st.h[i];
                         if r2 < support * support * h * h {
-                            let w = kernel.w(r2.sqrt(), h);
-                            num += st.mass[i] * w;
-                            den += st.mass[i] / st.depth[i] * w;
+                            let w = st.mass[i] / st.depth[i] * kernel.w(r2.sqrt(), h);
+                            depth += st.depth[i] * w;
+                            velocity += mirrored(&st.v[i], cloud.flip[k]) * w;
+                            weight += w;
                         }
                     });
-                    if den > R::zero() {
-                        num / den
+                    if weight > R::zero() {
+                        (depth / weight, velocity / weight)
                     } else {
-                        R::of(f64::NAN)
+                        (R::of(f64::NAN), Vector::from_element(R::of(f64::NAN)))
                     }
                 })
                 .collect()

@@ -25,7 +25,11 @@ pub fn vectors<R: Real, const D: usize>(
 }
 
 /// A float64 array of length `n` at precision `R`.
-pub fn scalars<R: Real>(name: &str, array: &PyReadonlyArray1<'_, f64>, n: usize) -> PyResult<Vec<R>> {
+pub fn scalars<R: Real>(
+    name: &str,
+    array: &PyReadonlyArray1<'_, f64>,
+    n: usize,
+) -> PyResult<Vec<R>> {
     let view = array.as_array();
     if view.len() != n {
         return Err(PyValueError::new_err(format!(
@@ -42,7 +46,9 @@ pub fn vector_array<'py, R: Real + numpy::Element, const D: usize>(
     v: &[Vector<R, D>],
 ) -> PyResult<Bound<'py, PyAny>> {
     let flat: &[R] = bytemuck::cast_slice(v);
-    Ok(PyArray1::from_slice(py, flat).reshape([v.len(), D])?.into_any())
+    Ok(PyArray1::from_slice(py, flat)
+        .reshape([v.len(), D])?
+        .into_any())
 }
 
 /// A new 1-D array in the simulation's precision.

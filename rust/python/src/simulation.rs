@@ -7,8 +7,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use shallowsph_core::{
-    Config, Domain, Formulation, InitialState, KernelKind, MorrisMonaghan, PressureForm, Real,
-    Side, Simulation, Vector, ViscosityKind,
+    Config, CornerRule, Domain, Formulation, InitialState, KernelKind, Layer, Layers,
+    MorrisMonaghan, PressureForm, Profile, Real, Side, Simulation, Vector, ViscosityKind,
 };
 
 use crate::convert::{scalar_array, scalars, vector_array, vectors};
@@ -70,6 +70,70 @@ pub struct Options {
     alpha_max: f64,
     switch_decay: f64,
     threads: Option<usize>,
+}
+
+/// One absorbing layer as passed from Python (`shallowsph.layers` prepares it).
+#[derive(FromPyObject)]
+#[pyo3(from_item_all)]
+pub struct LayerSpec {
+    axis: usize,
+    high: bool,
+    inner: f64,
+    width: f64,
+    profile: String,
+    order: f64,
+    sigma_max: f64,
+    c: f64,
+    depth_out: f64,
+    velocity_out: Vec<f64>,
+    damp: String,
+}
+
+fn layer<R: Real, const D: usize>(spec: &LayerSpec) -> PyResult<Layer<R, D>> {
+    let name = shallowsph_core::boundary::SIDE_NAMES[spec.axis][spec.high as usize];
+    let profile = match spec.profile.as_str() {
+        "constant" => Profile::Constant {
+            sigma_max: R::of(spec.sigma_max),
+        },
+        "polynomial" => Profile::Polynomial {
+            order: R::of(spec.order),
+            sigma_max: R::of(spec.sigma_max),
+        },
+        "hyperbolic" => Profile::Hyperbolic { c: R::of(spec.c) },
+        "shifted_hyperbolic" => Profile::ShiftedHyperbolic { c: R::of(spec.c) },
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "`boundaries['{name}'].profile` must be 'constant', 'polynomial', 'hyperbolic' \
+                 or 'shifted_hyperbolic', got {other:?}"
+            )))
+        }
+    };
+    let (damp_depth, damp_velocity) = match spec.damp.as_str() {
+        "both" => (true, true),
+        "depth" => (true, false),
+        "velocity" => (false, true),
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "`boundaries['{name}'].damp` must be 'both', 'depth' or 'velocity', got {other:?}"
+            )))
+        }
+    };
+    if spec.velocity_out.len() != D {
+        return Err(PyValueError::new_err(format!(
+            "`boundaries['{name}'].velocity_out` must have {D} components"
+        )));
+    }
+    Ok(Layer {
+        axis: spec.axis,
+        high: spec.high,
+        inner: R::of(spec.inner),
+        width: R::of(spec.width),
+        profile,
+        depth_out: R::of(spec.depth_out),
+        velocity_out: Vector::<R, D>::from_fn(|a, _| R::of(spec.velocity_out[a])),
+        damp_depth,
+        damp_velocity,
+    })
 }
 
 fn config<R: Real>(o: &Options) -> PyResult<Config<R>> {
@@ -143,6 +207,7 @@ fn build<R: Real, const D: usize>(
     depth: &PyReadonlyArray1<'_, f64>,
     area: &PyReadonlyArray1<'_, f64>,
     options: &Options,
+    absorbing: &Absorbing,
 ) -> PyResult<Simulation<R, D>> {
     let names = shallowsph_core::boundary::SIDE_NAMES;
     let mut kinds = [[Side::Wall; 2]; D];
@@ -164,15 +229,36 @@ fn build<R: Real, const D: usize>(
         area: scalars("area", area, n)?,
         position,
     };
-    Simulation::new(domain, initial, config(options)?).map_err(to_py)
+    let layers = match absorbing {
+        None => None,
+        Some((specs, corners, lo, hi, split)) => Some(Layers {
+            split: *split,
+            layers: specs.iter().map(layer::<R, D>).collect::<PyResult<_>>()?,
+            corners: match corners.as_str() {
+                "sum" => CornerRule::Sum,
+                "max" => CornerRule::Max,
+                other => {
+                    return Err(PyValueError::new_err(format!(
+                        "`corners` must be 'sum' or 'max', got {other:?}"
+                    )))
+                }
+            },
+            lo: Vector::<R, D>::from_fn(|a, _| R::of(lo[a])),
+            hi: Vector::<R, D>::from_fn(|a, _| R::of(hi[a])),
+        }),
+    };
+    Simulation::with_layers(domain, initial, config(options)?, layers).map_err(to_py)
 }
+
+/// Layers, corner rule and the physical domain's corners, or `None` without layers.
+type Absorbing = Option<(Vec<LayerSpec>, String, Vec<f64>, Vec<f64>, bool)>;
 
 #[pymethods]
 impl CoreSimulation {
     /// Builds a simulation. `sides` lists (name, kind) for x-, x+, y-, y+ in that order.
     #[new]
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (lo, hi, sides, position, velocity, depth, area, precision, options))]
+    #[pyo3(signature = (lo, hi, sides, position, velocity, depth, area, precision, options, absorbing=None))]
     fn new(
         py: Python<'_>,
         lo: Vec<f64>,
@@ -184,6 +270,7 @@ impl CoreSimulation {
         area: PyReadonlyArray1<'_, f64>,
         precision: &str,
         options: Options,
+        absorbing: Absorbing,
     ) -> PyResult<Self> {
         let dim = lo.len();
         if hi.len() != dim || sides.len() != 2 * dim {
@@ -197,10 +284,18 @@ impl CoreSimulation {
         let (p, v, d, s) = (&position, &velocity, &depth, &area);
         let args = (&lo[..], &hi[..], &sides[..]);
         let inner = match (precision, dim) {
-            ("float64", 1) => Inner::F64D1(build(args.0, args.1, args.2, p, v, d, s, &options)?),
-            ("float64", 2) => Inner::F64D2(build(args.0, args.1, args.2, p, v, d, s, &options)?),
-            ("float32", 1) => Inner::F32D1(build(args.0, args.1, args.2, p, v, d, s, &options)?),
-            ("float32", 2) => Inner::F32D2(build(args.0, args.1, args.2, p, v, d, s, &options)?),
+            ("float64", 1) => Inner::F64D1(build(
+                args.0, args.1, args.2, p, v, d, s, &options, &absorbing,
+            )?),
+            ("float64", 2) => Inner::F64D2(build(
+                args.0, args.1, args.2, p, v, d, s, &options, &absorbing,
+            )?),
+            ("float32", 1) => Inner::F32D1(build(
+                args.0, args.1, args.2, p, v, d, s, &options, &absorbing,
+            )?),
+            ("float32", 2) => Inner::F32D2(build(
+                args.0, args.1, args.2, p, v, d, s, &options, &absorbing,
+            )?),
             ("float64" | "float32", _) => {
                 return Err(PyValueError::new_err(format!(
                     "the dimension must be 1 or 2, got {dim}"
@@ -274,23 +369,24 @@ impl CoreSimulation {
             out.set_item("volume", scalar_array(py, &st.mass))?;
             out.set_item("smoothing_length", scalar_array(py, &st.h))?;
             out.set_item("alpha", scalar_array(py, &st.alpha))?;
+            let in_layer: Vec<bool> = sim.in_domain().iter().map(|inside| !inside).collect();
+            out.set_item("in_layer", numpy::PyArray1::from_vec(py, in_layer))?;
         });
         Ok(out)
     }
 
-    /// Depth interpolated at `points` (M, dim) [m].
-    fn depth_at<'py>(
+    /// Depth (M,) [m] and velocity (M, dim) [m/s] interpolated at `points` (M, dim) [m].
+    fn interpolate<'py>(
         &self,
         py: Python<'py>,
         points: PyReadonlyArray2<'_, f64>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         dispatch!(&self.inner, sim, {
-            let p = vectors(
-                "points",
-                &points,
-            )?;
-            let values = py.detach(|| sim.depth_at(&p));
-            Ok(scalar_array(py, &values))
+            let p = vectors("points", &points)?;
+            let values = py.detach(|| sim.interpolate(&p));
+            let depth: Vec<_> = values.iter().map(|v| v.0).collect();
+            let velocity: Vec<_> = values.iter().map(|v| v.1).collect();
+            Ok((scalar_array(py, &depth), vector_array(py, &velocity)?))
         })
     }
 
@@ -303,6 +399,8 @@ impl CoreSimulation {
             out.set_item("momentum", numpy::PyArray1::from_slice(py, &d.momentum))?;
             out.set_item("kinetic", d.kinetic)?;
             out.set_item("potential", d.potential)?;
+            out.set_item("volume_sink", d.volume_sink)?;
+            out.set_item("volume_exchanged", d.volume_exchanged)?;
         });
         Ok(out)
     }

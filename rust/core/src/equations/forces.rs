@@ -14,8 +14,11 @@ use crate::neighbors::CellGrid;
 pub struct Rates<R: Real, const D: usize> {
     /// dv/dt [m/s^2].
     pub accel: Vector<R, D>,
-    /// dA/dt [m/s] from the continuity equation (zero where the depth is a summation).
+    /// dA/dt [m/s] from the continuity equation.
     pub ddepth: R,
+    /// The part of dA/dt from each velocity component, -A d(v_a)/d(x_a) [m/s]; they sum to
+    /// `ddepth`. A split-field absorbing layer damps each part with its own axis' sigma.
+    pub ddepth_axis: Vector<R, D>,
     /// SPH estimate of div v [1/s], for the viscosity switch.
     pub div_v: R,
 }
@@ -69,6 +72,7 @@ pub fn summation<R: Real, const D: usize, V: Viscosity<R>>(
     Rates {
         accel,
         ddepth,
+        ddepth_axis: Vector::zeros(),
         div_v: -ddepth / ai,
     }
 }
@@ -103,7 +107,7 @@ pub fn continuity<R: Real, const D: usize, V: Viscosity<R>>(
     let (ai, ci, alpha_i) = (cloud.depth[k], cloud.sound[k], cloud.alpha[k]);
     let mut accel = Vector::<R, D>::zeros();
     let mut depth_difference = Vector::<R, D>::zeros();
-    let mut vdotgrad = R::zero();
+    let mut vdotgrad = Vector::<R, D>::zeros();
     let mut moment = R::zero();
     grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
         if r2 == R::zero() {
@@ -135,17 +139,18 @@ pub fn continuity<R: Real, const D: usize, V: Viscosity<R>>(
             }
         };
         accel -= r * (mj * (pressure + pi) * g);
-        vdotgrad += area_j * vr * g;
+        vdotgrad += vij.component_mul(&r) * (area_j * g);
         moment -= area_j * g * r2;
     });
     let moment = moment / R::of(D as f64);
     if form == PressureForm::Difference {
         accel -= depth_difference * (gravity / moment);
     }
-    let div_v = -vdotgrad / moment;
+    let ddepth_axis = vdotgrad * (ai / moment);
     Rates {
         accel,
-        ddepth: -ai * div_v,
-        div_v,
+        ddepth: ddepth_axis.sum(),
+        ddepth_axis,
+        div_v: -vdotgrad.sum() / moment,
     }
 }

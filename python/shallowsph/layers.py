@@ -1,0 +1,155 @@
+"""Absorbing layers: a sink -sigma (A - A_out), -sigma (v - v_out) in a strip added outside the
+physical domain (Molteni, Grammauta & Vitanza 2013, after Modave et al. 2010)."""
+
+from __future__ import annotations
+
+import math
+from typing import Optional, Sequence
+
+__all__ = ["AbsorbingLayer", "PROFILES", "DAMPED"]
+
+PROFILES = ("shifted_hyperbolic", "hyperbolic", "polynomial", "constant")
+DAMPED = ("both", "depth", "velocity")
+
+#: sigma_max = K c / L when not given, for the polynomial and constant profiles.
+DEFAULT_SIGMA_SCALE = 10.0
+
+
+class AbsorbingLayer:
+    """An absorbing layer on one side of a scene, ``boundaries={"x+": AbsorbingLayer(3.0)}``.
+
+    The layer of ``width`` is added outside the physical domain, filled with particles at the
+    scene's spacing in still water, and closed by a wall at its outer edge. In it the depth A
+    and the velocity v relax to the outer state at the rate sigma(xi), xi being the distance
+    into the layer; the relaxation is integrated exactly over each step, so no sigma limits the
+    time step.
+
+    Parameters
+    ----------
+    width : float
+        Width L of the layer [m]; rounded to a whole number of particle spacings. Two pulse
+        (or wave) widths reflect well under 1 %; see docs/absorbing-layers.md.
+    profile : {"shifted_hyperbolic", "hyperbolic", "polynomial", "constant"}
+        sigma across the layer: ``c/(L - xi) - c/L`` (Modave et al. 2014; no parameter),
+        ``c/(L - xi)``, ``sigma_max (xi/L)^order``, or ``sigma_max``; c = sqrt(g A_out).
+    order : float, default 2
+        Exponent of the polynomial profile (1 = linear).
+    sigma_max : float, optional
+        Peak damping rate [1/s] of the polynomial and constant profiles; default
+        ``10 c / L``, for which the continuum reflection exp(-2/c int sigma) is below 0.2 %
+        for order <= 2.
+    damp : {"both", "depth", "velocity"}
+        Which fields the sink acts on. ``"both"`` is the matched form that does not reflect in
+        the continuum; the one-sided forms are there to show that they reflect.
+    depth_out : float, optional
+        Depth the layer relaxes to [m]; default the scene's still-water depth there.
+    velocity_out : sequence of float, optional
+        Velocity the layer relaxes to [m/s]; default at rest. Only a current along the layer
+        is possible (its outer edge is a wall).
+    split : bool, default True
+        Split-field form (Berenger 1994; Navon et al. 2004): a layer normal to x damps only
+        the velocity component u and the part of the depth fed by du/dx, so a wave running
+        along the layer is not touched. Matched at every angle of incidence in the continuum;
+        the unsplit sponge (``False``) damps all of A and v and is matched only at normal
+        incidence. Identical in 1D. All layers of a scene share one choice.
+
+    References
+    ----------
+    D. Molteni, R. Grammauta, E. Vitanza, Simple absorbing layer conditions for shallow wave
+    simulations with Smoothed Particle Hydrodynamics, Ocean Engineering 62 (2013).
+    A. Modave, E. Deleersnijder, E. Delhez, On the parameters of absorbing layers for shallow
+    water models, Ocean Dynamics 60 (2010) 65-79.
+    """
+
+    def __init__(
+        self,
+        width: float,
+        profile: str = "shifted_hyperbolic",
+        order: float = 2.0,
+        sigma_max: Optional[float] = None,
+        damp: str = "both",
+        depth_out: Optional[float] = None,
+        velocity_out: Optional[Sequence[float]] = None,
+        split: bool = True,
+    ):
+        self.width = _positive("width", width)
+        if profile not in PROFILES:
+            raise ValueError(f"`profile` must be one of {PROFILES}, got {profile!r}")
+        if damp not in DAMPED:
+            raise ValueError(f"`damp` must be one of {DAMPED}, got {damp!r}")
+        self.profile = profile
+        self.order = _non_negative("order", order)
+        self.sigma_max = None if sigma_max is None else _non_negative("sigma_max", sigma_max)
+        self.damp = damp
+        self.depth_out = None if depth_out is None else _positive("depth_out", depth_out)
+        if velocity_out is not None:
+            velocity_out = tuple(float(v) for v in velocity_out)
+            if not all(math.isfinite(v) for v in velocity_out):
+                raise ValueError(f"`velocity_out` must be finite, got {velocity_out}")
+        self.velocity_out = velocity_out
+        if not isinstance(split, bool):
+            raise TypeError(f"`split` must be True or False, got {split!r}")
+        self.split = split
+
+    def sigma(self, xi, gravity: float = 9.81, depth_out: float = 1.0):
+        """sigma(xi) [1/s] at distances ``xi`` into the layer [m] (array or float)."""
+        import numpy as np
+
+        xi = np.clip(np.asarray(xi, dtype=float), 0.0, self.width)
+        length = self.width
+        c = math.sqrt(gravity * (self.depth_out or depth_out))
+        gap = np.maximum(length - xi, 1e-9 * length)
+        if self.profile == "shifted_hyperbolic":
+            return c / gap - c / length
+        if self.profile == "hyperbolic":
+            return c / gap
+        sigma_max = self.resolved_sigma_max(c)
+        if self.profile == "constant":
+            return np.full_like(xi, sigma_max)
+        return sigma_max * (xi / length) ** self.order
+
+    def resolved_sigma_max(self, c: float) -> float:
+        """sigma_max [1/s], with the default ``10 c / L`` filled in."""
+        return DEFAULT_SIGMA_SCALE * c / self.width if self.sigma_max is None else self.sigma_max
+
+    def continuum_reflection(self, gravity: float = 9.81, depth_out: float = 1.0) -> float:
+        """R = exp(-2/c int_0^L sigma dxi): reflection of the continuum layer with a wall behind
+        it, for a normally incident linear wave (physics spec section 1.3). 0 for the
+        hyperbolas, whose integral diverges."""
+        if self.profile in ("hyperbolic", "shifted_hyperbolic"):
+            return 0.0
+        c = math.sqrt(gravity * (self.depth_out or depth_out))
+        s = self.resolved_sigma_max(c)
+        integral = s * self.width / (self.order + 1.0 if self.profile == "polynomial" else 1.0)
+        return math.exp(-2.0 * integral / c)
+
+    def __repr__(self) -> str:
+        return (
+            f"AbsorbingLayer(width={self.width}, profile={self.profile!r}, order={self.order}, "
+            f"sigma_max={self.sigma_max}, damp={self.damp!r}, depth_out={self.depth_out}, "
+            f"velocity_out={self.velocity_out}, split={self.split})"
+        )
+
+    def __eq__(self, other) -> bool:
+        return isinstance(other, AbsorbingLayer) and vars(self) == vars(other)
+
+
+def _positive(name, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        try:
+            value = float(value)
+        except (TypeError, ValueError):
+            raise TypeError(f"`{name}` must be a number, got {type(value).__name__}") from None
+    value = float(value)
+    if not math.isfinite(value) or value <= 0:
+        raise ValueError(f"`{name}` must be a finite number > 0, got {value}")
+    return value
+
+
+def _non_negative(name, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise TypeError(f"`{name}` must be a number, got {type(value).__name__}")
+    value = float(value)
+    if not math.isfinite(value) or value < 0:
+        raise ValueError(f"`{name}` must be a finite number >= 0, got {value}")
+    return value

@@ -1,0 +1,430 @@
+//! Absorbing layers (Molteni, Grammauta & Vitanza 2013, after Modave et al. 2010): in a strip
+//! added outside the physical domain the shallow-water equations get the sink
+//!
+//! ```text
+//! dA/dt = ... - sigma(x) (A - A_out),    dv/dt = ... - sigma(x) (v - v_out)
+//! ```
+//!
+//! Damping both fields with the same sigma is the matched form: the linear characteristic
+//! variables v +- (g/c) eta decouple and each decays as exp(-int sigma dx / c) without
+//! reflecting (physics spec section 1.3). The sink is integrated exactly over a step,
+//! (A - A_out) <- (A - A_out) exp(-sigma dt), so no sigma, however large, limits dt.
+
+use crate::error::{Error, Result};
+use crate::math::{Real, Vector};
+
+/// Damping coefficient sigma(xi) across a layer of width L; xi is the distance into it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Profile<R> {
+    /// sigma = sigma_max.
+    Constant {
+        /// [1/s]
+        sigma_max: R,
+    },
+    /// sigma = sigma_max (xi/L)^order (order 1 = linear).
+    Polynomial {
+        /// Exponent n >= 0.
+        order: R,
+        /// [1/s]
+        sigma_max: R,
+    },
+    /// sigma = c / (L - xi) (Bermudez et al. 2007); infinite integral, singular at the wall.
+    Hyperbolic {
+        /// Wave speed sqrt(g H_out) [m/s].
+        c: R,
+    },
+    /// sigma = c / (L - xi) - c / L (Modave et al. 2010, 2014): zero at the inner edge.
+    ShiftedHyperbolic {
+        /// Wave speed sqrt(g H_out) [m/s].
+        c: R,
+    },
+}
+
+impl<R: Real> Profile<R> {
+    /// sigma at depth `xi` into a layer of `width` [1/s]; the hyperbolas are capped where
+    /// L - xi < 1e-9 L (the value there is already 1e9 c/L: the sink is complete).
+    #[inline]
+    pub fn sigma(&self, xi: R, width: R) -> R {
+        let xi = xi.max(R::zero()).min(width);
+        match *self {
+            Profile::Constant { sigma_max } => sigma_max,
+            Profile::Polynomial { order, sigma_max } => sigma_max * (xi / width).powf(order),
+            Profile::Hyperbolic { c } => c / (width - xi).max(R::of(1e-9) * width),
+            Profile::ShiftedHyperbolic { c } => {
+                c / (width - xi).max(R::of(1e-9) * width) - c / width
+            }
+        }
+    }
+}
+
+/// How sigma combines where two layers overlap (2D corners).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CornerRule {
+    /// sigma = sigma_x + sigma_y: a diagonal ray is damped by both layers.
+    Sum,
+    /// sigma = max(sigma_x, sigma_y).
+    Max,
+}
+
+/// One absorbing layer on one side of the box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Layer<R: Real, const D: usize> {
+    /// Axis normal to the layer.
+    pub axis: usize,
+    /// Whether it is on the high side of the axis.
+    pub high: bool,
+    /// Coordinate of the inner edge (the physical domain's side) [m].
+    pub inner: R,
+    /// Width L [m]; the outer edge, at `inner +- width`, is a wall.
+    pub width: R,
+    /// sigma across the layer.
+    pub profile: Profile<R>,
+    /// Depth the sink relaxes to, A_out [m].
+    pub depth_out: R,
+    /// Velocity the sink relaxes to, v_out [m/s].
+    pub velocity_out: Vector<R, D>,
+    /// Whether the sink acts on the depth.
+    pub damp_depth: bool,
+    /// Whether the sink acts on the velocity.
+    pub damp_velocity: bool,
+}
+
+impl<R: Real, const D: usize> Layer<R, D> {
+    /// Distance of `x` into the layer (negative outside it) [m].
+    #[inline(always)]
+    pub fn depth_into(&self, x: &Vector<R, D>) -> R {
+        if self.high {
+            x[self.axis] - self.inner
+        } else {
+            self.inner - x[self.axis]
+        }
+    }
+}
+
+/// The layers of a scene and the physical domain they surround.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layers<R: Real, const D: usize> {
+    /// The layers (at most one per side).
+    pub layers: Vec<Layer<R, D>>,
+    /// How overlapping layers combine.
+    pub corners: CornerRule,
+    /// Low corner of the physical domain [m].
+    pub lo: Vector<R, D>,
+    /// High corner of the physical domain [m].
+    pub hi: Vector<R, D>,
+    /// Split-field (Berenger) form: the layer normal to axis a damps only the velocity
+    /// component a and the part of the depth fed by d(v_a)/d(x_a). Matched at every angle of
+    /// incidence in the continuum; the unsplit sponge is matched only at normal incidence.
+    pub split: bool,
+}
+
+/// The sink at one point: combined sigma and the dominant layer's outer state.
+#[derive(Clone, Copy, Debug)]
+pub struct Sink<R: Real, const D: usize> {
+    /// Combined sigma [1/s].
+    pub sigma: R,
+    /// The layer with the largest sigma here.
+    pub layer: usize,
+}
+
+impl<R: Real, const D: usize> Layers<R, D> {
+    /// Checks widths, profiles and outer states.
+    pub fn validate(&self) -> Result<()> {
+        for (k, l) in self.layers.iter().enumerate() {
+            let name = crate::boundary::SIDE_NAMES[l.axis][l.high as usize];
+            let arg = |what: &str| format!("boundaries['{name}'].{what}");
+            if !(l.width.is_finite() && l.width > R::zero()) {
+                return Err(Error::invalid(
+                    arg("width"),
+                    format!("must be > 0, got {}", l.width),
+                ));
+            }
+            if self.layers[..k]
+                .iter()
+                .any(|o| o.axis == l.axis && o.high == l.high)
+            {
+                return Err(Error::invalid(arg("width"), "two layers on one side"));
+            }
+            let ok = match l.profile {
+                Profile::Constant { sigma_max } => sigma_max.is_finite() && sigma_max >= R::zero(),
+                Profile::Polynomial { order, sigma_max } => {
+                    sigma_max.is_finite() && sigma_max >= R::zero() && order >= R::zero()
+                }
+                Profile::Hyperbolic { c } | Profile::ShiftedHyperbolic { c } => {
+                    c.is_finite() && c > R::zero()
+                }
+            };
+            if !ok {
+                return Err(Error::invalid(
+                    arg("sigma_max"),
+                    format!(
+                        "sigma_max and order must be finite and >= 0: {:?}",
+                        l.profile
+                    ),
+                ));
+            }
+            if !(l.depth_out.is_finite() && l.depth_out > R::zero()) {
+                return Err(Error::invalid(
+                    arg("depth_out"),
+                    format!("must be > 0, got {}", l.depth_out),
+                ));
+            }
+            if !l.velocity_out.iter().all(|v| v.is_finite()) {
+                return Err(Error::invalid(arg("velocity_out"), "must be finite"));
+            }
+            if l.velocity_out[l.axis] != R::zero() {
+                return Err(Error::invalid(
+                    arg("velocity_out"),
+                    "the component normal to the layer must be 0: the layer's outer edge is \
+                     a wall, which no current can cross; a current along the layer is allowed",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Whether `x` lies in the physical domain (not in a layer).
+    #[inline(always)]
+    pub fn in_domain(&self, x: &Vector<R, D>) -> bool {
+        (0..D).all(|a| x[a] >= self.lo[a] && x[a] <= self.hi[a])
+    }
+
+    /// The sink at `x`, or `None` outside every layer.
+    #[inline]
+    pub fn sink(&self, x: &Vector<R, D>) -> Option<Sink<R, D>> {
+        let mut out: Option<Sink<R, D>> = None;
+        let mut strongest = R::zero();
+        for (k, l) in self.layers.iter().enumerate() {
+            let xi = l.depth_into(x);
+            if xi <= R::zero() {
+                continue;
+            }
+            let s = l.profile.sigma(xi, l.width);
+            let combined = match (out, self.corners) {
+                (None, _) => s,
+                (Some(o), CornerRule::Sum) => o.sigma + s,
+                (Some(o), CornerRule::Max) => o.sigma.max(s),
+            };
+            let layer = if out.is_none() || s > strongest {
+                strongest = s;
+                k
+            } else {
+                out.map_or(k, |o| o.layer)
+            };
+            out = Some(Sink {
+                sigma: combined,
+                layer,
+            });
+        }
+        out
+    }
+
+    /// Per-axis sigma at `x` for the split form, and which layer sets each axis' outer state.
+    #[inline]
+    pub fn sigma_axes(&self, x: &Vector<R, D>) -> ([R; D], [usize; D]) {
+        let mut sigma = [R::zero(); D];
+        let mut layer = [usize::MAX; D];
+        for (k, l) in self.layers.iter().enumerate() {
+            let xi = l.depth_into(x);
+            if xi > R::zero() {
+                sigma[l.axis] += l.profile.sigma(xi, l.width);
+                layer[l.axis] = k;
+            }
+        }
+        (sigma, layer)
+    }
+
+    /// Split-form sink for `dt` on one particle with depth parts `parts` (summing to the
+    /// depth); returns the new water volume. Outside the layers the parts are rebalanced to
+    /// A/D each, which changes nothing there (only their sum enters the dynamics) and lets a
+    /// particle enter a layer with a balanced split.
+    #[inline]
+    pub fn apply_split(
+        &self,
+        x: &Vector<R, D>,
+        v: &mut Vector<R, D>,
+        parts: &mut Vector<R, D>,
+        depth: &mut R,
+        mass: R,
+        dt: R,
+    ) -> R {
+        let (sigma, layer) = self.sigma_axes(x);
+        let share = R::one() / R::of(D as f64);
+        if layer.iter().all(|&k| k == usize::MAX) {
+            *parts = Vector::from_element(*depth * share);
+            return mass;
+        }
+        for a in 0..D {
+            if layer[a] == usize::MAX {
+                continue;
+            }
+            let l = &self.layers[layer[a]];
+            let decay = (-sigma[a] * dt).exp();
+            if l.damp_velocity {
+                v[a] = l.velocity_out[a] + (v[a] - l.velocity_out[a]) * decay;
+            }
+            if l.damp_depth {
+                let target = l.depth_out * share;
+                parts[a] = target + (parts[a] - target) * decay;
+            }
+        }
+        let new_depth = parts.sum();
+        let new_mass = mass * (new_depth / *depth);
+        *depth = new_depth;
+        new_mass
+    }
+
+    /// Applies the sink for `dt` to one particle, exactly: returns the new water volume.
+    #[inline]
+    pub fn apply(
+        &self,
+        x: &Vector<R, D>,
+        v: &mut Vector<R, D>,
+        depth: &mut R,
+        mass: R,
+        dt: R,
+    ) -> R {
+        let Some(sink) = self.sink(x) else {
+            return mass;
+        };
+        let l = &self.layers[sink.layer];
+        let decay = (-sink.sigma * dt).exp();
+        if l.damp_velocity {
+            *v = l.velocity_out + (*v - l.velocity_out) * decay;
+        }
+        if l.damp_depth {
+            let new_depth = l.depth_out + (*depth - l.depth_out) * decay;
+            // The particle keeps its area: its water volume follows its depth.
+            let new_mass = mass * (new_depth / *depth);
+            *depth = new_depth;
+            return new_mass;
+        }
+        mass
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn layer(profile: Profile<f64>) -> Layer<f64, 2> {
+        Layer {
+            axis: 0,
+            high: true,
+            inner: 10.0,
+            width: 2.0,
+            profile,
+            depth_out: 1.0,
+            velocity_out: Vector::<f64, 2>::zeros(),
+            damp_depth: true,
+            damp_velocity: true,
+        }
+    }
+
+    #[test]
+    fn profiles_follow_their_formulas() {
+        let c = 3.0_f64;
+        assert_eq!(
+            Profile::Constant { sigma_max: 5.0_f64 }.sigma(1.0, 2.0),
+            5.0
+        );
+        let p = Profile::Polynomial {
+            order: 2.0_f64,
+            sigma_max: 8.0,
+        };
+        assert!((p.sigma(1.0, 2.0) - 2.0).abs() < 1e-14);
+        assert!((Profile::Hyperbolic { c }.sigma(1.0, 2.0) - 3.0).abs() < 1e-14);
+        let s = Profile::ShiftedHyperbolic { c };
+        assert_eq!(s.sigma(0.0, 2.0), 0.0);
+        assert!((s.sigma(1.0, 2.0) - 1.5).abs() < 1e-14);
+        assert!(s.sigma(2.0, 2.0).is_finite() && s.sigma(2.0, 2.0) > 1e8);
+    }
+
+    #[test]
+    fn sink_decays_exactly_and_never_overshoots() {
+        let layers = Layers {
+            layers: vec![layer(Profile::Constant { sigma_max: 1e8 })],
+            corners: CornerRule::Sum,
+            lo: Vector::<f64, 2>::zeros(),
+            hi: Vector::<f64, 2>::new(10.0, 10.0),
+            split: false,
+        };
+        let x = Vector::<f64, 2>::new(11.0, 5.0);
+        let mut v = Vector::<f64, 2>::new(0.3, -0.2);
+        let mut depth = 1.2;
+        let m = layers.apply(&x, &mut v, &mut depth, 0.12, 0.01);
+        assert_eq!(depth, 1.0);
+        assert_eq!(v, Vector::<f64, 2>::zeros());
+        assert!((m - 0.1).abs() < 1e-15);
+        // Outside the layer nothing changes.
+        let inside = Vector::<f64, 2>::new(9.0, 5.0);
+        let mut depth = 1.2;
+        assert_eq!(layers.apply(&inside, &mut v, &mut depth, 0.12, 0.01), 0.12);
+        assert_eq!(depth, 1.2);
+    }
+
+    #[test]
+    fn corners_sum_or_max() {
+        let mut y = layer(Profile::Constant { sigma_max: 2.0 });
+        y.axis = 1;
+        let mut layers = Layers {
+            layers: vec![layer(Profile::Constant { sigma_max: 3.0 }), y],
+            corners: CornerRule::Sum,
+            lo: Vector::<f64, 2>::zeros(),
+            hi: Vector::<f64, 2>::new(10.0, 10.0),
+            split: false,
+        };
+        let corner = Vector::<f64, 2>::new(11.0, 11.0);
+        assert_eq!(layers.sink(&corner).unwrap().sigma, 5.0);
+        assert_eq!(layers.sink(&corner).unwrap().layer, 0);
+        layers.corners = CornerRule::Max;
+        assert_eq!(layers.sink(&corner).unwrap().sigma, 3.0);
+        assert!(layers.sink(&Vector::<f64, 2>::new(5.0, 5.0)).is_none());
+    }
+
+    #[test]
+    fn split_form_damps_only_its_own_axis() {
+        let layers = Layers {
+            layers: vec![layer(Profile::Constant { sigma_max: 1e8 })],
+            corners: CornerRule::Sum,
+            lo: Vector::<f64, 2>::zeros(),
+            hi: Vector::<f64, 2>::new(10.0, 10.0),
+            split: true,
+        };
+        let x = Vector::<f64, 2>::new(11.0, 5.0);
+        let mut v = Vector::<f64, 2>::new(0.3, -0.2);
+        let mut parts = Vector::<f64, 2>::new(0.7, 0.6);
+        let mut depth = 1.3;
+        let m = layers.apply_split(&x, &mut v, &mut parts, &mut depth, 0.13, 0.01);
+        // The x-layer removes the x part of the disturbance and the normal velocity only.
+        assert_eq!(v, Vector::<f64, 2>::new(0.0, -0.2));
+        assert_eq!(parts, Vector::<f64, 2>::new(0.5, 0.6));
+        assert!((depth - 1.1).abs() < 1e-15 && (m - 0.11).abs() < 1e-15);
+        // Outside, the parts are rebalanced and nothing else changes.
+        let inside = Vector::<f64, 2>::new(9.0, 5.0);
+        let mut depth = 1.3;
+        assert_eq!(
+            layers.apply_split(&inside, &mut v, &mut parts, &mut depth, 0.13, 0.01),
+            0.13
+        );
+        assert_eq!(parts, Vector::<f64, 2>::new(0.65, 0.65));
+    }
+
+    #[test]
+    fn normal_outer_current_is_refused() {
+        let mut l = layer(Profile::Constant { sigma_max: 1.0 });
+        l.velocity_out[0] = 0.5;
+        let layers = Layers {
+            layers: vec![l],
+            corners: CornerRule::Sum,
+            lo: Vector::<f64, 2>::zeros(),
+            hi: Vector::<f64, 2>::new(10.0, 10.0),
+            split: false,
+        };
+        assert!(layers
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("velocity_out"));
+    }
+}
