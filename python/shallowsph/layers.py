@@ -29,10 +29,12 @@ class AbsorbingLayer:
     width : float
         Width L of the layer [m]; rounded to a whole number of particle spacings. Two pulse
         (or wave) widths reflect well under 1 %; see docs/absorbing-layers.md.
-    profile : {"shifted_hyperbolic", "hyperbolic", "polynomial", "constant"}
-        sigma across the layer: ``c/(L - xi) - c/L`` (Modave et al. 2014; no parameter),
-        ``c/(L - xi)``, ``sigma_max (xi/L)^order``, or ``sigma_max``; c = sqrt(g A_out).
-    order : float, default 2
+    profile : {"polynomial", "shifted_hyperbolic", "hyperbolic", "constant"}
+        sigma across the layer: ``sigma_max (xi/L)^order``, ``c/(L - xi) - c/L`` (Modave et
+        al. 2014; no parameter), ``c/(L - xi)``, or ``sigma_max``; c = sqrt(g A_out). The
+        default, linear with sigma_max = 10 c/L, reflected least in the study
+        (docs/absorbing-layers.md).
+    order : float, default 1
         Exponent of the polynomial profile (1 = linear).
     sigma_max : float, optional
         Peak damping rate [1/s] of the polynomial and constant profiles; default
@@ -64,8 +66,8 @@ class AbsorbingLayer:
     def __init__(
         self,
         width: float,
-        profile: str = "shifted_hyperbolic",
-        order: float = 2.0,
+        profile: str = "polynomial",
+        order: float = 1.0,
         sigma_max: Optional[float] = None,
         damp: str = "both",
         depth_out: Optional[float] = None,

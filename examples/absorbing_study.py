@@ -1,0 +1,231 @@
+"""The absorbing-layer study behind docs/absorbing-layers.md and the layer defaults.
+
+Runs the paper's experiments and the parameter sweeps, writes docs/data/absorbing_study.json
+and the figures in docs/figures/. Every number in docs/absorbing-layers.md comes from here.
+
+    python examples/absorbing_study.py            # the whole study (about 10 min on 2 cores)
+    python examples/absorbing_study.py --quick    # a smoke run with coarse settings
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import pathlib
+import time
+
+import numpy as np
+
+import shallowsph as ss
+from shallowsph.experiments import paper_pulse_1d, plot_paper_pulse
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+FIGURES = ROOT / "docs" / "figures"
+DATA = ROOT / "docs" / "data"
+G, H = 9.81, 1.0
+C = math.sqrt(G * H)
+
+
+def pulse_1d(layer, *, dx=0.1, w=1.5, a=0.01, length=60.0, until=40.0, **options):
+    """Issue 3's 1D case: wall at x-, layer at x+, pulse at 3/4 X."""
+    scene = ss.Scene(lo=(0.0,), hi=(length,), dx=dx, depth=H,
+                     eta=lambda p: a * np.exp(-(((p[:, 0] - 0.75 * length) / w) ** 2)),
+                     boundaries={"x-": "wall", "x+": layer})
+    start = time.perf_counter()
+    r = ss.reflection(scene, until=until, every=0.2, **options)
+    return dict(R_A=r.amplitude, R_E=r.energy, energy_left=float(r.wave_energy[-1]),
+                layer_share=r.layer_share, seconds=time.perf_counter() - start)
+
+
+def pulse_2d(layer, *, dx=0.15, w=1.5, a=0.01, length=16.0, center=0.5, until=8.0,
+             corners="sum", result=False, **options):
+    """Issue 3's 2D case: a radial pulse in a square with a layer on every side. R_A is taken
+    after the wave has left (residual), R_A_all over the whole run."""
+    cx = center * length
+    cy = 0.5 * length
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(length, length), dx=dx, depth=H,
+                     eta=lambda p: a * np.exp(-((p[:, 0] - cx) ** 2 + (p[:, 1] - cy) ** 2) / w**2),
+                     boundaries={s: layer for s in ("x-", "x+", "y-", "y+")}, corners=corners)
+    far = math.hypot(max(center, 1 - center), 0.5) * length
+    gone = min((far + 2 * w) / C, 0.9 * until)
+    start = time.perf_counter()
+    r = ss.reflection(scene, until=until, every=0.25, window=(gone, until), **options)
+    out = dict(R_A=r.amplitude, R_A_all=float(np.max(np.abs(r.eta - r.eta_reference)) / r.incident),
+               R_E=r.energy, energy_left=float(r.wave_energy[-1]), layer_share=r.layer_share,
+               window=[gone, until], seconds=time.perf_counter() - start)
+    if result:
+        return out, r, scene
+    return out
+
+
+def layer(width, **kw):
+    return ss.AbsorbingLayer(width=width, **kw)
+
+
+def sigma_for(k, width):
+    return k * C / width
+
+
+def run(quick: bool):
+    FIGURES.mkdir(parents=True, exist_ok=True)
+    DATA.mkdir(parents=True, exist_ok=True)
+    w = 1.5
+    results = {"meta": {"g": G, "H": H, "c": C, "w": w, "quick": quick,
+                        "shallowsph": ss.__version__}}
+    dx1 = 0.2 if quick else 0.1
+    dx2 = 0.3 if quick else 0.15
+
+    # -- Fig. 1 / Fig. 2 of the seed -------------------------------------------------------
+    paper = paper_pulse_1d(dx=0.2 if quick else 0.1)
+    plot_paper_pulse(paper, str(FIGURES / "paper_fig1_fig2.png"))
+    results["paper"] = dict(reflection=paper.reflection, energy_left=paper.energy_left,
+                            budget=paper.volume_budget_error, particles=paper.particles)
+    print("paper", results["paper"], flush=True)
+
+    profiles = {
+        "shifted_hyperbolic": dict(profile="shifted_hyperbolic"),
+        "hyperbolic": dict(profile="hyperbolic"),
+        "linear k=10": dict(profile="polynomial", order=1, k=10),
+        "quadratic k=10": dict(profile="polynomial", order=2, k=10),
+        "quadratic k=30": dict(profile="polynomial", order=2, k=30),
+        "constant k=3": dict(profile="constant", k=3),
+    }
+
+    def make(width, spec, **extra):
+        spec = dict(spec)
+        k = spec.pop("k", None)
+        if k is not None:
+            spec["sigma_max"] = sigma_for(k, width)
+        spec.update(extra)
+        return layer(width, **spec)
+
+    # -- 1D: width x profile ---------------------------------------------------------------
+    widths = [0.5, 1, 2, 4]
+    table = {}
+    for name, spec in profiles.items():
+        for n in widths:
+            table[f"{name} | {n}w"] = pulse_1d(make(n * w, spec), dx=dx1)
+            print("1d", name, n, table[f"{name} | {n}w"]["R_A"], flush=True)
+    results["1d_width_profile"] = table
+
+    # -- 1D: sigma_max sweep against the continuum law -------------------------------------
+    sweep = {}
+    for order in (1, 2):
+        for k in (0.5, 1, 2, 3, 5, 10, 20, 50, 100, 1000):
+            lay = make(2 * w, dict(profile="polynomial", order=order, k=k))
+            out = pulse_1d(lay, dx=dx1)
+            out["continuum"] = lay.continuum_reflection()
+            sweep[f"order {order} | k={k}"] = out
+            print("sweep", order, k, out["R_A"], out["continuum"], flush=True)
+    results["1d_sigma_sweep"] = sweep
+
+    # -- 1D: damped fields, formulation, resolution ----------------------------------------
+    default = ss.AbsorbingLayer(2 * w)
+    results["1d_damp"] = {d: pulse_1d(make(2 * w, {}, damp=d), dx=dx1) for d in ("both", "velocity", "depth")}
+    results["1d_formulation"] = {
+        "continuity, difference": pulse_1d(default, dx=dx1, formulation="continuity", pressure="difference"),
+        "continuity, symmetric": pulse_1d(default, dx=dx1, formulation="continuity", pressure="symmetric"),
+        "summation (unsplit sink)": pulse_1d(make(2 * w, {}, split=False), dx=dx1, formulation="summation"),
+    }
+    results["1d_resolution"] = {
+        f"{name} | dx={dx}": pulse_1d(make(2 * w, spec), dx=dx)
+        for dx in ((0.2, 0.1) if quick else (0.2, 0.1, 0.05))
+        for name, spec in (("default", {}), ("shifted_hyperbolic", profiles["shifted_hyperbolic"]))
+    }
+    results["1d_amplitude"] = {
+        f"a/H={a}": pulse_1d(default, dx=dx1, a=a) for a in (0.001, 0.01, 0.05, 0.1)
+    }
+    print("1d done", flush=True)
+
+    # -- 2D: split vs unsplit, profiles, corners, oblique incidence, width ------------------
+    two = {}
+    for name in ("linear k=10", "shifted_hyperbolic", "quadratic k=10"):
+        for split in (True, False):
+            for center in (0.5, 0.3):
+                key = f"{name} | {'split' if split else 'unsplit'} | centre {center}"
+                two[key] = pulse_2d(make(2 * w, profiles[name], split=split), dx=dx2, center=center)
+                print("2d", key, two[key]["R_A"], flush=True)
+    for corners in ("sum", "max"):
+        key = f"linear k=10 | unsplit | corners {corners}"
+        two[key] = pulse_2d(make(2 * w, profiles["linear k=10"], split=False), dx=dx2, corners=corners)
+    for n in (1, 4):
+        key = f"linear k=10 | split | width {n}w"
+        two[key] = pulse_2d(make(n * w, profiles["linear k=10"]), dx=dx2)
+    results["2d"] = two
+    out, r, scene = pulse_2d(default, dx=dx2, result=True)
+    results["2d_default"] = out
+    plot_2d(r, scene)
+    plot_sweep(sweep)
+    plot_width(table)
+    (DATA / "absorbing_study.json").write_text(json.dumps(results, indent=1))
+    print("wrote", DATA / "absorbing_study.json")
+
+
+def plot_sweep(sweep):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), constrained_layout=True)
+    for order, color in ((1, "C0"), (2, "C1")):
+        rows = [(float(k.split("k=")[1]), v) for k, v in sweep.items() if k.startswith(f"order {order}")]
+        ks = [k for k, _ in rows]
+        ax.loglog(ks, [v["R_A"] for _, v in rows], "o-", color=color, label=f"SPH, order {order}")
+        ax.loglog(ks, [max(v["continuum"], 1e-12) for _, v in rows], "--", color=color,
+                  label=f"continuum exp(-2/c ∫σ), order {order}")
+    ax.set(xlabel="sigma_max L / c", ylabel="R_A", ylim=(1e-5, 2), title="1D, layer 2w: SPH against the continuum law")
+    ax.legend(fontsize=8)
+    fig.savefig(FIGURES / "sigma_sweep.png", dpi=110)
+    plt.close(fig)
+
+
+def plot_width(table):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2), constrained_layout=True)
+    names = sorted({k.split(" | ")[0] for k in table})
+    for name in names:
+        rows = [(float(k.split(" | ")[1][:-1]), v) for k, v in table.items() if k.startswith(name + " |")]
+        ax.semilogy([n for n, _ in rows], [v["R_A"] for _, v in rows], "o-", label=name)
+    ax.set(xlabel="layer width / pulse width w", ylabel="R_A", title="1D reflection against layer width")
+    ax.axhline(0.01, color="k", lw=0.6, ls=":")
+    ax.legend(fontsize=8)
+    fig.savefig(FIGURES / "width_profile.png", dpi=110)
+    plt.close(fig)
+
+
+def plot_2d(r, scene):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    n = scene.counts[0]
+    picks = [0, len(r.t) // 4, len(r.t) // 2, len(r.t) - 1]
+    fig, axes = plt.subplots(2, 4, figsize=(14, 6.6), constrained_layout=True)
+    extent = (scene.lo[0], scene.hi[0], scene.lo[1], scene.hi[1])
+    for col, k in enumerate(picks):
+        eta = r.eta[k].reshape(n, n)
+        res = (r.eta[k] - r.eta_reference[k]).reshape(n, n)
+        lim = max(np.max(np.abs(eta)), 1e-12)
+        a = axes[0, col].imshow(eta, origin="lower", extent=extent, cmap="RdBu_r", vmin=-lim, vmax=lim)
+        axes[0, col].set_title(f"eta, t = {r.t[k]:.2f} s")
+        fig.colorbar(a, ax=axes[0, col], shrink=0.8)
+        lim = max(np.max(np.abs(res)), 1e-12)
+        b = axes[1, col].imshow(res, origin="lower", extent=extent, cmap="PuOr", vmin=-lim, vmax=lim)
+        axes[1, col].set_title(f"eta - eta_infinity (max {lim / r.incident:.2%} of incident)")
+        fig.colorbar(b, ax=axes[1, col], shrink=0.8)
+    fig.suptitle("2D radial pulse, default layers 2w on all sides (split form)")
+    fig.savefig(FIGURES / "pulse_2d.png", dpi=100)
+    plt.close(fig)
+
+
+if __name__ == "__main__":
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--quick", action="store_true", help="coarse smoke run")
+    run(parser.parse_args().quick)
