@@ -208,6 +208,35 @@ class Scene:
         scene.depth = float(np.median(depth))
         return scene
 
+    @classmethod
+    def from_toml(cls, source) -> "Scene":
+        """The scene of a TOML scene file (a path or the TOML text); see
+        :mod:`shallowsph.scenefile` for the schema.
+
+        Raises
+        ------
+        shallowsph.scenefile.SceneFileError
+            If the text is not TOML or breaks the schema; the message names the key.
+        """
+        from .scenefile import scene_from_toml
+
+        return scene_from_toml(source)
+
+    def to_toml(self, path=None) -> str:
+        """The scene as scene-file TOML text, also written to ``path`` if given.
+
+        Only scenes whose fields are numbers or shapes (:func:`shallowsph.shape`) can be
+        written; a Python function (a lambda) raises
+        :class:`~shallowsph.scenefile.SceneFileError`.
+        """
+        from .scenefile import dumps
+
+        text = dumps(self)
+        if path is not None:
+            with open(path, "w", encoding="utf-8") as f:
+                f.write(text)
+        return text
+
     @staticmethod
     def _corner(name: str, value) -> tuple:
         try:
