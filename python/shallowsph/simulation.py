@@ -179,11 +179,54 @@ class Simulation:
         self.initial_diagnostics = self.diagnostics()
 
     # -- running ---------------------------------------------------------------------------
-    def run(self, until: float) -> None:
-        """Advances to exactly ``t = until`` [s].
+    def run(
+        self,
+        until: float,
+        *,
+        every: Optional[float] = None,
+        output=None,
+        callback=None,
+        gauges=None,
+        progress: Optional[bool] = None,
+    ) -> None:
+        """Advances to exactly ``t = until`` [s], optionally recording the run.
 
         The GIL is released while computing; Ctrl-C raises KeyboardInterrupt between chunks of
         about 0.1 s and leaves the simulation at a consistent earlier time.
+
+        Parameters
+        ----------
+        until : float
+            End time [s], >= :attr:`time`.
+        every : float, optional
+            Snapshot interval [s]: the run stops on the times ``k * every`` to write a
+            snapshot to ``output`` and call ``callback``. Without it, snapshots are taken at
+            the start and at ``until`` only.
+        output : str or PathLike, optional
+            NetCDF file to write at the end (through xarray, CF conventions): particle
+            snapshots, the domain totals, the ``gauges`` series and the scene as an
+            attribute; see :mod:`shallowsph.io`. Also written, up to where it stopped, if
+            the run is interrupted or diverges.
+        callback : callable, optional
+            ``callback(sim)`` at each snapshot time, for in-process recording.
+        gauges : Gauges or list of Gauges, optional
+            Recorded every step or every ``Gauges.every``; see :class:`~shallowsph.Gauges`.
+        progress : bool, optional
+            A progress bar (tqdm) over simulated time with steps per second. Default: shown
+            on runs longer than a couple of seconds when standard error is a terminal and
+            ``CI`` is not set; ``False`` never, ``True`` always.
+
+        Examples
+        --------
+        >>> import shallowsph as ss
+        >>> scene = ss.Scene(lo=(0.0,), hi=(20.0,), dx=0.2,
+        ...                  eta=ss.shape("gaussian", center=[10.0], width=1.0, amplitude=0.01))
+        >>> sim = ss.Simulation(scene)
+        >>> g = ss.Gauges([[5.0], [15.0]], every=0.1)
+        >>> frames = []
+        >>> sim.run(until=1.0, every=0.5, gauges=g, callback=lambda s: frames.append(s.time))
+        >>> frames, g.eta.shape
+        ([0.0, 0.5, 1.0], (11, 2))
         """
         if isinstance(until, bool) or not isinstance(until, (int, float, np.integer, np.floating)):
             raise TypeError(f"`until` must be a number, got {type(until).__name__}")
@@ -192,7 +235,14 @@ class Simulation:
             raise ValueError(
                 f"`until` must be a finite time >= the current time {self.time} s, got {until}"
             )
-        self._sim.advance(until)
+        if (every is None and output is None and callback is None and gauges is None
+                and progress is False):
+            self._sim.advance(until)
+            return
+        from .io import drive
+
+        drive(self, until, every=every, output=output, callback=callback, gauges=gauges,
+              progress=progress)
 
     @property
     def time(self) -> float:
