@@ -4,7 +4,11 @@ The main objects:
 
 - :class:`Scene`: the physical domain, still-water depth, initial state and boundaries;
 - :class:`Simulation`: runs a scene (``run(until=...)``) and returns NumPy arrays;
-- :mod:`shallowsph.analysis`: exact solutions (d'Alembert, Stoker) to compare against.
+- :class:`Gauges`: wave-gauge time series at fixed points (``sim.run(..., gauges=g)``);
+- :func:`sweep`: a parameter grid on any executor or a dask.distributed Client;
+- :mod:`shallowsph.analysis`: exact solutions (d'Alembert, Stoker) to compare against;
+- :mod:`shallowsph.scenefile`, :mod:`shallowsph.io`, :mod:`shallowsph.plot`: TOML scene
+  files, NetCDF run files, figures.
 """
 
 from ._core import ShallowSphError, SimulationDiverged, __version__
@@ -12,6 +16,9 @@ from .layers import AbsorbingLayer
 from .scene import Scene
 from .simulation import Simulation
 from .reflection import Reflection, reflection, infinity_scene
+from .gauges import Gauges
+from .scenefile import SceneFileError, shape
+from .sweep import sweep
 from . import analysis
 
 __all__ = [
@@ -21,8 +28,21 @@ __all__ = [
     "Reflection",
     "reflection",
     "infinity_scene",
+    "Gauges",
+    "shape",
+    "sweep",
+    "SceneFileError",
     "ShallowSphError",
     "SimulationDiverged",
     "analysis",
     "__version__",
 ]
+
+
+def __getattr__(name):
+    # Submodules with optional dependencies load on first use: ss.plot, ss.io, ...
+    if name in ("plot", "io", "scenefile", "progress", "experiments"):
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
+    raise AttributeError(f"module 'shallowsph' has no attribute {name!r}")
