@@ -266,6 +266,7 @@ class Recorder:
         if self.times and t <= self.times[-1]:
             return
         p = sim.particles()
+        p.pop("alpha", None)  # not written
         d = sim.diagnostics()
         still = sim.scene.still_depth(np.asarray(p["position"], dtype=np.float64))
         p["eta"] = (p["depth"] - still).astype(p["depth"].dtype)

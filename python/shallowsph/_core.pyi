@@ -1,0 +1,123 @@
+"""Type stubs of the compiled module ``shallowsph._core`` (rust/python/src).
+
+The Python API (:class:`shallowsph.Simulation`) wraps :class:`CoreSimulation`; the arrays
+are NumPy arrays in the simulation's precision (float64 or float32).
+"""
+
+from typing import Any, Optional, Sequence, TypedDict
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+class ShallowSphError(Exception):
+    """Base class of every exception shallowsph raises of its own."""
+
+class SimulationDiverged(ShallowSphError):
+    """The state became non-finite or a depth non-positive during a run."""
+
+class _Options(TypedDict):
+    kernel: str
+    smoothing: float
+    cfl: float
+    gravity: float
+    formulation: str
+    pressure: str
+    viscosity: str
+    alpha: float
+    switch: Optional[str]
+    alpha_min: float
+    alpha_max: float
+    switch_decay: float
+    threads: Optional[int]
+
+class _LayerSpec(TypedDict):
+    axis: int
+    high: bool
+    inner: float
+    width: float
+    profile: str
+    order: float
+    sigma_max: float
+    c: float
+    depth_out: float
+    velocity_out: list[float]
+    damp: str
+
+# (layer specs, corner rule "sum" | "max", physical lo, physical hi, split form)
+_Absorbing = Optional[tuple[Sequence[_LayerSpec], str, Sequence[float], Sequence[float], bool]]
+
+class _Particles(TypedDict):
+    position: npt.NDArray[np.floating]  # (N, dim) [m]
+    velocity: npt.NDArray[np.floating]  # (N, dim) [m/s]
+    depth: npt.NDArray[np.floating]  # (N,) [m]
+    volume: npt.NDArray[np.floating]  # (N,) water volume [m^(dim+1)]
+    smoothing_length: npt.NDArray[np.floating]  # (N,) [m]
+    alpha: npt.NDArray[np.floating]  # (N,) viscosity coefficient
+    in_layer: npt.NDArray[np.bool_]  # (N,)
+
+class _Diagnostics(TypedDict):
+    volume: float
+    momentum: npt.NDArray[np.float64]  # (dim,)
+    kinetic: float
+    potential: float
+    volume_sink: float
+    volume_exchanged: float
+
+class CoreSimulation:
+    """The compiled simulation; :class:`shallowsph.Simulation` wraps it."""
+
+    def __init__(
+        self,
+        lo: Sequence[float],
+        hi: Sequence[float],
+        sides: Sequence[tuple[str, str]],
+        position: npt.NDArray[np.float64],
+        velocity: npt.NDArray[np.float64],
+        depth: npt.NDArray[np.float64],
+        area: npt.NDArray[np.float64],
+        precision: str,
+        options: _Options,
+        absorbing: _Absorbing = None,
+    ) -> None:
+        """Builds a simulation; ``sides`` lists (name, "wall" | "periodic") for x-, x+, y-,
+        y+ in that order. Raises ValueError for bad arguments."""
+    @staticmethod
+    def restore(
+        lo: Sequence[float],
+        hi: Sequence[float],
+        sides: Sequence[tuple[str, str]],
+        precision: str,
+        options: _Options,
+        absorbing: _Absorbing,
+        data: dict[str, Any],
+    ) -> "CoreSimulation":
+        """Resumes a run from a :meth:`checkpoint` dict."""
+    def checkpoint(self) -> dict[str, Any]:
+        """The full state to resume from (arrays in the simulation's precision)."""
+    def advance(self, until: float) -> None:
+        """Advances to exactly ``until`` [s], with the GIL released; checks for Ctrl-C
+        (KeyboardInterrupt) about every 0.1 s. Raises SimulationDiverged."""
+    @property
+    def time(self) -> float:
+        """Simulated time [s]."""
+    @property
+    def steps(self) -> int:
+        """Steps taken."""
+    @property
+    def next_dt(self) -> float:
+        """The next time step [s]."""
+    @property
+    def dim(self) -> int:
+        """Spatial dimension (1 or 2)."""
+    def __len__(self) -> int:
+        """Number of particles."""
+    def particles(self) -> _Particles:
+        """Particle arrays (new arrays, in the order the particles were given)."""
+    def interpolate(
+        self, points: npt.NDArray[np.float64]
+    ) -> tuple[npt.NDArray[np.floating], npt.NDArray[np.floating]]:
+        """Depth (M,) [m] and velocity (M, dim) [m/s] interpolated at ``points`` (M, dim)."""
+    def diagnostics(self) -> _Diagnostics:
+        """Totals: volume, momentum (dim,), kinetic and potential energy, layer budgets."""
