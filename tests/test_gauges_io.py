@@ -205,6 +205,7 @@ def test_a_terminal_gets_a_bar_with_time_and_steps_per_second(monkeypatch):
     monkeypatch.delenv("SHALLOWSPH_PROGRESS", raising=False)
     monkeypatch.setattr(progress, "DELAY", 0.0)
     monkeypatch.setattr(progress, "MININTERVAL", 0.0)
+    monkeypatch.setattr(progress, "AUTO_MIN_WORK", 0.0)
     terminal = FakeTerminal()
     monkeypatch.setattr("sys.stderr", terminal)
     scene = pulse_scene()
@@ -219,9 +220,25 @@ def test_a_terminal_gets_a_bar_with_time_and_steps_per_second(monkeypatch):
     assert np.allclose(sim.particles()["depth"], plain.particles()["depth"], rtol=0, atol=1e-12)
 
 
+def test_short_runs_in_a_terminal_run_in_one_call(monkeypatch):
+    """A run too short to need a bar is the plain run, bit for bit."""
+    monkeypatch.delenv("CI", raising=False)
+    monkeypatch.delenv("SHALLOWSPH_PROGRESS", raising=False)
+    monkeypatch.setattr(progress, "DELAY", 0.0)
+    terminal = FakeTerminal()
+    monkeypatch.setattr("sys.stderr", terminal)
+    scene = pulse_scene()
+    plain, auto = ss.Simulation(scene), ss.Simulation(scene)
+    plain.run(until=1.0, progress=False)
+    auto.run(until=1.0)
+    assert terminal.getvalue() == ""
+    assert np.array_equal(plain.particles()["depth"], auto.particles()["depth"])
+
+
 def test_no_bar_in_ci_even_on_a_terminal(monkeypatch):
     monkeypatch.setenv("CI", "true")
     monkeypatch.setattr(progress, "DELAY", 0.0)
+    monkeypatch.setattr(progress, "AUTO_MIN_WORK", 0.0)
     terminal = FakeTerminal()
     monkeypatch.setattr("sys.stderr", terminal)
     ss.Simulation(pulse_scene()).run(until=0.5)

@@ -13,6 +13,9 @@ __all__ = ["enabled", "RunProgress", "DELAY"]
 DELAY = 2.0
 #: Seconds between redraws.
 MININTERVAL = 0.25
+#: With ``progress=None``, runs estimated below this many particle-steps (a couple of
+#: seconds) get no bar and run in one call to the core, as without a terminal.
+AUTO_MIN_WORK = 1e7
 
 
 def enabled(progress: Optional[bool] = None, stream=None) -> bool:
@@ -59,6 +62,9 @@ class RunProgress:
                  delay: Optional[float] = None, desc: str = "shallowsph"):
         self.active = enabled(progress)
         self._bar = None
+        if self.active and progress is None:
+            steps = (until - sim.time) / max(sim._sim.next_dt, 1e-300)
+            self.active = len(sim) * steps >= AUTO_MIN_WORK
         if not self.active:
             return
         try:
