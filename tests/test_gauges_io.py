@@ -243,3 +243,22 @@ def test_no_bar_in_ci_even_on_a_terminal(monkeypatch):
     monkeypatch.setattr("sys.stderr", terminal)
     ss.Simulation(pulse_scene()).run(until=0.5)
     assert terminal.getvalue() == ""
+
+
+def test_figures_draw_run_files(tmp_path):
+    matplotlib = pytest.importorskip("matplotlib")
+    matplotlib.use("Agg")
+    sim = ss.Simulation(pulse_scene(layer=True))
+    path = tmp_path / "run.nc"
+    sim.run(until=1.0, every=0.25, output=path, gauges=ss.Gauges([[25.0], [30.0]], every=0.1))
+    ax = ss.plot.profiles(path)
+    assert len(ax.lines) == 5  # one profile per snapshot
+    assert [t.get_text() for t in ax.texts][-1] == "t = 1 s"
+    with xr.open_dataset(path) as ds:
+        ax = ss.plot.gauge_series(ds, variable="u")
+        assert len(ax.lines) == 2
+        assert np.array_equal(ax.lines[0].get_ydata(), ds["gauge_u"].values[:, 0])
+        with pytest.raises(ValueError, match="2D"):
+            ss.plot.surface(ds)
+    ss.plot.save(ax, tmp_path / "g.png")
+    assert (tmp_path / "g.png").read_bytes()[:4] == b"\x89PNG"
