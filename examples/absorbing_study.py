@@ -159,7 +159,42 @@ def run(quick: bool):
     plot_sweep(sweep)
     plot_width(table)
     (DATA / "absorbing_study.json").write_text(json.dumps(results, indent=1))
-    print("wrote", DATA / "absorbing_study.json")
+    (ROOT / "docs" / "absorbing-tables.md").write_text(tables(results))
+    print("wrote", DATA / "absorbing_study.json", "and docs/absorbing-tables.md")
+
+
+def tables(results) -> str:
+    """Every measured row as markdown tables (docs/absorbing-tables.md)."""
+    out = ["# Absorbing-layer study: all measured rows", "",
+           "Written by `python examples/absorbing_study.py` from docs/data/absorbing_study.json. "
+           "R_A: largest |eta_layer - eta_infinity| in the physical domain over the incident "
+           "amplitude; R_E: energy of that difference over the initial wave energy; energy left: "
+           "wave energy in the domain at the end over its initial value; layer share: fraction "
+           "of the particles in the layers (the layer's cost).", ""]
+    p = results["paper"]
+    out += ["## The paper's experiment (Fig. 1 / Fig. 2)", "",
+            f"Reflection {100 * p['reflection']:.3f} % of the incident amplitude, energy left "
+            f"{p['energy_left']:.1e}, water budget error {p['budget']:.1e}, particles {p['particles']}.", ""]
+    sections = [("1D: profile and width", "1d_width_profile"), ("1D: sigma_max", "1d_sigma_sweep"),
+                ("1D: damped fields", "1d_damp"), ("1D: formulation", "1d_formulation"),
+                ("1D: resolution", "1d_resolution"), ("1D: amplitude (nonlinearity)", "1d_amplitude"),
+                ("2D: radial pulse in a square, layers on all sides", "2d")]
+    for title, key in sections:
+        rows = results[key]
+        extra = "continuum" if key == "1d_sigma_sweep" else ("R_A_all" if key == "2d" else None)
+        head = "| case | R_A | R_E | energy left | layer share |" + (f" {extra} |" if extra else "")
+        out += [f"## {title}", "", head, "|" + "---|" * (head.count("|") - 1)]
+        for name, r in rows.items():
+            line = (f"| {name} | {r['R_A']:.2e} | {r['R_E']:.1e} | {r['energy_left']:.1e} | "
+                    f"{r['layer_share']:.2f} |")
+            if extra:
+                line += f" {r[extra]:.2e} |"
+            out.append(line)
+        out.append("")
+    d = results["2d_default"]
+    out += ["## 2D default", "", f"R_A after the wave left {d['R_A']:.2e}, over the whole run "
+            f"{d['R_A_all']:.2e}, R_E {d['R_E']:.1e}, layer share {d['layer_share']:.2f}.", ""]
+    return "\n".join(out)
 
 
 def plot_sweep(sweep):

@@ -12,6 +12,7 @@ The main objects:
 """
 
 from ._core import ShallowSphError, SimulationDiverged, __version__
+from .checkpoint import CheckpointError
 from .layers import AbsorbingLayer
 from .scene import Scene
 from .simulation import Simulation
@@ -33,6 +34,7 @@ __all__ = [
     "sweep",
     "SceneFileError",
     "ShallowSphError",
+    "CheckpointError",
     "SimulationDiverged",
     "analysis",
     "__version__",

@@ -54,6 +54,12 @@ class AbsorbingLayer:
         along the layer is not touched. Matched at every angle of incidence in the continuum;
         the unsplit sponge (``False``) damps all of A and v and is matched only at normal
         incidence. Identical in 1D. All layers of a scene share one choice.
+    tangential : float, default 0.05
+        Split form only: the fraction of sigma that also damps the other axes' depth parts and
+        velocity components. 0 is Berenger's split layer, which absorbs best (2D residual
+        0.08 %) but is only weakly well-posed: its undamped tangential parts grew noise
+        400-fold between t = 25 and 100 s in 2D. 1 is the unsplit sponge (17 %). The default
+        stays bounded in 150 s runs and leaves 2 % (docs/absorbing-layers.md).
 
     References
     ----------
@@ -73,6 +79,7 @@ class AbsorbingLayer:
         depth_out: Optional[float] = None,
         velocity_out: Optional[Sequence[float]] = None,
         split: bool = True,
+        tangential: float = 0.05,
     ):
         self.width = _positive("width", width)
         if profile not in PROFILES:
@@ -92,6 +99,9 @@ class AbsorbingLayer:
         if not isinstance(split, bool):
             raise TypeError(f"`split` must be True or False, got {split!r}")
         self.split = split
+        self.tangential = _non_negative("tangential", tangential)
+        if self.tangential > 1.0:
+            raise ValueError(f"`tangential` must be in [0, 1], got {tangential}")
 
     def sigma(self, xi, gravity: float = 9.81, depth_out: float = 1.0):
         """sigma(xi) [1/s] at distances ``xi`` into the layer [m] (array or float)."""
@@ -129,7 +139,7 @@ class AbsorbingLayer:
         return (
             f"AbsorbingLayer(width={self.width}, profile={self.profile!r}, order={self.order}, "
             f"sigma_max={self.sigma_max}, damp={self.damp!r}, depth_out={self.depth_out}, "
-            f"velocity_out={self.velocity_out}, split={self.split})"
+            f"velocity_out={self.velocity_out}, split={self.split}, tangential={self.tangential})"
         )
 
     def __eq__(self, other) -> bool:

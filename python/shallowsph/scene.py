@@ -116,9 +116,10 @@ class Scene:
         self.eta = eta
         self.velocity = velocity
         self.boundaries = self._boundaries(boundaries)
-        if len({layer.split for layer in self.layers.values()}) > 1:
+        if len({(layer.split, layer.tangential) for layer in self.layers.values()}) > 1:
             raise ValueError(
-                "`boundaries`: all absorbing layers of a scene must share one `split` setting"
+                "`boundaries`: all absorbing layers of a scene must share one `split` and "
+                "`tangential` setting"
             )
         if corners not in ("sum", "max"):
             raise ValueError(f"`corners` must be 'sum' or 'max', got {corners!r}")
@@ -393,7 +394,7 @@ class Scene:
             resized = AbsorbingLayer(width, profile=layer.profile, order=layer.order,
                                      sigma_max=layer.sigma_max, damp=layer.damp,
                                      depth_out=depth_out, velocity_out=layer.velocity_out,
-                                     split=layer.split)
+                                     split=layer.split, tangential=layer.tangential)
             velocity_out = layer.velocity_out or (0.0,) * self.dim
             if len(velocity_out) != self.dim:
                 raise ValueError(

@@ -19,6 +19,9 @@ PRESSURES = ("auto", "symmetric", "difference")
 VISCOSITIES = ("monaghan", "lax_friedrichs", "none")
 SWITCHES = ("morris_monaghan", None)
 PRECISIONS = ("float64", "float32")
+#: Switch floor for the difference pressure form, which needs a little dissipation to stay
+#: stable over long runs (docs/absorbing-layers.md, "Stability").
+DIFFERENCE_ALPHA_MIN = 0.02
 
 
 def _choice(name: str, value, allowed) -> object:
@@ -70,8 +73,12 @@ class Simulation:
     switch : {"morris_monaghan", None}
         Per-particle viscosity switch (Morris & Monaghan 1997): alpha decays to ``alpha_min``
         in smooth flow and rises to ``alpha_max`` in bores. ``None`` keeps ``alpha`` constant.
-    alpha_min, alpha_max : float, default 0.0 and 1.0
-        Range of the switch.
+    alpha_min, alpha_max : float, default auto and 1.0
+        Range of the switch. ``alpha_min`` defaults to 0 (smooth waves undamped), except with
+        the difference pressure form (the default with absorbing layers), where 0.02: that form
+        does not conserve energy, and without a dissipation floor grid-scale noise grows
+        (measured: wave energy x39 after 120 s in a 1D box; bounded with 0.02). See
+        docs/absorbing-layers.md.
     switch_decay : float, default 0.2
         Decay constant l of the switch, tau = h / (l c).
     precision : {"float64", "float32"}
@@ -101,7 +108,7 @@ class Simulation:
         viscosity: str = "monaghan",
         alpha: float = 1.0,
         switch: Optional[str] = "morris_monaghan",
-        alpha_min: float = 0.0,
+        alpha_min: Optional[float] = None,
         alpha_max: float = 1.0,
         switch_decay: float = 0.2,
         precision: str = "float64",
@@ -117,9 +124,10 @@ class Simulation:
         smoothing = _number("smoothing", smoothing, low=0.8, high=4.0, low_open=False)
         cfl = _number("cfl", cfl, low=0.0, high=1.0)
         alpha = _number("alpha", alpha, low=0.0, low_open=False)
-        alpha_min = _number("alpha_min", alpha_min, low=0.0, low_open=False)
+        if alpha_min is not None:
+            alpha_min = _number("alpha_min", alpha_min, low=0.0, low_open=False)
         alpha_max = _number("alpha_max", alpha_max, low=0.0, low_open=False)
-        if alpha_min > alpha_max:
+        if alpha_min is not None and alpha_min > alpha_max:
             raise ValueError(f"`alpha_min` ({alpha_min}) must not exceed `alpha_max` ({alpha_max})")
         switch_decay = _number("switch_decay", switch_decay, low=0.0)
         if threads is not None:
@@ -135,7 +143,17 @@ class Simulation:
             formulation = "continuity" if layered else "summation"
         if pressure == "auto":
             pressure = "difference" if layered else "symmetric"
+        if alpha_min is None:
+            alpha_min = DIFFERENCE_ALPHA_MIN if (formulation, pressure) == ("continuity", "difference") else 0.0
+            alpha_min = min(alpha_min, alpha_max)
         self.scene = scene
+        #: The keyword arguments as given, for re-creating the run (checkpoints, sweeps).
+        self.user_options = dict(
+            kernel=kernel, smoothing=smoothing, threads=threads, cfl=cfl,
+            formulation=formulation, pressure=pressure, viscosity=viscosity, alpha=alpha,
+            switch=switch, alpha_min=alpha_min, alpha_max=alpha_max, switch_decay=switch_decay,
+            precision=precision,
+        )
         self.options = dict(
             kernel=kernel,
             smoothing=smoothing,
@@ -160,9 +178,12 @@ class Simulation:
         ]
         absorbing = None
         if layered:
-            split = next(iter(scene.layers.values())).split
-            absorbing = (scene.layer_specs(), scene.corners, list(scene.lo), list(scene.hi), split)
+            first = next(iter(scene.layers.values()))
+            absorbing = (scene.layer_specs(), scene.corners, list(scene.lo), list(scene.hi),
+                         first.split, first.tangential)
         self._still_depth = scene.still_depth(state["position"])
+        self._core_args = dict(lo=list(scene.box_lo), hi=list(scene.box_hi), sides=sides,
+                               absorbing=absorbing)
         self._sim = _core.CoreSimulation(
             list(scene.box_lo),
             list(scene.box_hi),
@@ -261,6 +282,37 @@ class Simulation:
 
     def __len__(self) -> int:
         return len(self._sim)
+
+    # -- checkpoints -----------------------------------------------------------------------
+    def save(self, path) -> None:
+        """Writes a checkpoint to ``path`` (atomically: temporary file, then rename).
+
+        The file (NumPy ``.npz`` with versioned JSON metadata) holds the whole state, rates
+        included, so :meth:`load` continues bitwise identically to a run that never stopped.
+        """
+        from . import checkpoint
+
+        checkpoint.save(self, path)
+
+    @classmethod
+    def load(cls, path, scene: Optional[Scene] = None) -> "Simulation":
+        """Resumes a simulation saved by :meth:`save`.
+
+        Parameters
+        ----------
+        path : str or path-like
+        scene : Scene, optional
+            The scene, if its still-water depth was a Python function (a checkpoint stores
+            the domain, boundaries and layers, not functions).
+
+        Raises
+        ------
+        shallowsph.CheckpointError
+            If the file is missing, truncated, corrupt, or of another format version.
+        """
+        from . import checkpoint
+
+        return checkpoint.load(cls, path, scene)
 
     # -- results ---------------------------------------------------------------------------
     def particles(self) -> dict:

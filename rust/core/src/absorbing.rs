@@ -116,6 +116,11 @@ pub struct Layers<R: Real, const D: usize> {
     /// component a and the part of the depth fed by d(v_a)/d(x_a). Matched at every angle of
     /// incidence in the continuum; the unsplit sponge is matched only at normal incidence.
     pub split: bool,
+    /// Split form only: the fraction beta of a layer's sigma that also damps the other axes'
+    /// depth parts and velocity components. 0 is Berenger's split layer, which is only weakly
+    /// well-posed (in 2D its tangential parts slowly grow noise); 1 is the unsplit sponge with
+    /// summed corners.
+    pub tangential: R,
 }
 
 /// The sink at one point: combined sigma and the dominant layer's outer state.
@@ -189,6 +194,12 @@ impl<R: Real, const D: usize> Layers<R, D> {
         (0..D).all(|a| x[a] >= self.lo[a] && x[a] <= self.hi[a])
     }
 
+    /// Whether `x` is in a layer or within `margin` of one.
+    #[inline(always)]
+    pub fn near(&self, x: &Vector<R, D>, margin: R) -> bool {
+        self.layers.iter().any(|l| l.depth_into(x) > -margin)
+    }
+
     /// The sink at `x`, or `None` outside every layer.
     #[inline]
     pub fn sink(&self, x: &Vector<R, D>) -> Option<Sink<R, D>> {
@@ -219,87 +230,110 @@ impl<R: Real, const D: usize> Layers<R, D> {
         out
     }
 
-    /// Per-axis sigma at `x` for the split form, and which layer sets each axis' outer state.
+    /// Per-axis sigma at `x` for the split form (with the `tangential` share of the other
+    /// axes' sigma), and which layer sets each axis' outer state.
     #[inline]
     pub fn sigma_axes(&self, x: &Vector<R, D>) -> ([R; D], [usize; D]) {
-        let mut sigma = [R::zero(); D];
+        self.sigma_axes_with(x, self.tangential)
+    }
+
+    /// [`Layers::sigma_axes`] with a given tangential share.
+    #[inline]
+    pub fn sigma_axes_with(&self, x: &Vector<R, D>, tangential: R) -> ([R; D], [usize; D]) {
+        let mut own = [R::zero(); D];
         let mut layer = [usize::MAX; D];
         for (k, l) in self.layers.iter().enumerate() {
             let xi = l.depth_into(x);
             if xi > R::zero() {
-                sigma[l.axis] += l.profile.sigma(xi, l.width);
+                own[l.axis] += l.profile.sigma(xi, l.width);
                 layer[l.axis] = k;
             }
         }
-        (sigma, layer)
+        if D == 1 || tangential == R::zero() {
+            return (own, layer);
+        }
+        let mut sigma = own;
+        let mut outer = layer;
+        for b in 0..D {
+            let mut strongest = R::zero();
+            for a in 0..D {
+                if a != b && layer[a] != usize::MAX {
+                    sigma[b] += tangential * own[a];
+                    if layer[b] == usize::MAX && own[a] > strongest {
+                        strongest = own[a];
+                        outer[b] = layer[a];
+                    }
+                }
+            }
+        }
+        (sigma, outer)
     }
 
-    /// Split-form sink for `dt` on one particle with depth parts `parts` (summing to the
-    /// depth); returns the new water volume. Outside the layers the parts are rebalanced to
-    /// A/D each, which changes nothing there (only their sum enters the dynamics) and lets a
-    /// particle enter a layer with a balanced split.
+    /// The depth sink over `dt` on one particle, integrated exactly; returns its new water
+    /// volume (the particle keeps its area, so its volume follows its depth). With split
+    /// layers `parts` are its depth parts (summing to the depth): each part relaxes with its
+    /// own axis' sigma. Outside every layer the parts are rebalanced to A/D, which changes
+    /// nothing there (only their sum enters the dynamics) and lets a particle enter a layer
+    /// with a balanced split.
     #[inline]
-    pub fn apply_split(
+    pub fn apply_depth(
         &self,
         x: &Vector<R, D>,
-        v: &mut Vector<R, D>,
-        parts: &mut Vector<R, D>,
         depth: &mut R,
+        parts: Option<&mut Vector<R, D>>,
         mass: R,
         dt: R,
     ) -> R {
-        let (sigma, layer) = self.sigma_axes(x);
-        let share = R::one() / R::of(D as f64);
-        if layer.iter().all(|&k| k == usize::MAX) {
-            *parts = Vector::from_element(*depth * share);
-            return mass;
-        }
-        for a in 0..D {
-            if layer[a] == usize::MAX {
-                continue;
+        let new_depth = match parts {
+            Some(q) => {
+                let (sigma, layer) = self.sigma_axes(x);
+                let share = R::one() / R::of(D as f64);
+                if layer.iter().all(|&k| k == usize::MAX) {
+                    *q = Vector::from_element(*depth * share);
+                    return mass;
+                }
+                for a in 0..D {
+                    if layer[a] != usize::MAX && self.layers[layer[a]].damp_depth {
+                        let target = self.layers[layer[a]].depth_out * share;
+                        q[a] = target + (q[a] - target) * (-sigma[a] * dt).exp();
+                    }
+                }
+                q.sum()
             }
-            let l = &self.layers[layer[a]];
-            let decay = (-sigma[a] * dt).exp();
-            if l.damp_velocity {
-                v[a] = l.velocity_out[a] + (v[a] - l.velocity_out[a]) * decay;
+            None => {
+                let Some(sink) = self.sink(x) else {
+                    return mass;
+                };
+                let l = &self.layers[sink.layer];
+                if !l.damp_depth {
+                    return mass;
+                }
+                l.depth_out + (*depth - l.depth_out) * (-sink.sigma * dt).exp()
             }
-            if l.damp_depth {
-                let target = l.depth_out * share;
-                parts[a] = target + (parts[a] - target) * decay;
-            }
-        }
-        let new_depth = parts.sum();
+        };
         let new_mass = mass * (new_depth / *depth);
         *depth = new_depth;
         new_mass
     }
 
-    /// Applies the sink for `dt` to one particle, exactly: returns the new water volume.
+    /// The velocity sink over `dt` on one particle, integrated exactly: the split form damps
+    /// each component with its own axis' sigma, the unsplit form the whole vector.
     #[inline]
-    pub fn apply(
-        &self,
-        x: &Vector<R, D>,
-        v: &mut Vector<R, D>,
-        depth: &mut R,
-        mass: R,
-        dt: R,
-    ) -> R {
-        let Some(sink) = self.sink(x) else {
-            return mass;
-        };
-        let l = &self.layers[sink.layer];
-        let decay = (-sink.sigma * dt).exp();
-        if l.damp_velocity {
-            *v = l.velocity_out + (*v - l.velocity_out) * decay;
+    pub fn apply_velocity(&self, x: &Vector<R, D>, v: &mut Vector<R, D>, dt: R) {
+        if self.split {
+            let (sigma, layer) = self.sigma_axes(x);
+            for a in 0..D {
+                if layer[a] != usize::MAX && self.layers[layer[a]].damp_velocity {
+                    let out = self.layers[layer[a]].velocity_out[a];
+                    v[a] = out + (v[a] - out) * (-sigma[a] * dt).exp();
+                }
+            }
+        } else if let Some(sink) = self.sink(x) {
+            let l = &self.layers[sink.layer];
+            if l.damp_velocity {
+                *v = l.velocity_out + (*v - l.velocity_out) * (-sink.sigma * dt).exp();
+            }
         }
-        if l.damp_depth {
-            let new_depth = l.depth_out + (*depth - l.depth_out) * decay;
-            // The particle keeps its area: its water volume follows its depth.
-            let new_mass = mass * (new_depth / *depth);
-            *depth = new_depth;
-            return new_mass;
-        }
-        mass
     }
 }
 
@@ -348,18 +382,23 @@ mod tests {
             lo: Vector::<f64, 2>::zeros(),
             hi: Vector::<f64, 2>::new(10.0, 10.0),
             split: false,
+            tangential: 0.0,
         };
         let x = Vector::<f64, 2>::new(11.0, 5.0);
         let mut v = Vector::<f64, 2>::new(0.3, -0.2);
         let mut depth = 1.2;
-        let m = layers.apply(&x, &mut v, &mut depth, 0.12, 0.01);
+        let m = layers.apply_depth(&x, &mut depth, None, 0.12, 0.01);
+        layers.apply_velocity(&x, &mut v, 0.01);
         assert_eq!(depth, 1.0);
         assert_eq!(v, Vector::<f64, 2>::zeros());
         assert!((m - 0.1).abs() < 1e-15);
         // Outside the layer nothing changes.
         let inside = Vector::<f64, 2>::new(9.0, 5.0);
         let mut depth = 1.2;
-        assert_eq!(layers.apply(&inside, &mut v, &mut depth, 0.12, 0.01), 0.12);
+        assert_eq!(
+            layers.apply_depth(&inside, &mut depth, None, 0.12, 0.01),
+            0.12
+        );
         assert_eq!(depth, 1.2);
     }
 
@@ -373,6 +412,7 @@ mod tests {
             lo: Vector::<f64, 2>::zeros(),
             hi: Vector::<f64, 2>::new(10.0, 10.0),
             split: false,
+            tangential: 0.0,
         };
         let corner = Vector::<f64, 2>::new(11.0, 11.0);
         assert_eq!(layers.sink(&corner).unwrap().sigma, 5.0);
@@ -390,12 +430,14 @@ mod tests {
             lo: Vector::<f64, 2>::zeros(),
             hi: Vector::<f64, 2>::new(10.0, 10.0),
             split: true,
+            tangential: 0.0,
         };
         let x = Vector::<f64, 2>::new(11.0, 5.0);
         let mut v = Vector::<f64, 2>::new(0.3, -0.2);
         let mut parts = Vector::<f64, 2>::new(0.7, 0.6);
         let mut depth = 1.3;
-        let m = layers.apply_split(&x, &mut v, &mut parts, &mut depth, 0.13, 0.01);
+        let m = layers.apply_depth(&x, &mut depth, Some(&mut parts), 0.13, 0.01);
+        layers.apply_velocity(&x, &mut v, 0.01);
         // The x-layer removes the x part of the disturbance and the normal velocity only.
         assert_eq!(v, Vector::<f64, 2>::new(0.0, -0.2));
         assert_eq!(parts, Vector::<f64, 2>::new(0.5, 0.6));
@@ -404,7 +446,7 @@ mod tests {
         let inside = Vector::<f64, 2>::new(9.0, 5.0);
         let mut depth = 1.3;
         assert_eq!(
-            layers.apply_split(&inside, &mut v, &mut parts, &mut depth, 0.13, 0.01),
+            layers.apply_depth(&inside, &mut depth, Some(&mut parts), 0.13, 0.01),
             0.13
         );
         assert_eq!(parts, Vector::<f64, 2>::new(0.65, 0.65));
@@ -420,6 +462,7 @@ mod tests {
             lo: Vector::<f64, 2>::zeros(),
             hi: Vector::<f64, 2>::new(10.0, 10.0),
             split: false,
+            tangential: 0.0,
         };
         assert!(layers
             .validate()

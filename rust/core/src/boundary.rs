@@ -1,6 +1,8 @@
 //! Boundaries of the computational box: reflecting walls (mirror ghost particles) and periodic
 //! axes (minimum image in the neighbour search, no ghosts).
 
+use rayon::prelude::*;
+
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
 
@@ -32,7 +34,7 @@ pub const SIDE_NAMES: [[&str; 2]; 2] = [["x-", "x+"], ["y-", "y+"]];
 impl<R: Real, const D: usize> Domain<R, D> {
     /// Checks the box is non-empty and the periodic sides come in pairs.
     pub fn validate(&self) -> Result<()> {
-        for a in 0..D {
+        for (a, names) in SIDE_NAMES.iter().enumerate().take(D) {
             if !(self.lo[a].is_finite() && self.hi[a].is_finite()) || self.lo[a] >= self.hi[a] {
                 return Err(Error::invalid(
                     "lo, hi",
@@ -45,15 +47,12 @@ impl<R: Real, const D: usize> Domain<R, D> {
             let [low, high] = self.sides[a];
             if (low == Side::Periodic) != (high == Side::Periodic) {
                 return Err(Error::invalid(
-                    format!(
-                        "boundaries['{}']",
-                        SIDE_NAMES[a][(low != Side::Periodic) as usize]
-                    ),
+                    format!("boundaries['{}']", names[(low != Side::Periodic) as usize]),
                     format!(
                         "'{}' is periodic but '{}' is not; an axis is periodic on both sides or \
                          on neither",
-                        SIDE_NAMES[a][(low != Side::Periodic) as usize],
-                        SIDE_NAMES[a][(low == Side::Periodic) as usize]
+                        names[(low != Side::Periodic) as usize],
+                        names[(low == Side::Periodic) as usize]
                     ),
                 ));
             }
@@ -138,20 +137,27 @@ impl<R: Real, const D: usize> Ghosts<R, D> {
                     domain.hi[a]
                 };
                 // Images of real particles, then of the ghosts made on earlier axes (corners).
-                for i in 0..real.len() + count {
-                    let (x, source, flip) = if i < real.len() {
-                        (real[i], i as u32, 0u8)
-                    } else {
-                        let g = i - real.len();
-                        (self.x[g], self.source[g], self.flip[g])
-                    };
-                    if (x[a] - wall).abs() < radius {
-                        let mut image = x;
-                        image[a] = wall + wall - x[a];
-                        self.x.push(image);
-                        self.source.push(source);
-                        self.flip.push(flip | (1 << a));
-                    }
+                let near = |x: &Vector<R, D>| (x[a] - wall).abs() < radius;
+                let reals: Vec<u32> = (0..real.len() as u32)
+                    .into_par_iter()
+                    .filter(|&i| near(&real[i as usize]))
+                    .collect();
+                let earlier: Vec<usize> = (0..count).filter(|&g| near(&self.x[g])).collect();
+                let images = reals
+                    .iter()
+                    .map(|&i| (real[i as usize], i, 0u8))
+                    .chain(
+                        earlier
+                            .iter()
+                            .map(|&g| (self.x[g], self.source[g], self.flip[g])),
+                    )
+                    .collect::<Vec<_>>();
+                for (x, source, flip) in images {
+                    let mut image = x;
+                    image[a] = wall + wall - x[a];
+                    self.x.push(image);
+                    self.source.push(source);
+                    self.flip.push(flip | (1 << a));
                 }
             }
         }

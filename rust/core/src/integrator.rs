@@ -1,10 +1,9 @@
 //! Leapfrog kick-drift-kick with an adaptive step (the pieces `Simulation::step` assembles).
 //!
-//! v^{n+1/2} = v^n + dt/2 a^n;  x^{n+1} = x^n + dt v^{n+1/2};  the rates at n+1 are evaluated
-//! with the predicted v* = v^{n+1/2} + dt/2 a^n (and A* = A^n + dt dA^n for an evolved depth);
-//! v^{n+1} = v^{n+1/2} + dt/2 a^{n+1};  A^{n+1} = A^n + dt/2 (dA^n + dA^{n+1}).
-
-use rayon::prelude::*;
+//! v^{n+1/2} = v^n + dt/2 a^n;  x^{n+1} = x^n + dt v^{n+1/2};  an evolved depth drifts with
+//! the half-step velocity, A^{n+1} = A^n + dt dA/dt(x^{n+1}, v^{n+1/2}) (Stormer-Verlet for
+//! the depth-velocity pair); the forces at n+1 take the predicted v* = v^{n+1/2} + dt/2 a^n
+//! for the viscosity;  v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}.
 
 use crate::math::{Real, Vector};
 
@@ -18,22 +17,6 @@ pub fn kick_drift<R: Real, const D: usize>(
 ) {
     *v += *a * (R::of(0.5) * dt);
     *x += *v * dt;
-}
-
-/// A* = A^n + dt dA^n, the depth at which the rates of step n+1 are evaluated.
-pub fn predict_depth<R: Real>(depth: &[R], ddepth: &[R], dt: R, out: &mut [R]) {
-    out.par_iter_mut()
-        .zip(depth.par_iter().zip(ddepth.par_iter()))
-        .for_each(|(o, (a, da))| *o = *a + dt * *da);
-}
-
-/// A^{n+1} = A^n + dt/2 (dA^n + dA^{n+1}).
-pub fn correct_depth<R: Real>(depth: &mut [R], previous: &[R], current: &[R], dt: R) {
-    let half = R::of(0.5) * dt;
-    depth
-        .par_iter_mut()
-        .zip(previous.par_iter().zip(current.par_iter()))
-        .for_each(|(a, (d0, d1))| *a += half * (*d0 + *d1));
 }
 
 /// The largest stable step of one particle: the CFL limit dt = cfl h / (c + |v|) and the

@@ -58,4 +58,4 @@ pub use error::{Error, Result};
 pub use kernel::KernelKind;
 pub use math::{Real, Vector};
 pub use scene::{Config, Formulation, InitialState, ViscosityKind};
-pub use simulation::{Diagnostics, Simulation};
+pub use simulation::{Checkpoint, Diagnostics, Simulation, State};

@@ -20,8 +20,12 @@ pub trait Real:
     fn of(x: f64) -> Self;
     /// Widens to `f64` (diagnostics and reductions are accumulated in `f64`).
     fn to_f64(self) -> f64;
-    /// Relative tolerance for the smoothing-length Newton iteration at this precision.
+    /// Relative residual at which the smoothing-length Newton iteration stops during a run:
+    /// far below the discretisation error, loose enough that the predicted h usually meets it
+    /// at the first evaluation.
     fn newton_tolerance() -> Self;
+    /// Tighter residual for calibrating the initial particle volumes (once, at t = 0).
+    fn calibration_tolerance() -> Self;
 }
 
 impl Real for f64 {
@@ -34,7 +38,10 @@ impl Real for f64 {
         self
     }
     fn newton_tolerance() -> Self {
-        1e-10
+        1e-8
+    }
+    fn calibration_tolerance() -> Self {
+        1e-13
     }
 }
 
@@ -49,6 +56,9 @@ impl Real for f32 {
     }
     fn newton_tolerance() -> Self {
         1e-5
+    }
+    fn calibration_tolerance() -> Self {
+        1e-6
     }
 }
 

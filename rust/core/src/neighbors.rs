@@ -5,6 +5,8 @@
 //! a neighbour query visits `3^(D-1)` contiguous index ranges. Periodic axes wrap cells and use
 //! the minimum-image separation, which keeps `r_ij = -r_ji` exact in floating point.
 
+use rayon::prelude::*;
+
 use crate::math::{Real, Vector};
 
 /// Cells and the sorted order of the points binned into them.
@@ -93,11 +95,14 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
         let ncell = self.cell_count();
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
-        self.cell_of.clear();
-        self.cell_of.reserve(points.len());
-        for x in points {
-            let c = self.linear(&self.cell_coords(x)) as u32;
-            self.cell_of.push(c);
+        let mut cell_of = std::mem::take(&mut self.cell_of);
+        let this = &*self;
+        points
+            .par_iter()
+            .map(|x| this.linear(&this.cell_coords(x)) as u32)
+            .collect_into_vec(&mut cell_of);
+        self.cell_of = cell_of;
+        for &c in &self.cell_of {
             self.cell_start[c as usize + 1] += 1;
         }
         for c in 0..ncell {

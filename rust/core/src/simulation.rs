@@ -6,7 +6,7 @@ use rayon::prelude::*;
 
 use crate::absorbing::Layers;
 use crate::boundary::{mirrored, Domain, Ghosts, Side};
-use crate::equations::forces::{self, Rates};
+use crate::equations::forces;
 use crate::equations::viscosity::{LaxFriedrichs, Monaghan, NoViscosity, Viscosity};
 use crate::equations::{depth, Cloud};
 use crate::error::{Error, Result};
@@ -39,8 +39,6 @@ pub struct State<R: Real, const D: usize> {
     pub div_v: Vec<R>,
     /// Depth parts of the split-field layers (empty otherwise): sum_a parts[a] = depth.
     pub depth_parts: Vec<Vector<R, D>>,
-    /// Their rates, -A d(v_a)/d(x_a) [m/s].
-    pub ddepth_parts: Vec<Vector<R, D>>,
 }
 
 /// Totals over the particles, accumulated in `f64` in particle order.
@@ -60,6 +58,26 @@ pub struct Diagnostics<const D: usize> {
     pub volume_exchanged: f64,
 }
 
+/// Everything a run needs to continue bitwise identically: the particle state, the clock and
+/// the water budget. [`Simulation::checkpoint`] takes one, [`Simulation::restore`] resumes it.
+#[derive(Clone, Debug)]
+pub struct Checkpoint<R: Real, const D: usize> {
+    /// Particle state, rates included.
+    pub state: State<R, D>,
+    /// Simulated time [s].
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// The step the next step will take [s].
+    pub dt_next: R,
+    /// Which particles are in the physical domain (empty without layers).
+    pub inside: Vec<bool>,
+    /// Volume the layers' sinks added [m^(D+1)].
+    pub volume_sink: f64,
+    /// Volume that entered the physical domain from the layers [m^(D+1)].
+    pub volume_exchanged: f64,
+}
+
 /// A running simulation in `D` dimensions at precision `R`.
 pub struct Simulation<R: Real, const D: usize> {
     domain: Domain<R, D>,
@@ -73,20 +91,19 @@ pub struct Simulation<R: Real, const D: usize> {
     // Scratch reused every step.
     v_eval: Vec<Vector<R, D>>,
     depth_eval: Vec<R>,
-    ddepth_previous: Vec<R>,
-    ddepth_parts_previous: Vec<Vector<R, D>>,
     ghosts: Ghosts<R, D>,
     points: Vec<Vector<R, D>>,
     order: Vec<u32>,
     slot: Vec<u32>,
     cloud: Cloud<R, D>,
     grid: CellGrid<R, D>,
-    rates: Vec<Rates<R, D>>,
     // Absorbing layers and their water budget (absent: no cost).
     layers: Option<Layers<R, D>>,
     inside: Vec<bool>,
     volume_sink: f64,
     volume_exchanged: f64,
+    /// The state before the current step, restored if the step diverges.
+    last_good: Option<Checkpoint<R, D>>,
 }
 
 /// Headroom of the neighbour grid over the largest support when h can grow (summation).
@@ -105,6 +122,28 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     /// As [`Simulation::new`], with absorbing layers inside `domain` (the computational box,
     /// whose sides at the layers' outer edges are walls).
     pub fn with_layers(
+        domain: Domain<R, D>,
+        initial: InitialState<R, D>,
+        config: Config<R>,
+        layers: Option<Layers<R, D>>,
+    ) -> Result<Self> {
+        let mut sim = Self::with_layers_unevaluated(domain, initial, config, layers)?;
+        let pool = sim.pool.clone();
+        pool.install(|| -> Result<()> {
+            match sim.config.formulation {
+                Formulation::Summation => {
+                    sim.calibrate_masses()?;
+                    sim.evaluate(None)?;
+                }
+                Formulation::Continuity(_) => sim.evaluate_continuity(None)?,
+            }
+            sim.check_state()
+        })?;
+        Ok(sim)
+    }
+
+    /// Validates and allocates, without computing depths or rates.
+    fn with_layers_unevaluated(
         domain: Domain<R, D>,
         initial: InitialState<R, D>,
         config: Config<R>,
@@ -164,15 +203,12 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             ddepth: vec![R::zero(); n],
             div_v: vec![R::zero(); n],
             depth_parts: Vec::new(),
-            ddepth_parts: Vec::new(),
         };
         let grid = CellGrid::new(domain.lo, domain.hi, R::one(), domain.periodic());
         let mut sim = Self {
             kernel: Kernel::new(config.kernel),
             v_eval: state.v.clone(),
             depth_eval: state.depth.clone(),
-            ddepth_previous: vec![R::zero(); n],
-            ddepth_parts_previous: Vec::new(),
             domain,
             config,
             state,
@@ -186,11 +222,11 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             slot: vec![0; n],
             cloud: Cloud::default(),
             grid,
-            rates: Vec::new(),
             inside: Vec::new(),
             layers,
             volume_sink: 0.0,
             volume_exchanged: 0.0,
+            last_good: None,
         };
         if let Some(l) = &sim.layers {
             sim.inside = sim.state.x.iter().map(|x| l.in_domain(x)).collect();
@@ -209,18 +245,8 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                     .iter()
                     .map(|a| Vector::from_element(*a * share))
                     .collect();
-                sim.state.ddepth_parts = vec![Vector::zeros(); n];
-                sim.ddepth_parts_previous = vec![Vector::zeros(); n];
             }
         }
-        let pool = sim.pool.clone();
-        pool.install(|| -> Result<()> {
-            if sim.config.formulation == Formulation::Summation {
-                sim.calibrate_masses()?;
-            }
-            sim.evaluate()?;
-            sim.check_state()
-        })?;
         Ok(sim)
     }
 
@@ -231,8 +257,8 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     fn calibrate_masses(&mut self) -> Result<()> {
         let target = self.state.depth.clone();
         let support = R::of(SUPPORT);
-        let tolerance = R::of(1e3) * R::newton_tolerance();
-        for _ in 0..20 {
+        let tolerance = R::of(10.0) * R::calibration_tolerance();
+        for _ in 0..30 {
             let hmax = self
                 .state
                 .h
@@ -242,16 +268,17 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             let mut headroom = R::of(GRID_HEADROOM);
             loop {
                 self.build_cloud(support * hmax * headroom)?;
-                if self.solve_depths() {
+                if self.solve_depths(R::calibration_tolerance(), None) {
                     break;
                 }
                 headroom *= R::of(1.5);
             }
             let mut worst = R::zero();
-            for i in 0..target.len() {
-                let ratio = target[i] / self.state.depth[i];
+            let st = &mut self.state;
+            for ((mass, depth), wanted) in st.mass.iter_mut().zip(&st.depth).zip(&target) {
+                let ratio = *wanted / *depth;
                 worst = worst.max((ratio - R::one()).abs());
-                self.state.mass[i] *= ratio;
+                *mass *= ratio;
             }
             if worst <= tolerance {
                 break;
@@ -334,42 +361,178 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         })
     }
 
-    /// One leapfrog kick-drift-kick step of length `dt`.
-    fn step(&mut self, dt: R) -> Result<()> {
-        let half = R::of(0.5) * dt;
-        let evolve_depth = matches!(self.config.formulation, Formulation::Continuity(_));
-        let domain = &self.domain;
-        let st = &mut self.state;
-        st.x.par_iter_mut()
-            .zip(st.v.par_iter_mut())
-            .zip(st.accel.par_iter())
-            .zip(self.v_eval.par_iter_mut())
-            .for_each(|(((x, v), a), v_eval)| {
-                integrator::kick_drift(x, v, a, dt);
-                domain.enforce(x, &mut [v]);
-                *v_eval = *v + *a * half;
-            });
-        if evolve_depth {
-            std::mem::swap(&mut st.ddepth, &mut self.ddepth_previous);
-            std::mem::swap(&mut st.ddepth_parts, &mut self.ddepth_parts_previous);
-            integrator::predict_depth(&st.depth, &self.ddepth_previous, dt, &mut self.depth_eval);
+    /// The state to resume from (see [`Checkpoint`]).
+    pub fn checkpoint(&self) -> Checkpoint<R, D> {
+        Checkpoint {
+            state: self.state.clone(),
+            time: self.time,
+            steps: self.steps,
+            dt_next: self.dt_next,
+            inside: self.inside.clone(),
+            volume_sink: self.volume_sink,
+            volume_exchanged: self.volume_exchanged,
         }
-        self.evaluate()?;
+    }
+
+    /// Resumes a run from `checkpoint` with the domain, options and layers it was made with;
+    /// the continuation is bitwise identical to a run that never stopped.
+    pub fn restore(
+        domain: Domain<R, D>,
+        config: Config<R>,
+        layers: Option<Layers<R, D>>,
+        checkpoint: Checkpoint<R, D>,
+    ) -> Result<Self> {
+        let st = &checkpoint.state;
+        let n = st.x.len();
+        let lengths = [
+            st.v.len(),
+            st.depth.len(),
+            st.mass.len(),
+            st.h.len(),
+            st.alpha.len(),
+            st.accel.len(),
+            st.ddepth.len(),
+            st.div_v.len(),
+        ];
+        if lengths.iter().any(|&l| l != n) {
+            return Err(Error::invalid(
+                "checkpoint",
+                "its particle arrays have different lengths",
+            ));
+        }
+        let initial = InitialState {
+            position: st.x.clone(),
+            velocity: st.v.clone(),
+            depth: st.depth.clone(),
+            area: st
+                .mass
+                .iter()
+                .zip(&st.depth)
+                .map(|(m, a)| *m / *a)
+                .collect(),
+        };
+        if layers.as_ref().is_some_and(|l| l.split) && st.depth_parts.len() != n {
+            return Err(Error::invalid(
+                "checkpoint",
+                "the split layers' depth parts are missing",
+            ));
+        }
+        if layers.is_some() && checkpoint.inside.len() != n {
+            return Err(Error::invalid(
+                "checkpoint",
+                "the layers' domain flags are missing",
+            ));
+        }
+        let mut sim = Self::with_layers_unevaluated(domain, initial, config, layers)?;
+        sim.state = checkpoint.state;
+        sim.time = checkpoint.time;
+        sim.steps = checkpoint.steps;
+        sim.dt_next = checkpoint.dt_next;
+        sim.inside = checkpoint.inside;
+        sim.volume_sink = checkpoint.volume_sink;
+        sim.volume_exchanged = checkpoint.volume_exchanged;
+        sim.rebuild_cloud()?;
+        Ok(sim)
+    }
+
+    /// Rebuilds the sorted cloud at the current state (for interpolation), leaving the state
+    /// as it is.
+    fn rebuild_cloud(&mut self) -> Result<()> {
+        self.v_eval.clone_from(&self.state.v);
+        self.depth_eval.clone_from(&self.state.depth);
+        let hmax = self
+            .state
+            .h
+            .iter()
+            .cloned()
+            .fold(R::zero(), |a, b| a.max(b));
+        let headroom = match self.config.formulation {
+            Formulation::Summation => GRID_HEADROOM,
+            Formulation::Continuity(_) => 1.0,
+        };
+        let pool = self.pool.clone();
+        pool.install(|| self.build_cloud(R::of(SUPPORT) * hmax * R::of(headroom)))
+    }
+
+    /// One leapfrog step that leaves the state as it was if the step diverges.
+    fn step(&mut self, dt: R) -> Result<()> {
+        match &mut self.last_good {
+            Some(saved) => {
+                saved.state.clone_from(&self.state);
+                saved.inside.clone_from(&self.inside);
+                saved.volume_sink = self.volume_sink;
+                saved.volume_exchanged = self.volume_exchanged;
+                saved.dt_next = self.dt_next;
+            }
+            None => self.last_good = Some(self.checkpoint()),
+        }
+        let result = self.leapfrog(dt);
+        if result.is_err() {
+            let saved = self.last_good.take().expect("saved above");
+            self.state = saved.state;
+            self.inside = saved.inside;
+            self.volume_sink = saved.volume_sink;
+            self.volume_exchanged = saved.volume_exchanged;
+            self.dt_next = saved.dt_next;
+            self.rebuild_cloud()?;
+        }
+        result
+    }
+
+    /// One leapfrog kick-drift-kick step of length `dt`.
+    ///
+    /// With absorbing layers the sink is folded in as an integrating factor: for a constant
+    /// sigma, (eta, v) e^{sigma t} obey the undamped equations, so the leapfrog of those is
+    /// exact in its damping. In the original variables that places half a sink on the velocity
+    /// after the first kick and half before the second, and half on the depth before its
+    /// drift and half after, all before the forces are evaluated, so the forces see the layer
+    /// as the sink leaves it (docs/absorbing-layers.md, "Time stepping").
+    fn leapfrog(&mut self, dt: R) -> Result<()> {
+        let half = R::of(0.5) * dt;
+        let continuity = matches!(self.config.formulation, Formulation::Continuity(_));
+        if self.layers.is_none() {
+            let (domain, st) = (&self.domain, &mut self.state);
+            st.x.par_iter_mut()
+                .zip(st.v.par_iter_mut())
+                .zip(st.accel.par_iter())
+                .for_each(|((x, v), a)| {
+                    integrator::kick_drift(x, v, a, dt);
+                    domain.enforce(x, &mut [v]);
+                });
+        } else {
+            let st = &mut self.state;
+            st.v.par_iter_mut()
+                .zip(st.accel.par_iter())
+                .for_each(|(v, a)| *v += *a * half);
+            self.absorb_velocity(half);
+            // The summation's depth follows its volumes, re-summed after the drift: both
+            // halves of its depth sink act here.
+            self.absorb_depth(if continuity { half } else { dt });
+            let (domain, st) = (&self.domain, &mut self.state);
+            st.x.par_iter_mut()
+                .zip(st.v.par_iter_mut())
+                .for_each(|(x, v)| {
+                    *x += *v * dt;
+                    domain.enforce(x, &mut [v]);
+                });
+        }
+        // The continuity equation takes the half-step velocity (see `evaluate_continuity`).
+        self.v_eval.clone_from(&self.state.v);
+        if continuity {
+            self.evaluate_continuity(Some(dt))?;
+        } else {
+            self.absorb_velocity(half);
+            let st = &self.state;
+            self.v_eval
+                .par_iter_mut()
+                .zip(st.v.par_iter().zip(st.accel.par_iter()))
+                .for_each(|(ve, (v, a))| *ve = *v + *a * half);
+            self.evaluate(Some(dt))?;
+        }
         let st = &mut self.state;
         st.v.par_iter_mut()
             .zip(st.accel.par_iter())
             .for_each(|(v, a)| *v += *a * half);
-        if evolve_depth {
-            integrator::correct_depth(&mut st.depth, &self.ddepth_previous, &st.ddepth, dt);
-            st.depth_parts
-                .par_iter_mut()
-                .zip(
-                    self.ddepth_parts_previous
-                        .par_iter()
-                        .zip(st.ddepth_parts.par_iter()),
-                )
-                .for_each(|(q, (d0, d1))| *q += (*d0 + *d1) * half);
-        }
         if let Some(switch) = self.config.switch {
             let g = self.config.gravity;
             st.alpha
@@ -381,59 +544,71 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 });
         }
         if self.layers.is_some() {
-            self.absorb(dt);
+            self.track_crossings();
         }
         self.check_state()
     }
 
-    /// The layers' sink over `dt`, and the water budget: volume the sink adds or removes, and
-    /// volume carried across the physical domain's edges by particles. Sums are taken in
-    /// particle order so they do not depend on threads.
-    fn absorb(&mut self, dt: R) {
+    /// The layers' sink over `dt` on the depth, integrated exactly; a particle keeps its area,
+    /// so its water volume follows its depth. Adds the volume the sink changed to the budget,
+    /// summed in particle order.
+    fn absorb_depth(&mut self, dt: R) {
         let Some(layers) = &self.layers else { return };
         let st = &mut self.state;
-        // Per particle: (volume the sink added, volume carried into the domain).
-        let budget = |x: &Vector<R, D>, old: R, new: R, inside: &mut bool| {
-            let now_inside = layers.in_domain(x);
-            let crossed = match (*inside, now_inside) {
-                (false, true) => new.to_f64(),
-                (true, false) => -new.to_f64(),
-                _ => 0.0,
-            };
-            *inside = now_inside;
-            (new.to_f64() - old.to_f64(), crossed)
-        };
         let fields =
             st.x.par_iter()
-                .zip(st.v.par_iter_mut())
                 .zip(st.depth.par_iter_mut())
-                .zip(st.mass.par_iter_mut())
-                .zip(self.inside.par_iter_mut());
-        let changes: Vec<(f64, f64)> = if layers.split {
+                .zip(st.mass.par_iter_mut());
+        let sink: Vec<f64> = if layers.split {
             fields
                 .zip(st.depth_parts.par_iter_mut())
-                .map(|(((((x, v), depth), mass), inside), parts)| {
+                .map(|(((x, depth), mass), q)| {
                     let old = *mass;
-                    *mass = layers.apply_split(x, v, parts, depth, old, dt);
-                    budget(x, old, *mass, inside)
+                    *mass = layers.apply_depth(x, depth, Some(q), old, dt);
+                    mass.to_f64() - old.to_f64()
                 })
                 .collect()
         } else {
             fields
-                .map(|((((x, v), depth), mass), inside)| {
+                .map(|((x, depth), mass)| {
                     let old = *mass;
-                    *mass = layers.apply(x, v, depth, old, dt);
-                    budget(x, old, *mass, inside)
+                    *mass = layers.apply_depth(x, depth, None, old, dt);
+                    mass.to_f64() - old.to_f64()
                 })
                 .collect()
         };
-        for (sink, crossed) in changes {
-            self.volume_sink += sink;
-            self.volume_exchanged += crossed;
-        }
-        if self.config.formulation != Formulation::Summation {
-            self.depth_eval.copy_from_slice(&self.state.depth);
-        }
+        self.volume_sink += sink.iter().sum::<f64>();
+    }
+
+    /// The layers' sink over `dt` on the velocity, integrated exactly.
+    fn absorb_velocity(&mut self, dt: R) {
+        let Some(layers) = &self.layers else { return };
+        let st = &mut self.state;
+        st.x.par_iter()
+            .zip(st.v.par_iter_mut())
+            .for_each(|(x, v)| layers.apply_velocity(x, v, dt));
+    }
+
+    /// Water carried across the physical domain's edges by particles this step.
+    fn track_crossings(&mut self) {
+        let Some(layers) = &self.layers else { return };
+        let st = &self.state;
+        let crossed: Vec<f64> =
+            st.x.par_iter()
+                .zip(st.mass.par_iter())
+                .zip(self.inside.par_iter_mut())
+                .map(|((x, mass), inside)| {
+                    let now_inside = layers.in_domain(x);
+                    let volume = match (*inside, now_inside) {
+                        (false, true) => mass.to_f64(),
+                        (true, false) => -mass.to_f64(),
+                        _ => 0.0,
+                    };
+                    *inside = now_inside;
+                    volume
+                })
+                .collect();
+        self.volume_exchanged += crossed.iter().sum::<f64>();
     }
 
     /// Which particles are in the physical domain (all, without layers).
@@ -447,15 +622,15 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     /// Refuses a state with a non-finite value or a non-positive depth.
     fn check_state(&self) -> Result<()> {
         let st = &self.state;
-        let bad = (0..st.x.len()).into_par_iter().find_first(|&i| {
-            !(st.depth[i] > R::zero() && st.depth[i].is_finite())
-                || !st.x[i].iter().all(|c| c.is_finite())
-                || !st.v[i].iter().all(|c| c.is_finite())
-        });
+        let good_depth = |i: usize| st.depth[i] > R::zero() && st.depth[i].is_finite();
+        let finite = |v: &Vector<R, D>| v.iter().all(|c| c.is_finite());
+        let bad = (0..st.x.len())
+            .into_par_iter()
+            .find_first(|&i| !(good_depth(i) && finite(&st.x[i]) && finite(&st.v[i])));
         if let Some(i) = bad {
-            let (quantity, value) = if !(st.depth[i] > R::zero() && st.depth[i].is_finite()) {
+            let (quantity, value) = if !good_depth(i) {
                 ("depth", st.depth[i].to_f64())
-            } else if !st.x[i].iter().all(|c| c.is_finite()) {
+            } else if !finite(&st.x[i]) {
                 ("position", f64::NAN)
             } else {
                 ("velocity", f64::NAN)
@@ -471,10 +646,9 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         Ok(())
     }
 
-    /// Rebuilds ghosts and the sorted cloud at the current positions and computes every
-    /// particle's rates (and, for the summation formulation, its depth and smoothing length).
-    fn evaluate(&mut self) -> Result<()> {
-        let summation = self.config.formulation == Formulation::Summation;
+    /// Summation formulation: rebuilds ghosts and the sorted cloud at the current positions,
+    /// solves every particle's depth and smoothing length, and computes its rates.
+    fn evaluate(&mut self, predict: Option<R>) -> Result<()> {
         let support = R::of(SUPPORT);
         let hmax = self
             .state
@@ -482,25 +656,90 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             .par_iter()
             .cloned()
             .reduce(R::zero, |a, b| a.max(b));
-        let mut headroom = R::of(if summation { GRID_HEADROOM } else { 1.0 });
+        let mut headroom = R::of(GRID_HEADROOM);
         loop {
             self.build_cloud(support * hmax * headroom)?;
-            if !summation {
-                break;
-            }
-            if self.solve_depths() {
+            if self.solve_depths(R::newton_tolerance(), predict) {
                 break;
             }
             // Some h outgrew the cells (a strong expansion): rebuild with larger ones.
             headroom *= R::of(1.5);
         }
-        let g = self.config.gravity;
-        self.cloud
-            .sound
+        self.compute_forces();
+        Ok(())
+    }
+
+    /// Evolved-depth formulation. The depth-velocity pair is integrated like Stormer-Verlet:
+    /// the continuity equation is evaluated with the half-step velocity v^{n+1/2} and drifts
+    /// the depth, A^{n+1} = A^n + dt dA/dt(x^{n+1}, v^{n+1/2}), before the forces are
+    /// evaluated at A^{n+1}. This takes two neighbour passes, but it is neutral for waves;
+    /// the one-pass alternative (forces and continuity both from predicted values, then a
+    /// trapezoidal correction) amplifies a wave of frequency w by (w dt)^4 / 8 per step, which
+    /// grew grid-scale noise 39-fold in 120 s of a 1D box under the difference pressure form.
+    /// With `step = Some(dt)` the depth is advanced (and the layers' depth sink applied);
+    /// with `None` (t = 0, restarts) only the rates are computed.
+    fn evaluate_continuity(&mut self, step: Option<R>) -> Result<()> {
+        let hmax = self
+            .state
+            .h
+            .par_iter()
+            .cloned()
+            .reduce(R::zero, |a, b| a.max(b));
+        self.depth_eval.clone_from(&self.state.depth);
+        self.build_cloud(R::of(SUPPORT) * hmax)?;
+        let (cloud, grid, kernel) = (&self.cloud, &self.grid, &self.kernel);
+        let rates: Vec<_> = self
+            .slot
+            .par_iter()
+            .map(|&k| forces::continuity_rate(k as usize, cloud, grid, kernel))
+            .collect();
+        let st = &mut self.state;
+        st.div_v
             .par_iter_mut()
-            .zip(self.cloud.depth.par_iter())
-            .for_each(|(c, a)| *c = (g * *a).sqrt());
-        self.compute_rates();
+            .zip(st.ddepth.par_iter_mut())
+            .zip(rates.par_iter())
+            .for_each(|((dv, dd), r)| {
+                *dv = r.div_v;
+                *dd = r.ddepth;
+            });
+        if let Some(dt) = step {
+            st.depth
+                .par_iter_mut()
+                .zip(rates.par_iter())
+                .for_each(|(a, r)| *a += dt * r.ddepth);
+            if !st.depth_parts.is_empty() {
+                st.depth_parts
+                    .par_iter_mut()
+                    .zip(rates.par_iter())
+                    .for_each(|(q, r)| *q += r.ddepth_axis * dt);
+            }
+            let half = R::of(0.5) * dt;
+            self.absorb_depth(half);
+            self.absorb_velocity(half);
+            let st = &self.state;
+            // The forces' viscosity sees the predicted v^{n+1} = v^{n+1/2} + dt/2 a^n.
+            self.v_eval
+                .par_iter_mut()
+                .zip(st.v.par_iter().zip(st.accel.par_iter()))
+                .for_each(|(ve, (v, a))| *ve = *v + *a * half);
+        }
+        // Pass 2 sees the new depths, masses and velocities, and each particle's moment M1.
+        let (st, v_eval) = (&self.state, &self.v_eval);
+        let c = &mut self.cloud;
+        c.depth
+            .par_iter_mut()
+            .zip(c.mass.par_iter_mut())
+            .zip(c.omega.par_iter_mut())
+            .zip(c.v.par_iter_mut())
+            .zip(c.source.par_iter().zip(c.flip.par_iter()))
+            .for_each(|((((depth, mass), omega), v), (&i, &flip))| {
+                let i = i as usize;
+                *depth = st.depth[i];
+                *mass = st.mass[i];
+                *omega = rates[i].moment;
+                *v = mirrored(&v_eval[i], flip);
+            });
+        self.compute_forces();
         Ok(())
     }
 
@@ -535,27 +774,52 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         self.points.extend_from_slice(&st.x);
         self.points.extend_from_slice(&self.ghosts.x);
         self.grid.sort(&self.points, &mut self.order);
-        let c = &mut self.cloud;
-        c.clear();
-        for &p in &self.order {
+        // Gather every column in grid order, in parallel: entry k is point order[k], a real
+        // particle or the ghost of one.
+        let (order, ghosts, points) = (&self.order, &self.ghosts, &self.points);
+        let source_of = |p: u32| -> (usize, u8) {
             let p = p as usize;
-            let (i, flip) = if p < n {
+            if p < n {
                 (p, 0)
             } else {
-                (self.ghosts.source[p - n] as usize, self.ghosts.flip[p - n])
-            };
-            c.x.push(self.points[p]);
-            c.v.push(mirrored(&self.v_eval[i], flip));
-            c.depth.push(self.depth_eval[i]);
-            c.mass.push(st.mass[i]);
-            c.h.push(st.h[i]);
-            c.omega.push(R::one());
-            c.alpha.push(st.alpha[i]);
-            c.source.push(i as u32);
-            c.flip.push(flip);
-        }
-        c.sound.resize(c.x.len(), R::zero());
-        for (k, &p) in self.order.iter().enumerate() {
+                (ghosts.source[p - n] as usize, ghosts.flip[p - n])
+            }
+        };
+        let c = &mut self.cloud;
+        let gather = |out: &mut Vec<R>, field: &[R]| {
+            order
+                .par_iter()
+                .map(|&p| field[source_of(p).0])
+                .collect_into_vec(out)
+        };
+        gather(&mut c.depth, &self.depth_eval);
+        gather(&mut c.mass, &st.mass);
+        gather(&mut c.h, &st.h);
+        gather(&mut c.alpha, &st.alpha);
+        order
+            .par_iter()
+            .map(|&p| points[p as usize])
+            .collect_into_vec(&mut c.x);
+        let v_eval = &self.v_eval;
+        order
+            .par_iter()
+            .map(|&p| {
+                let (i, flip) = source_of(p);
+                mirrored(&v_eval[i], flip)
+            })
+            .collect_into_vec(&mut c.v);
+        order
+            .par_iter()
+            .map(|&p| source_of(p).0 as u32)
+            .collect_into_vec(&mut c.source);
+        order
+            .par_iter()
+            .map(|&p| source_of(p).1)
+            .collect_into_vec(&mut c.flip);
+        c.omega.clear();
+        c.omega.resize(order.len(), R::one());
+        c.sound.resize(order.len(), R::zero());
+        for (k, &p) in order.iter().enumerate() {
             if (p as usize) < n {
                 self.slot[p as usize] = k as u32;
             }
@@ -563,26 +827,25 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         Ok(())
     }
 
-    /// Solves every particle's depth and h by summation; false if the grid was too small.
-    fn solve_depths(&mut self) -> bool {
+    /// Solves every particle's depth and h by summation to `tolerance`; false if the grid was
+    /// too small. With `predict = Some(dt)` Newton starts from h advected by the last div v,
+    /// h (1 + dt div v / D), which usually meets the tolerance at the first evaluation.
+    fn solve_depths(&mut self, tolerance: R, predict: Option<R>) -> bool {
         let (cloud, grid, kernel) = (&self.cloud, &self.grid, &self.kernel);
         let h_max = grid.radius() / R::of(SUPPORT);
         let eta = self.config.smoothing;
-        let tolerance = R::newton_tolerance();
+        let div_v = &self.state.div_v;
+        let guess = |i: usize, k: usize| match predict {
+            Some(dt) => cloud.h[k] * (R::one() + dt * div_v[i] / R::of(D as f64)),
+            None => cloud.h[k],
+        };
         let solutions: Vec<_> = self
             .slot
             .par_iter()
-            .map(|&k| {
-                depth::solve(
-                    k as usize,
-                    cloud,
-                    grid,
-                    kernel,
-                    eta,
-                    cloud.h[k as usize],
-                    h_max,
-                    tolerance,
-                )
+            .enumerate()
+            .map(|(i, &k)| {
+                let k = k as usize;
+                depth::solve(k, cloud, grid, kernel, eta, guess(i, k), h_max, tolerance)
             })
             .collect();
         if solutions.iter().any(|s| !s.within_grid) {
@@ -609,49 +872,48 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         true
     }
 
-    fn compute_rates(&mut self) {
+    fn compute_forces(&mut self) {
+        let g = self.config.gravity;
+        self.cloud
+            .sound
+            .par_iter_mut()
+            .zip(self.cloud.depth.par_iter())
+            .for_each(|(c, a)| *c = (g * *a).sqrt());
         match self.config.viscosity {
-            ViscosityKind::None => self.compute_rates_with(NoViscosity),
-            ViscosityKind::Monaghan => self.compute_rates_with(Monaghan),
-            ViscosityKind::LaxFriedrichs => self.compute_rates_with(LaxFriedrichs),
+            ViscosityKind::None => self.compute_forces_with(NoViscosity),
+            ViscosityKind::Monaghan => self.compute_forces_with(Monaghan),
+            ViscosityKind::LaxFriedrichs => self.compute_forces_with(LaxFriedrichs),
         }
     }
 
-    /// Rates of every particle, then the next time step from the CFL condition.
-    fn compute_rates_with<V: Viscosity<R>>(&mut self, viscosity: V) {
+    /// Accelerations of every particle (and the summation's depth rates), then the next time
+    /// step from the CFL condition.
+    fn compute_forces_with<V: Viscosity<R>>(&mut self, viscosity: V) {
         let (cloud, grid, kernel) = (&self.cloud, &self.grid, &self.kernel);
         let g = self.config.gravity;
-        let formulation = self.config.formulation;
-        self.slot
-            .par_iter()
-            .map(|&k| {
-                let k = k as usize;
-                match formulation {
-                    Formulation::Summation => {
-                        forces::summation(k, cloud, grid, kernel, g, viscosity)
-                    }
-                    Formulation::Continuity(form) => {
-                        forces::continuity(k, cloud, grid, kernel, g, viscosity, form)
-                    }
-                }
-            })
-            .collect_into_vec(&mut self.rates);
         let st = &mut self.state;
-        st.accel
-            .par_iter_mut()
-            .zip(st.ddepth.par_iter_mut())
-            .zip(st.div_v.par_iter_mut())
-            .zip(self.rates.par_iter())
-            .for_each(|(((a, dd), dv), r)| {
-                *a = r.accel;
-                *dd = r.ddepth;
-                *dv = r.div_v;
-            });
-        if !st.ddepth_parts.is_empty() {
-            st.ddepth_parts
+        match self.config.formulation {
+            Formulation::Summation => st
+                .accel
                 .par_iter_mut()
-                .zip(self.rates.par_iter())
-                .for_each(|(q, r)| *q = r.ddepth_axis);
+                .zip(st.ddepth.par_iter_mut())
+                .zip(st.div_v.par_iter_mut())
+                .zip(self.slot.par_iter())
+                .for_each(|(((a, dd), dv), &k)| {
+                    let r = forces::summation(k as usize, cloud, grid, kernel, g, viscosity);
+                    *a = r.accel;
+                    *dd = r.ddepth;
+                    *dv = r.div_v;
+                }),
+            Formulation::Continuity(form) => st
+                .accel
+                .par_iter_mut()
+                .zip(self.slot.par_iter())
+                .for_each(|(a, &k)| {
+                    *a = forces::continuity_force(
+                        k as usize, cloud, grid, kernel, g, viscosity, form,
+                    );
+                }),
         }
         let cfl = self.config.cfl;
         self.dt_next = (0..st.x.len())

@@ -7,8 +7,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use shallowsph_core::{
-    Config, CornerRule, Domain, Formulation, InitialState, KernelKind, Layer, Layers,
-    MorrisMonaghan, PressureForm, Profile, Real, Side, Simulation, Vector, ViscosityKind,
+    Checkpoint, Config, CornerRule, Domain, Formulation, InitialState, KernelKind, Layer, Layers,
+    MorrisMonaghan, PressureForm, Profile, Real, Side, Simulation, State, Vector, ViscosityKind,
 };
 
 use crate::convert::{scalar_array, scalars, vector_array, vectors};
@@ -209,6 +209,26 @@ fn build<R: Real, const D: usize>(
     options: &Options,
     absorbing: &Absorbing,
 ) -> PyResult<Simulation<R, D>> {
+    let (domain, layers) = domain_and_layers::<R, D>(lo, hi, sides, absorbing)?;
+    let position = vectors::<R, D>("position", position)?;
+    let n = position.len();
+    let initial = InitialState {
+        velocity: vectors::<R, D>("velocity", velocity)?,
+        depth: scalars("depth", depth, n)?,
+        area: scalars("area", area, n)?,
+        position,
+    };
+    Simulation::with_layers(domain, initial, config(options)?, layers).map_err(to_py)
+}
+
+type DomainAndLayers<R, const D: usize> = (Domain<R, D>, Option<Layers<R, D>>);
+
+fn domain_and_layers<R: Real, const D: usize>(
+    lo: &[f64],
+    hi: &[f64],
+    sides: &[(String, String)],
+    absorbing: &Absorbing,
+) -> PyResult<DomainAndLayers<R, D>> {
     let names = shallowsph_core::boundary::SIDE_NAMES;
     let mut kinds = [[Side::Wall; 2]; D];
     for (a, kind) in kinds.iter_mut().enumerate() {
@@ -221,18 +241,11 @@ fn build<R: Real, const D: usize>(
         hi: Vector::<R, D>::from_fn(|a, _| R::of(hi[a])),
         sides: kinds,
     };
-    let position = vectors::<R, D>("position", position)?;
-    let n = position.len();
-    let initial = InitialState {
-        velocity: vectors::<R, D>("velocity", velocity)?,
-        depth: scalars("depth", depth, n)?,
-        area: scalars("area", area, n)?,
-        position,
-    };
     let layers = match absorbing {
         None => None,
-        Some((specs, corners, lo, hi, split)) => Some(Layers {
+        Some((specs, corners, lo, hi, split, tangential)) => Some(Layers {
             split: *split,
+            tangential: R::of(*tangential),
             layers: specs.iter().map(layer::<R, D>).collect::<PyResult<_>>()?,
             corners: match corners.as_str() {
                 "sum" => CornerRule::Sum,
@@ -247,11 +260,120 @@ fn build<R: Real, const D: usize>(
             hi: Vector::<R, D>::from_fn(|a, _| R::of(hi[a])),
         }),
     };
-    Simulation::with_layers(domain, initial, config(options)?, layers).map_err(to_py)
+    Ok((domain, layers))
+}
+
+fn get<'py, T: FromPyObjectOwned<'py>>(data: &Bound<'py, PyDict>, key: &str) -> PyResult<T> {
+    data.get_item(key)?
+        .ok_or_else(|| PyValueError::new_err(format!("checkpoint has no {key:?}")))?
+        .extract::<T>()
+        .map_err(|e| {
+            let e: PyErr = e.into();
+            PyValueError::new_err(format!("checkpoint field {key:?}: {e}"))
+        })
+}
+
+fn array_vectors<'py, R: Real + numpy::Element, const D: usize>(
+    data: &Bound<'py, PyDict>,
+    key: &str,
+) -> PyResult<Vec<Vector<R, D>>> {
+    let a: PyReadonlyArray2<'py, R> = get(data, key)?;
+    let view = a.as_array();
+    if view.ncols() != D && view.nrows() > 0 {
+        return Err(PyValueError::new_err(format!(
+            "checkpoint field {key:?} has {} columns, expected {D}",
+            view.ncols()
+        )));
+    }
+    Ok(view
+        .rows()
+        .into_iter()
+        .map(|row| Vector::<R, D>::from_fn(|a, _| row[a]))
+        .collect())
+}
+
+fn array_scalars<'py, R: Real + numpy::Element>(
+    data: &Bound<'py, PyDict>,
+    key: &str,
+) -> PyResult<Vec<R>> {
+    let a: PyReadonlyArray1<'py, R> = get(data, key)?;
+    Ok(a.as_array().to_vec())
+}
+
+fn restore<'py, R: Real + numpy::Element, const D: usize>(
+    lo: &[f64],
+    hi: &[f64],
+    sides: &[(String, String)],
+    options: &Options,
+    absorbing: &Absorbing,
+    data: &Bound<'py, PyDict>,
+) -> PyResult<Simulation<R, D>> {
+    let (domain, layers) = domain_and_layers::<R, D>(lo, hi, sides, absorbing)?;
+    let state = State {
+        x: array_vectors(data, "x")?,
+        v: array_vectors(data, "v")?,
+        depth: array_scalars(data, "depth")?,
+        mass: array_scalars(data, "mass")?,
+        h: array_scalars(data, "h")?,
+        alpha: array_scalars(data, "alpha")?,
+        accel: array_vectors(data, "accel")?,
+        ddepth: array_scalars(data, "ddepth")?,
+        div_v: array_scalars(data, "div_v")?,
+        depth_parts: array_vectors(data, "depth_parts")?,
+    };
+    let inside: PyReadonlyArray1<'py, bool> = get(data, "inside")?;
+    let dt_next: f64 = get(data, "dt_next")?;
+    let checkpoint = Checkpoint {
+        state,
+        time: get(data, "time")?,
+        steps: get(data, "steps")?,
+        dt_next: R::of(dt_next),
+        inside: inside.as_array().to_vec(),
+        volume_sink: get(data, "volume_sink")?,
+        volume_exchanged: get(data, "volume_exchanged")?,
+    };
+    Simulation::restore(domain, config(options)?, layers, checkpoint).map_err(to_py)
+}
+
+fn checkpoint_dict<'py, R: Real + numpy::Element, const D: usize>(
+    py: Python<'py>,
+    sim: &Simulation<R, D>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let c = sim.checkpoint();
+    let out = PyDict::new(py);
+    let st = &c.state;
+    let vectors2 = |v: &[Vector<R, D>]| -> PyResult<Bound<'py, PyAny>> {
+        if v.is_empty() {
+            Ok(numpy::PyArray2::<R>::zeros(py, [0, D], false).into_any())
+        } else {
+            vector_array(py, v)
+        }
+    };
+    out.set_item("x", vectors2(&st.x)?)?;
+    out.set_item("v", vectors2(&st.v)?)?;
+    out.set_item("accel", vectors2(&st.accel)?)?;
+    out.set_item("depth_parts", vectors2(&st.depth_parts)?)?;
+    for (key, v) in [
+        ("depth", &st.depth),
+        ("mass", &st.mass),
+        ("h", &st.h),
+        ("alpha", &st.alpha),
+        ("ddepth", &st.ddepth),
+        ("div_v", &st.div_v),
+    ] {
+        out.set_item(key, scalar_array(py, v))?;
+    }
+    out.set_item("inside", numpy::PyArray1::from_vec(py, c.inside.clone()))?;
+    out.set_item("time", c.time)?;
+    out.set_item("steps", c.steps)?;
+    out.set_item("dt_next", c.dt_next.to_f64())?;
+    out.set_item("volume_sink", c.volume_sink)?;
+    out.set_item("volume_exchanged", c.volume_exchanged)?;
+    Ok(out)
 }
 
 /// Layers, corner rule and the physical domain's corners, or `None` without layers.
-type Absorbing = Option<(Vec<LayerSpec>, String, Vec<f64>, Vec<f64>, bool)>;
+type Absorbing = Option<(Vec<LayerSpec>, String, Vec<f64>, Vec<f64>, bool, f64)>;
 
 #[pymethods]
 impl CoreSimulation {
@@ -311,13 +433,60 @@ impl CoreSimulation {
         Ok(Self { inner })
     }
 
+    /// Resumes a run from a `checkpoint()` dict.
+    #[staticmethod]
+    #[pyo3(signature = (lo, hi, sides, precision, options, absorbing, data))]
+    fn restore(
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+        sides: Vec<(String, String)>,
+        precision: &str,
+        options: Options,
+        absorbing: Absorbing,
+        data: &Bound<'_, PyDict>,
+    ) -> PyResult<Self> {
+        let args = (&lo[..], &hi[..], &sides[..]);
+        let inner = match (precision, lo.len()) {
+            ("float64", 1) => Inner::F64D1(restore(args.0, args.1, args.2, &options, &absorbing, data)?),
+            ("float64", 2) => Inner::F64D2(restore(args.0, args.1, args.2, &options, &absorbing, data)?),
+            ("float32", 1) => Inner::F32D1(restore(args.0, args.1, args.2, &options, &absorbing, data)?),
+            ("float32", 2) => Inner::F32D2(restore(args.0, args.1, args.2, &options, &absorbing, data)?),
+            (p, d) => {
+                return Err(PyValueError::new_err(format!(
+                    "checkpoint has precision {p:?} and dimension {d}; expected float64/float32 and 1/2"
+                )))
+            }
+        };
+        Ok(Self { inner })
+    }
+
+    /// The full state to resume from (arrays in the simulation's precision).
+    fn checkpoint<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        dispatch!(&self.inner, sim, checkpoint_dict(py, sim))
+    }
+
     /// Advances to exactly `until` [s]: computes in chunks with the GIL released and checks
     /// for Ctrl-C (KeyboardInterrupt) between them. The state stays consistent after one.
     fn advance(&mut self, py: Python<'_>, until: f64) -> PyResult<()> {
         loop {
             let done = dispatch!(&mut self.inner, sim, {
-                py.detach(|| sim.advance(until, Some(Instant::now() + CHUNK)))
+                py.detach(|| {
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        sim.advance(until, Some(Instant::now() + CHUNK))
+                    }))
+                })
             })
+            .map_err(|panic| {
+                let what = panic
+                    .downcast_ref::<String>()
+                    .cloned()
+                    .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                    .unwrap_or_default();
+                crate::errors::ShallowSphError::new_err(format!(
+                    "internal error in the solver (please report it): {what}; the simulation's \
+                     state may be inconsistent, restart from a checkpoint"
+                ))
+            })?
             .map_err(to_py)?;
             py.check_signals()?;
             if done {

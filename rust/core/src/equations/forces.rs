@@ -14,11 +14,8 @@ use crate::neighbors::CellGrid;
 pub struct Rates<R: Real, const D: usize> {
     /// dv/dt [m/s^2].
     pub accel: Vector<R, D>,
-    /// dA/dt [m/s] from the continuity equation.
+    /// dA/dt [m/s] implied by the summation, (1/Omega_i) sum_j m_j v_ij . grad W(h_i).
     pub ddepth: R,
-    /// The part of dA/dt from each velocity component, -A d(v_a)/d(x_a) [m/s]; they sum to
-    /// `ddepth`. A split-field absorbing layer damps each part with its own axis' sigma.
-    pub ddepth_axis: Vector<R, D>,
     /// SPH estimate of div v [1/s], for the viscosity switch.
     pub div_v: R,
 }
@@ -72,7 +69,6 @@ pub fn summation<R: Real, const D: usize, V: Viscosity<R>>(
     Rates {
         accel,
         ddepth,
-        ddepth_axis: Vector::zeros(),
         div_v: -ddepth / ai,
     }
 }
@@ -84,16 +80,61 @@ pub enum PressureForm {
     Symmetric,
     /// a_i = -(g/M1_i) sum_j V_j (A_j - A_i) grad W_ij: exactly zero for a uniform depth on any
     /// particle arrangement, which an absorbing layer needs (its sink flattens A under
-    /// particles that are not on a lattice). Does not conserve momentum.
+    /// particles that are not on a lattice). Does not conserve momentum or energy.
     Difference,
 }
 
-/// Evolved-depth (continuity) formulation with a fixed smoothing length per particle
-/// (physics spec section 2.3):
+/// The continuity equation of the evolved-depth formulation (physics spec section 2.3), with a
+/// fixed smoothing length per particle and the pair-averaged h:
 /// dA_i/dt = (A_i / M1_i) sum_j V_j v_ij . grad W_ij, with V_j = m_j / A_j the particle's area
 /// and M1_i = -(1/D) sum_j V_j r_ij . grad W_ij the kernel's discrete first moment (1 on a
 /// complete support), which removes the gradient's truncation error at first order.
-pub fn continuity<R: Real, const D: usize, V: Viscosity<R>>(
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DepthRate<R: Real, const D: usize> {
+    /// dA/dt [m/s].
+    pub ddepth: R,
+    /// The part of dA/dt from each velocity component, -A d(v_a)/d(x_a) [m/s]; they sum to
+    /// `ddepth`. A split-field absorbing layer damps each part with its own axis' sigma.
+    pub ddepth_axis: Vector<R, D>,
+    /// div v [1/s].
+    pub div_v: R,
+    /// The first moment M1_i.
+    pub moment: R,
+}
+
+/// [`DepthRate`] of the cloud entry `k`.
+pub fn continuity_rate<R: Real, const D: usize>(
+    k: usize,
+    cloud: &Cloud<R, D>,
+    grid: &CellGrid<R, D>,
+    kernel: &Kernel<R, D>,
+) -> DepthRate<R, D> {
+    let half = R::of(0.5);
+    let (xi, vi, hi, ai) = (cloud.x[k], cloud.v[k], cloud.h[k], cloud.depth[k]);
+    let mut vdotgrad = Vector::<R, D>::zeros();
+    let mut moment = R::zero();
+    grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
+        if r2 == R::zero() {
+            return;
+        }
+        let g = kernel.dw_dr_over_r(r2.sqrt(), half * (hi + cloud.h[j]));
+        let area_j = cloud.mass[j] / cloud.depth[j];
+        vdotgrad += (vi - cloud.v[j]).component_mul(&r) * (area_j * g);
+        moment -= area_j * g * r2;
+    });
+    let moment = moment / R::of(D as f64);
+    let ddepth_axis = vdotgrad * (ai / moment);
+    DepthRate {
+        ddepth: ddepth_axis.sum(),
+        ddepth_axis,
+        div_v: -vdotgrad.sum() / moment,
+        moment,
+    }
+}
+
+/// Acceleration of the cloud entry `k` in the evolved-depth formulation; `cloud.omega` holds
+/// each particle's first moment M1 from [`continuity_rate`].
+pub fn continuity_force<R: Real, const D: usize, V: Viscosity<R>>(
     k: usize,
     cloud: &Cloud<R, D>,
     grid: &CellGrid<R, D>,
@@ -101,30 +142,24 @@ pub fn continuity<R: Real, const D: usize, V: Viscosity<R>>(
     gravity: R,
     viscosity: V,
     form: PressureForm,
-) -> Rates<R, D> {
+) -> Vector<R, D> {
     let half = R::of(0.5);
     let (xi, vi, hi) = (cloud.x[k], cloud.v[k], cloud.h[k]);
     let (ai, ci, alpha_i) = (cloud.depth[k], cloud.sound[k], cloud.alpha[k]);
     let mut accel = Vector::<R, D>::zeros();
     let mut depth_difference = Vector::<R, D>::zeros();
-    let mut vdotgrad = Vector::<R, D>::zeros();
-    let mut moment = R::zero();
     grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
         if r2 == R::zero() {
             return;
         }
         let hbar = half * (hi + cloud.h[j]);
-        let dist = r2.sqrt();
-        let g = kernel.dw_dr_over_r(dist, hbar);
+        let g = kernel.dw_dr_over_r(r2.sqrt(), hbar);
         if g == R::zero() {
             return;
         }
         let (mj, aj) = (cloud.mass[j], cloud.depth[j]);
-        let area_j = mj / aj;
-        let vij = vi - cloud.v[j];
-        let vr = vij.dot(&r);
         let pi = viscosity.pi(
-            vr,
+            (vi - cloud.v[j]).dot(&r),
             r2,
             hbar,
             half * (ci + cloud.sound[j]),
@@ -134,23 +169,14 @@ pub fn continuity<R: Real, const D: usize, V: Viscosity<R>>(
         let pressure = match form {
             PressureForm::Symmetric => half * gravity * (ai / aj + aj / ai),
             PressureForm::Difference => {
-                depth_difference += r * (area_j * (aj - ai) * g);
+                depth_difference += r * (mj / aj * (aj - ai) * g);
                 R::zero()
             }
         };
         accel -= r * (mj * (pressure + pi) * g);
-        vdotgrad += vij.component_mul(&r) * (area_j * g);
-        moment -= area_j * g * r2;
     });
-    let moment = moment / R::of(D as f64);
     if form == PressureForm::Difference {
-        accel -= depth_difference * (gravity / moment);
+        accel -= depth_difference * (gravity / cloud.omega[k]);
     }
-    let ddepth_axis = vdotgrad * (ai / moment);
-    Rates {
-        accel,
-        ddepth: ddepth_axis.sum(),
-        ddepth_axis,
-        div_v: -vdotgrad.sum() / moment,
-    }
+    accel
 }

@@ -1,0 +1,125 @@
+"""Speed benchmark: ns per particle-step of shallowsph next to ../shared/bench/sph_limit.c.
+
+    python bench/run.py                 # the table in BENCHMARKS.md (a few minutes)
+    python bench/run.py --quick         # N up to 1e5
+    python bench/run.py --sizes 1e4 1e5 --threads 1 2 --dims 2
+
+Each configuration runs in a fresh subprocess (so its peak memory can be read from
+getrusage), first a warm-up run, then a timed run of a fixed number of steps; the median of
+--repeat timed runs is reported. sph_limit (a tight C step: Wendland C2, h = 1.3 dx, summation
+depth, Monaghan viscosity; build line in its header) runs in the same session, same N, same
+threads, and the ratio ours/C is printed. Wall-clock numbers are noisy on a shared machine:
+compare ratios measured side by side, not numbers across runs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import pathlib
+import re
+import statistics
+import subprocess
+import sys
+import tempfile
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+C_SOURCE = ROOT.parent / "shared" / "bench" / "sph_limit.c"
+
+WORKER = r"""
+import json, math, resource, sys, time
+import numpy as np
+cfg = json.loads(sys.argv[1])
+import shallowsph as ss
+base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+dim, n = cfg["dim"], int(cfg["n"])
+side = int(round(n ** (1.0 / dim)))
+length = float(side)   # dx = 1 m, like sph_limit
+centre = 0.5 * length
+eta = lambda p: 0.1 * np.exp(-np.sum((p - centre) ** 2, axis=1) / 25.0)
+scene = ss.Scene(lo=(0.0,) * dim, hi=(length,) * dim, dx=1.0, depth=1.0, eta=eta)
+options = dict(threads=cfg["threads"], precision=cfg["precision"], formulation=cfg["formulation"])
+options.update(cfg.get("options", {}))
+sim = ss.Simulation(scene, **options)
+dt = sim._sim.next_dt
+sim.run(until=sim.time + 2 * dt)          # warm-up: caches, thread pool, page faults
+times = []
+for _ in range(cfg["repeat"]):
+    s0, t0 = sim.steps, time.perf_counter()
+    sim.run(until=sim.time + cfg["steps"] * sim._sim.next_dt * 0.999)
+    times.append((time.perf_counter() - t0) / ((sim.steps - s0) * len(sim)))
+peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - base
+# Pairs per particle on the initial lattice within the support 2h, h = 1.3 dx.
+r = 2 * 1.3
+k = np.arange(-3, 4)
+grid = np.stack(np.meshgrid(*([k] * dim)), -1).reshape(-1, dim)
+pairs = int(np.sum(np.sum(grid ** 2, axis=1) < r * r)) - 1
+print(json.dumps(dict(ns=1e9 * sorted(times)[len(times) // 2], n=len(sim),
+                      bytes=peak * 1024 / len(sim), pairs=pairs)))
+"""
+
+
+def run_ours(cfg):
+    out = subprocess.run([sys.executable, "-c", WORKER, json.dumps(cfg)], capture_output=True,
+                         text=True, check=True, env=dict(os.environ, RAYON_NUM_THREADS=str(cfg["threads"])))
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def build_c(directory):
+    exe = pathlib.Path(directory) / "sph_limit"
+    subprocess.run(["gcc", "-O3", "-march=native", "-fopenmp", "-o", str(exe), str(C_SOURCE), "-lm"], check=True)
+    return exe
+
+
+def run_c(exe, dim, n, threads, steps, repeat):
+    values = []
+    for _ in range(repeat):
+        out = subprocess.run([str(exe), str(dim), str(int(n)), str(steps)], capture_output=True, text=True,
+                             check=True, env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
+        values.append(float(re.search(r"ns/particle-step=([\d.]+)", out.stdout).group(1)))
+    return statistics.median(values)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--sizes", nargs="+", type=float, default=[1e3, 1e4, 1e5, 1e6])
+    parser.add_argument("--dims", nargs="+", type=int, default=[1, 2])
+    parser.add_argument("--threads", nargs="+", type=int, default=[1, 2])
+    parser.add_argument("--precisions", nargs="+", default=["float64", "float32"])
+    parser.add_argument("--formulations", nargs="+", default=["summation", "continuity"])
+    parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--quick", action="store_true", help="sizes 1e3..1e5")
+    parser.add_argument("--json", help="also write the rows here")
+    args = parser.parse_args()
+    sizes = [s for s in args.sizes if s <= 1e5] if args.quick else args.sizes
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        exe = build_c(tmp) if C_SOURCE.exists() else None
+        header = (f"{'dim':>3} {'N':>8} {'thr':>3} {'prec':>7} {'formulation':>11} {'ns/p-step':>9} "
+                  f"{'C ns/p-step':>11} {'ours/C':>6} {'Mpair/s':>8} {'B/particle':>10}")
+        print(header)
+        print("-" * len(header))
+        for dim in args.dims:
+            for n in sizes:
+                steps = max(3, min(50, int(2e6 / n)))
+                for threads in args.threads:
+                    c_ns = run_c(exe, dim, n, threads, steps, args.repeat) if exe else math.nan
+                    for precision in args.precisions:
+                        for formulation in args.formulations:
+                            cfg = dict(dim=dim, n=n, threads=threads, precision=precision,
+                                       formulation=formulation, steps=steps, repeat=args.repeat)
+                            r = run_ours(cfg)
+                            row = dict(cfg, ns=r["ns"], c_ns=c_ns, ratio=r["ns"] / c_ns,
+                                       mpairs=r["pairs"] / r["ns"] * 1e3, bytes=r["bytes"], n_actual=r["n"])
+                            rows.append(row)
+                            print(f"{dim:>3} {r['n']:>8} {threads:>3} {precision:>7} {formulation:>11} "
+                                  f"{r['ns']:>9.1f} {c_ns:>11.1f} {row['ratio']:>6.2f} {row['mpairs']:>8.1f} "
+                                  f"{r['bytes']:>10.0f}", flush=True)
+    if args.json:
+        pathlib.Path(args.json).write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()

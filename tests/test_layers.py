@@ -1,0 +1,185 @@
+"""Absorbing layers: absorption, robustness, water budget and the API (issue 3)."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+import shallowsph as ss
+from conftest import gaussian
+
+C = math.sqrt(9.81)
+
+
+def pulse_scene(layer, *, a=0.01, w=1.5, x0=None, length=60.0, dx=0.1, left="wall"):
+    x0 = 0.75 * length if x0 is None else x0
+    return ss.Scene(lo=(0.0,), hi=(length,), dx=dx, depth=1.0,
+                    eta=lambda p: a * np.exp(-(((p[:, 0] - x0) / w) ** 2)),
+                    boundaries={"x-": left, "x+": layer})
+
+
+def test_issue_1d_acceptance():
+    """H = 1, a = 0.01, w = 1.5 m, dx = 0.1, wall at x-, default layer 2w at x+: R_A <= 1 %."""
+    r = ss.reflection(pulse_scene(ss.AbsorbingLayer(width=3.0)), until=40.0, every=0.2)
+    # The continuum law gives exp(-10) = 4.5e-5 for the default; what is left is the discrete
+    # floor of a layer 30 particles wide, well under the 1 % target.
+    assert r.amplitude <= 0.01
+    assert r.energy <= 1e-4
+    assert r.wave_energy[-1] <= 1e-4
+
+
+@pytest.mark.slow
+def test_issue_2d_acceptance():
+    """Radial pulse, layers 2w on all four sides: residual after the wave left <= 3 %."""
+    w, length = 1.5, 16.0
+    layer = ss.AbsorbingLayer(width=2 * w)
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(length, length), dx=0.15, depth=1.0,
+                     eta=gaussian((8.0, 8.0), w, 0.01),
+                     boundaries={s: layer for s in ("x-", "x+", "y-", "y+")})
+    gone = (math.hypot(8.0, 8.0) + 2 * w) / C
+    r = ss.reflection(scene, until=8.0, every=0.25, window=(gone, 8.0))
+    assert r.amplitude <= 0.03
+    # Residual relative to the incident amplitude at the boundary, also while the wave leaves.
+    assert np.max(np.abs(r.eta - r.eta_reference)) / r.incident <= 0.03
+
+
+@settings(max_examples=8)
+@given(a=st.floats(0.001, 0.05), w=st.floats(0.8, 2.0), where=st.floats(0.3, 0.85),
+       widths=st.floats(2.0, 4.0))
+def test_default_layer_absorbs_random_pulses(a, w, where, widths):
+    length = 40.0
+    x0 = where * length
+    layer = ss.AbsorbingLayer(width=widths * w)
+    # Both halves have reached the layer, and the slower dispersive tail SPH leaves behind a
+    # pulse only 8 dx wide has followed them (short waves travel below c).
+    until = (x0 + length + 3 * w) / C + 8.0
+    r = ss.reflection(pulse_scene(layer, a=a, w=w, x0=x0, length=length), until=until, every=0.25)
+    assert r.amplitude <= 0.01
+    assert r.wave_energy[-1] <= 1e-4
+
+
+@settings(max_examples=8)
+@given(sigma=st.floats(1.0, 1e8), profile=st.sampled_from(["polynomial", "constant"]),
+       order=st.floats(0.0, 4.0), dim=st.sampled_from([1, 2]))
+def test_huge_sigma_stays_finite_and_positive(sigma, profile, order, dim):
+    layer = ss.AbsorbingLayer(width=0.6, profile=profile, order=order, sigma_max=sigma)
+    sides = ["x-", "x+", "y-", "y+"][: 2 * dim]
+    scene = ss.Scene(lo=(0.0,) * dim, hi=(4.0,) * dim, dx=0.1, depth=1.0,
+                     eta=gaussian((2.0,) * dim, 0.5, 0.1), boundaries={s: layer for s in sides})
+    sim = ss.Simulation(scene)
+    dt0 = sim._sim.next_dt
+    sim.run(until=2.0)
+    p = sim.particles()
+    assert np.all(np.isfinite(p["depth"])) and np.all(p["depth"] > 0)
+    assert np.all(np.isfinite(p["velocity"]))
+    # The sink is integrated exactly: it never shrinks the time step.
+    assert sim.steps <= 2.0 / dt0 * 1.5
+
+
+@pytest.mark.parametrize("profile", ["hyperbolic", "shifted_hyperbolic"])
+def test_singular_profiles_are_safe(profile):
+    layer = ss.AbsorbingLayer(width=1.0, profile=profile)
+    sim = ss.Simulation(pulse_scene(layer, length=10.0, w=0.8, a=0.05))
+    sim.run(until=5.0)
+    p = sim.particles()
+    assert np.all(np.isfinite(p["depth"])) and np.all(p["depth"] > 0)
+
+
+@given(dim=st.sampled_from([1, 2]), a=st.floats(-0.1, 0.1), split=st.booleans(),
+       formulation=st.sampled_from(["continuity", "summation"]))
+def test_water_budget_closes_and_nothing_leaks(dim, a, split, formulation):
+    if formulation == "summation":
+        split = False
+    layer = ss.AbsorbingLayer(width=0.5, split=split)
+    sides = ["x-", "x+", "y-", "y+"][: 2 * dim]
+    scene = ss.Scene(lo=(0.0,) * dim, hi=(3.0,) * dim, dx=0.1, depth=1.0,
+                     eta=gaussian((1.0,) * dim, 0.4, a), boundaries={s: layer for s in sides})
+    sim = ss.Simulation(scene, formulation=formulation)
+    d0 = sim.diagnostics()
+    sim.run(until=1.5)
+    d = sim.diagnostics()
+    total0 = d0["volume"] + d0["volume_layers"]
+    # Volumes are sums of O(N) terms: round-off ~ N eps relative.
+    tol = 1e-12 * total0
+    assert abs(d["volume"] - (d0["volume"] + d["volume_exchanged"])) <= tol
+    assert abs(d["volume"] + d["volume_layers"] - (total0 + d["volume_sink"])) <= tol
+    x = sim.particles()["position"]
+    assert np.all(x >= np.array(scene.box_lo)) and np.all(x <= np.array(scene.box_hi))
+    assert len(x) == scene.n_particles
+
+
+def test_continuum_law_holds_for_weak_layers():
+    """R = exp(-2/c int sigma): with sigma_max = k c / L (linear) R = exp(-k)."""
+    for k in (1.0, 3.0):
+        layer = ss.AbsorbingLayer(width=3.0, profile="polynomial", order=1, sigma_max=k * C / 3.0)
+        r = ss.reflection(pulse_scene(layer, a=0.001), until=25.0, every=0.2, viscosity="none")
+        # Far above the discrete floor the SPH layer is the continuum layer, to a few percent
+        # (the pulse is resolved by 15 particles per width).
+        assert r.amplitude == pytest.approx(math.exp(-k), rel=0.05)
+
+
+@pytest.mark.parametrize("damp", ["velocity", "depth"])
+def test_one_sided_damping_reflects(damp):
+    """Physics spec 1.3: damping only one field is not matched and reflects tens of percent."""
+    layer = ss.AbsorbingLayer(width=3.0, damp=damp)
+    r = ss.reflection(pulse_scene(layer), until=25.0, every=0.2)
+    assert r.amplitude >= 0.2
+
+
+def test_split_layer_beats_sponge_in_2d_corners():
+    w = 1.0
+    scenes = {}
+    for split in (True, False):
+        layer = ss.AbsorbingLayer(width=2 * w, split=split)
+        scenes[split] = ss.Scene(lo=(0.0, 0.0), hi=(8.0, 8.0), dx=0.2, depth=1.0,
+                                 eta=gaussian((3.0, 3.0), w, 0.01),
+                                 boundaries={s: layer for s in ("x-", "x+", "y-", "y+")})
+    r = {k: ss.reflection(s, until=5.0, every=0.25) for k, s in scenes.items()}
+    assert r[True].amplitude < 0.5 * r[False].amplitude
+
+
+def test_layer_api():
+    layer = ss.AbsorbingLayer(width=1.0)
+    scene = pulse_scene(layer, length=10.0, w=0.8)
+    assert scene.box_hi[0] == pytest.approx(11.0)
+    assert scene.n_particles == 110
+    sim = ss.Simulation(scene)
+    p = sim.particles()
+    assert p["in_layer"].sum() == 10
+    assert np.all(p["position"][p["in_layer"], 0] > 10.0)
+    assert np.isnan(sim.depth_at([[10.5]]))[0]
+    assert sim.depth_at([[10.5]], include_layers=True)[0] == pytest.approx(1.0)
+    # A layer one particle wide is allowed.
+    thin = ss.Simulation(pulse_scene(ss.AbsorbingLayer(width=0.1), length=10.0, w=0.8))
+    thin.run(until=3.0)
+    assert np.all(thin.particles()["depth"] > 0)
+
+
+@pytest.mark.parametrize(
+    "make, word",
+    [
+        (lambda: ss.AbsorbingLayer(width=0.0), "width"),
+        (lambda: ss.AbsorbingLayer(width=1.0, profile="cosine"), "profile"),
+        (lambda: ss.AbsorbingLayer(width=1.0, damp="all"), "damp"),
+        (lambda: ss.AbsorbingLayer(width=1.0, sigma_max=-1.0), "sigma_max"),
+        (lambda: ss.Scene(lo=(0.0, 0.0), hi=(2.0, 2.0), dx=0.1,
+                          boundaries={"x-": ss.AbsorbingLayer(1.0), "x+": "periodic"}), "periodic"),
+        (lambda: ss.Simulation(pulse_scene(ss.AbsorbingLayer(1.0, velocity_out=(0.5,)), length=10.0)),
+         "velocity_out"),
+    ],
+)
+def test_bad_layers_are_refused(make, word):
+    with pytest.raises(ValueError, match=word):
+        make()
+
+
+def test_tangential_outer_current_is_kept():
+    layer = ss.AbsorbingLayer(width=0.5, velocity_out=(0.0, 0.3))
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=0.1, depth=1.0,
+                     velocity=lambda p: np.tile([0.0, 0.3], (len(p), 1)),
+                     boundaries={"x-": layer, "x+": layer, "y-": "periodic", "y+": "periodic"})
+    sim = ss.Simulation(scene)
+    sim.run(until=1.0)
+    v = sim.particles()["velocity"]
+    assert np.allclose(v[:, 1], 0.3, atol=1e-6) and np.allclose(v[:, 0], 0.0, atol=1e-6)

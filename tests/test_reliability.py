@@ -1,0 +1,87 @@
+"""Reliability (issue 5): checkpoints, divergence, determinism, extremes."""
+
+import math
+import os
+
+import numpy as np
+import pytest
+
+import shallowsph as ss
+from conftest import gaussian
+
+
+def small_scene(dim=1, layer=False):
+    sides = ["x-", "x+", "y-", "y+"][: 2 * dim]
+    boundaries = {s: ss.AbsorbingLayer(0.6) for s in sides} if layer else None
+    return ss.Scene(lo=(0.0,) * dim, hi=(5.0,) * dim, dx=0.1, depth=1.0,
+                    eta=gaussian((2.0,) * dim, 0.5, 0.05), boundaries=boundaries)
+
+
+@pytest.mark.parametrize("dim", [1, 2])
+@pytest.mark.parametrize("layer", [False, True])
+@pytest.mark.parametrize("precision", ["float64", "float32"])
+def test_restart_is_bitwise_identical(tmp_path, dim, layer, precision):
+    scene = small_scene(dim, layer)
+    # The same stops (landing exactly on 0.37 s shapes the steps), one of them through a file.
+    straight = ss.Simulation(scene, precision=precision)
+    straight.run(until=0.37)
+    straight.run(until=1.0)
+    interrupted = ss.Simulation(scene, precision=precision)
+    interrupted.run(until=0.37)
+    path = tmp_path / "run.ckpt"
+    interrupted.save(path)
+    resumed = ss.Simulation.load(path)
+    assert resumed.time == 0.37 and resumed.steps == interrupted.steps
+    resumed.run(until=1.0)
+    a, b = straight.particles(), resumed.particles()
+    for key in a:
+        assert np.array_equal(a[key], b[key]), key
+    assert straight.steps == resumed.steps
+    da, db = straight.diagnostics(), resumed.diagnostics()
+    assert da["volume_exchanged"] == db["volume_exchanged"]
+
+
+def test_checkpoint_write_is_atomic_and_leaves_no_temporary(tmp_path):
+    sim = ss.Simulation(small_scene())
+    path = tmp_path / "run.ckpt"
+    sim.save(path)
+    sim.run(until=0.2)
+    sim.save(path)  # overwrite
+    assert sorted(os.listdir(tmp_path)) == ["run.ckpt"]
+    assert ss.Simulation.load(path).time == 0.2
+
+
+def test_truncated_or_corrupt_checkpoints_are_refused(tmp_path):
+    sim = ss.Simulation(small_scene())
+    path = tmp_path / "run.ckpt"
+    sim.save(path)
+    data = path.read_bytes()  # (read_bytes closes the file)
+    (tmp_path / "short.ckpt").write_bytes(data[: len(data) // 2])
+    with pytest.raises(ss.CheckpointError, match="truncated or corrupt"):
+        ss.Simulation.load(tmp_path / "short.ckpt")
+    corrupt = bytearray(data)
+    corrupt[len(corrupt) // 2] ^= 0xFF
+    (tmp_path / "flip.ckpt").write_bytes(bytes(corrupt))
+    with pytest.raises(ss.CheckpointError):
+        ss.Simulation.load(tmp_path / "flip.ckpt")
+    (tmp_path / "text.ckpt").write_text("hello")
+    with pytest.raises(ss.CheckpointError):
+        ss.Simulation.load(tmp_path / "text.ckpt")
+    with pytest.raises(ss.CheckpointError, match="no checkpoint"):
+        ss.Simulation.load(tmp_path / "missing.ckpt")
+    assert issubclass(ss.CheckpointError, ss.ShallowSphError)
+
+
+def test_divergence_is_caught_and_the_last_good_state_kept():
+    # A huge Courant number on a violent dam break: the explicit scheme blows up.
+    scene = ss.Scene(lo=(0.0,), hi=(10.0,), dx=0.1, depth=0.1,
+                     eta=lambda p: np.where(p[:, 0] < 5.0, 5.0, 0.0))
+    sim = ss.Simulation(scene, cfl=1.0, viscosity="none")
+    with pytest.raises(ss.SimulationDiverged, match=r"step \d+") as info:
+        sim.run(until=50.0)
+    message = str(info.value)
+    assert "particle" in message and "t =" in message
+    p = sim.particles()
+    assert np.all(np.isfinite(p["depth"])) and np.all(p["depth"] > 0)
+    assert np.all(np.isfinite(p["position"])) and np.all(np.isfinite(p["velocity"]))
+    assert sim.time < 50.0
