@@ -27,13 +27,14 @@ G, H = 9.81, 1.0
 C = math.sqrt(G * H)
 
 
-def pulse_1d(layer, *, dx=0.1, w=1.5, a=0.01, length=60.0, until=40.0, **options):
-    """Issue 3's 1D case: wall at x-, layer at x+, pulse at 3/4 X."""
+def pulse_1d(layer, *, dx=0.1, w=1.5, a=0.01, length=60.0, until=40.0, window=None, **options):
+    """Issue 3's 1D case: wall at x-, layer at x+, pulse at 3/4 X. Over the default 40 s both
+    halves of the pulse meet the layer, and their two reflections can cross (R_A up to 2R)."""
     scene = ss.Scene(lo=(0.0,), hi=(length,), dx=dx, depth=H,
                      eta=lambda p: a * np.exp(-(((p[:, 0] - 0.75 * length) / w) ** 2)),
                      boundaries={"x-": "wall", "x+": layer})
     start = time.perf_counter()
-    r = ss.reflection(scene, until=until, every=0.2, **options)
+    r = ss.reflection(scene, until=until, every=0.2, window=window, **options)
     return dict(R_A=r.amplitude, R_E=r.energy, energy_left=float(r.wave_energy[-1]),
                 layer_share=r.layer_share, seconds=time.perf_counter() - start)
 
@@ -56,6 +57,27 @@ def pulse_2d(layer, *, dx=0.15, w=1.5, a=0.01, length=16.0, center=0.5, until=8.
                window=[gone, until], seconds=time.perf_counter() - start)
     if result:
         return out, r, scene
+    return out
+
+
+def stability(quick):
+    """Wave energy left in the physical domain long after a pulse, per split-layer tangential
+    share: whether noise stays bounded (2D, layers on all sides, dx = 0.2, 12 m box)."""
+    out = {}
+    times = (25, 50, 100) if quick else (25, 50, 100, 150, 300)
+    for beta in (0.0, 0.05, 0.1):
+        lay = ss.AbsorbingLayer(3.0, tangential=beta)
+        scene = ss.Scene(lo=(0.0, 0.0), hi=(12.0, 12.0), dx=0.2, depth=H,
+                         eta=lambda p: 0.01 * np.exp(-np.sum((p - 8.4) ** 2, axis=1) / 1.5**2),
+                         boundaries={s: lay for s in ("x-", "x+", "y-", "y+")})
+        sim = ss.Simulation(scene)
+        e0 = sim.diagnostics()["wave_energy"]
+        row = {}
+        for t in times:
+            sim.run(until=float(t), progress=False)
+            row[str(t)] = sim.diagnostics()["wave_energy"] / e0
+        out[f"tangential {beta}"] = row
+        print("stability", beta, row, flush=True)
     return out
 
 
@@ -114,7 +136,8 @@ def run(quick: bool):
     for order in (1, 2):
         for k in (0.5, 1, 2, 3, 5, 10, 20, 50, 100, 1000):
             lay = make(2 * w, dict(profile="polynomial", order=order, k=k))
-            out = pulse_1d(lay, dx=dx1)
+            # Only the first half's reflection (before the second half arrives at 30 s).
+            out = pulse_1d(lay, dx=dx1, window=(0.0, 25.0))
             out["continuum"] = lay.continuum_reflection()
             sweep[f"order {order} | k={k}"] = out
             print("sweep", order, k, out["R_A"], out["continuum"], flush=True)
@@ -146,6 +169,10 @@ def run(quick: bool):
                 key = f"{name} | {'split' if split else 'unsplit'} | centre {center}"
                 two[key] = pulse_2d(make(2 * w, profiles[name], split=split), dx=dx2, center=center)
                 print("2d", key, two[key]["R_A"], flush=True)
+    for beta in (0.0, 0.02, 0.05, 0.1, 0.3):
+        key = f"linear k=10 | split, tangential {beta}"
+        two[key] = pulse_2d(make(2 * w, profiles["linear k=10"], tangential=beta), dx=dx2)
+        print("2d", key, two[key]["R_A"], flush=True)
     for corners in ("sum", "max"):
         key = f"linear k=10 | unsplit | corners {corners}"
         two[key] = pulse_2d(make(2 * w, profiles["linear k=10"], split=False), dx=dx2, corners=corners)
@@ -153,6 +180,7 @@ def run(quick: bool):
         key = f"linear k=10 | split | width {n}w"
         two[key] = pulse_2d(make(n * w, profiles["linear k=10"]), dx=dx2)
     results["2d"] = two
+    results["stability"] = stability(quick)
     out, r, scene = pulse_2d(default, dx=dx2, result=True)
     results["2d_default"] = out
     plot_2d(r, scene)
@@ -191,6 +219,14 @@ def tables(results) -> str:
                 line += f" {r[extra]:.2e} |"
             out.append(line)
         out.append("")
+    st = results["stability"]
+    times = list(next(iter(st.values())).keys())
+    out += ["## Long-run stability (2D, wave energy in the domain over its initial value)", "",
+            "| split layer | " + " | ".join(f"t = {t} s" for t in times) + " |",
+            "|" + "---|" * (len(times) + 1)]
+    for name, row in st.items():
+        out.append(f"| {name} | " + " | ".join(f"{row[t]:.1e}" for t in times) + " |")
+    out.append("")
     d = results["2d_default"]
     out += ["## 2D default", "", f"R_A after the wave left {d['R_A']:.2e}, over the whole run "
             f"{d['R_A_all']:.2e}, R_E {d['R_E']:.1e}, layer share {d['layer_share']:.2f}.", ""]

@@ -85,3 +85,56 @@ def test_divergence_is_caught_and_the_last_good_state_kept():
     assert np.all(np.isfinite(p["depth"])) and np.all(p["depth"] > 0)
     assert np.all(np.isfinite(p["position"])) and np.all(np.isfinite(p["velocity"]))
     assert sim.time < 50.0
+
+
+def _finite_positive(sim):
+    p = sim.particles()
+    assert np.all(np.isfinite(p["depth"])) and np.all(p["depth"] > 0)
+    assert np.all(np.isfinite(p["velocity"])) and np.all(np.isfinite(p["position"]))
+
+
+@pytest.mark.parametrize(
+    "name, scene, until, options",
+    [
+        ("pulse of 0.9 H (bores form)",
+         ss.Scene(lo=(0.0,), hi=(40.0,), dx=0.05, depth=1.0, eta=gaussian((20.0,), 1.5, 0.9)),
+         6.0, {}),
+        ("dam break, depth ratio 100",
+         ss.Scene(lo=(-5.0,), hi=(5.0,), dx=0.01, depth=0.01,
+                  eta=lambda p: np.where(p[:, 0] < 0, 0.99, 0.0)), 0.5, {}),
+        ("1 mm deep water",
+         ss.Scene(lo=(0.0,), hi=(1.0,), dx=0.005, depth=0.001, eta=gaussian((0.5,), 0.05, 2e-4)),
+         2.0, {}),
+        ("single precision, 2D",
+         ss.Scene(lo=(0.0, 0.0), hi=(5.0, 5.0), dx=0.1, depth=1.0, eta=gaussian((2.5, 2.5), 0.5, 0.1)),
+         2.0, dict(precision="float32")),
+        ("supercritical current, Froude 2, periodic",
+         ss.Scene(lo=(0.0,), hi=(20.0,), dx=0.1, depth=1.0, eta=gaussian((10.0,), 1.0, 0.05),
+                  velocity=lambda p: np.full((len(p), 1), 2.0 * np.sqrt(9.81)),
+                  boundaries={"x-": "periodic", "x+": "periodic"}), 5.0, {}),
+        ("3 particles per pulse width",
+         ss.Scene(lo=(0.0,), hi=(30.0,), dx=0.5, depth=1.0, eta=gaussian((15.0,), 1.5, 0.05)),
+         10.0, {}),
+        ("layer one particle wide, continuity",
+         ss.Scene(lo=(0.0,), hi=(10.0,), dx=0.1, depth=1.0, eta=gaussian((5.0,), 0.8, 0.1),
+                  boundaries={"x-": ss.AbsorbingLayer(0.1), "x+": ss.AbsorbingLayer(0.1)}), 10.0, {}),
+        ("sigma_max = 1e8, 2D",
+         ss.Scene(lo=(0.0, 0.0), hi=(4.0, 4.0), dx=0.1, depth=1.0, eta=gaussian((2.0, 2.0), 0.5, 0.1),
+                  boundaries={s: ss.AbsorbingLayer(0.5, sigma_max=1e8) for s in ("x-", "x+", "y-", "y+")}),
+         5.0, {}),
+    ],
+    ids=lambda v: v if isinstance(v, str) else "",
+)
+def test_stability_at_the_extremes(name, scene, until, options):
+    sim = ss.Simulation(scene, **options)
+    v0 = sim.diagnostics()["volume"] + sim.diagnostics()["volume_layers"]
+    sim.run(until=until)
+    assert sim.time == until
+    _finite_positive(sim)
+    if not scene.layers:
+        assert sim.diagnostics()["volume"] == pytest.approx(v0, rel=1e-12)
+
+
+def test_bad_thread_counts_and_huge_scenes_are_refused():
+    with pytest.raises(ValueError, match="particles"):
+        ss.Scene(lo=(0.0, 0.0), hi=(1e5, 1e5), dx=0.1)

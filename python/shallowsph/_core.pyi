@@ -45,8 +45,11 @@ class _LayerSpec(TypedDict):
     velocity_out: list[float]
     damp: str
 
-# (layer specs, corner rule "sum" | "max", physical lo, physical hi, split form)
-_Absorbing = Optional[tuple[Sequence[_LayerSpec], str, Sequence[float], Sequence[float], bool]]
+# (layer specs, corner rule "sum" | "max", physical lo, physical hi, split form,
+#  tangential share of the split form)
+_Absorbing = Optional[
+    tuple[Sequence[_LayerSpec], str, Sequence[float], Sequence[float], bool, float]
+]
 
 class _Particles(TypedDict):
     position: npt.NDArray[np.floating]  # (N, dim) [m]

@@ -180,6 +180,11 @@ def reflection(
     eta, eta_ref = np.array(eta), np.array(eta_ref)
     residual, wave = np.array(residual), np.array(wave)
     incident = float(np.max(np.abs(eta_ref[:, edge]))) if np.any(edge) else float(np.max(np.abs(eta_ref)))
+    if not incident > 0:
+        raise ValueError(
+            f"no wave reached the layers by `until` = {until} s (the reference run is still at "
+            "the layers' inner edges); run longer"
+        )
     in_window = (times >= window[0]) & (times <= window[1])
     amplitude = float(np.max(np.abs(eta - eta_ref)[in_window])) / incident
     in_layer = layered.particles()["in_layer"]

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from typing import Callable, Mapping, Optional, Sequence
 
 import numpy as np
@@ -10,6 +11,18 @@ import numpy as np
 from .layers import AbsorbingLayer
 
 __all__ = ["Scene"]
+
+#: Peak memory of a simulation per particle [bytes], an upper bound of what bench/run.py
+#: measured (BENCHMARKS.md), with the Python-side arrays of the initial state.
+BYTES_PER_PARTICLE = {1: 600, 2: 800}
+
+
+def _physical_memory() -> int:
+    try:
+        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):  # not POSIX: do not refuse on a guess
+        return 1 << 62
+
 
 #: Side names per axis, low side first.
 SIDES = (("x-", "x+"), ("y-", "y+"))
@@ -61,6 +74,8 @@ class Scene:
         (see :attr:`spacing`).
     depth : float or callable, default 1.0
         Still-water depth H [m], a constant or ``p -> (N,)`` with ``p`` of shape ``(N, dim)``.
+        The bed is flat (bed topography is not modelled yet): a varying ``depth`` is the
+        reference level of ``eta`` and of the wave energy, and starts a flow where it varies.
     eta : float or callable, optional
         Initial surface elevation above the still water [m], ``p -> (N,)``; default flat.
         The initial water depth is ``depth + eta`` and must be positive everywhere.
@@ -139,10 +154,13 @@ class Scene:
             for a in range(self.dim)
         )
         n = self.n_particles
-        if n > 50_000_000:
+        needed = n * BYTES_PER_PARTICLE[self.dim]
+        available = _physical_memory()
+        if needed > available:
             raise ValueError(
-                f"the scene would have {n:,} particles (about {n * 500 / 2**30:.0f} GiB); "
-                "increase `dx` or shrink the domain"
+                f"the scene would have {n:,} particles, needing about {needed / 2**30:.1f} GiB "
+                f"of memory; this machine has {available / 2**30:.1f} GiB. Increase `dx` or "
+                "shrink the domain"
             )
 
     @classmethod

@@ -19,9 +19,13 @@ PRESSURES = ("auto", "symmetric", "difference")
 VISCOSITIES = ("monaghan", "lax_friedrichs", "none")
 SWITCHES = ("morris_monaghan", None)
 PRECISIONS = ("float64", "float32")
-#: Switch floor for the difference pressure form, which needs a little dissipation to stay
-#: stable over long runs (docs/absorbing-layers.md, "Stability").
-DIFFERENCE_ALPHA_MIN = 0.02
+#: Presets: what each sets (measured in docs/tradeoffs.md).
+PRESETS = {
+    "fast": dict(kernel="cubic_spline", smoothing=1.2, cfl=0.5, precision="float32"),
+    "balanced": dict(),
+    "accurate": dict(kernel="wendland_c2", smoothing=1.5, cfl=0.2),
+}
+
 
 
 def _choice(name: str, value, allowed) -> object:
@@ -60,11 +64,12 @@ class Simulation:
     formulation : {"auto", "summation", "continuity"}
         How the depth is obtained. ``"summation"``: kernel summation with variable smoothing
         length and grad-h terms (Rodriguez-Paz & Bonet 2005). ``"continuity"``: depth evolved
-        by the continuity equation with a fixed h. ``"auto"`` is summation.
+        by the continuity equation with a fixed h. ``"auto"`` is continuity when the scene has
+        absorbing layers (their sink acts on the evolved depth), else summation.
     pressure : {"auto", "symmetric", "difference"}
         Pressure-gradient form of the continuity formulation: ``"symmetric"`` conserves
-        momentum, ``"difference"`` is exact for a uniform depth on any particle arrangement.
-        ``"auto"`` is symmetric.
+        momentum, ``"difference"`` is exact for a uniform depth on any particle arrangement,
+        which the absorbing layers need. ``"auto"`` is difference with layers, else symmetric.
     viscosity : {"monaghan", "lax_friedrichs", "none"}
         Artificial viscosity, acting on compressing pairs only.
     alpha : float, default 1.0
@@ -73,16 +78,19 @@ class Simulation:
     switch : {"morris_monaghan", None}
         Per-particle viscosity switch (Morris & Monaghan 1997): alpha decays to ``alpha_min``
         in smooth flow and rises to ``alpha_max`` in bores. ``None`` keeps ``alpha`` constant.
-    alpha_min, alpha_max : float, default auto and 1.0
-        Range of the switch. ``alpha_min`` defaults to 0 (smooth waves undamped), except with
-        the difference pressure form (the default with absorbing layers), where 0.02: that form
-        does not conserve energy, and without a dissipation floor grid-scale noise grows
-        (measured: wave energy x39 after 120 s in a 1D box; bounded with 0.02). See
-        docs/absorbing-layers.md.
+    alpha_min, alpha_max : float, default 0.0 and 1.0
+        Range of the switch (``alpha_min=None`` means 0: smooth waves travel undamped).
     switch_decay : float, default 0.2
         Decay constant l of the switch, tau = h / (l c).
     precision : {"float64", "float32"}
         Floating-point precision of the particle state.
+    preset : {None, "fast", "balanced", "accurate"}
+        Sets kernel, smoothing, cfl and precision where they are left at their defaults
+        (explicit values win); measured in docs/tradeoffs.md:
+
+        - ``"fast"``: cubic spline, h = 1.2 dx, cfl 0.5, float32;
+        - ``"balanced"``: the defaults;
+        - ``"accurate"``: Wendland C2 at h = 1.5 dx, cfl 0.2.
 
     Examples
     --------
@@ -112,9 +120,22 @@ class Simulation:
         alpha_max: float = 1.0,
         switch_decay: float = 0.2,
         precision: str = "float64",
+        preset: Optional[str] = None,
     ):
         if not isinstance(scene, Scene):
             raise TypeError(f"`scene` must be a shallowsph.Scene, got {type(scene).__name__}")
+        if preset is not None:
+            if preset not in PRESETS:
+                raise ValueError(f"`preset` must be one of {tuple(PRESETS)} or None, got {preset!r}")
+            # A preset sets the knobs left at their defaults; explicit values win.
+            given = dict(kernel=kernel, smoothing=smoothing, cfl=cfl, precision=precision)
+            defaults = dict(kernel="wendland_c2", smoothing=1.3, cfl=0.3, precision="float64")
+            chosen = {k: v for k, v in PRESETS[preset].items() if given[k] == defaults[k]}
+            kernel = chosen.get("kernel", kernel)
+            smoothing = chosen.get("smoothing", smoothing)
+            cfl = chosen.get("cfl", cfl)
+            precision = chosen.get("precision", precision)
+        self.preset = preset
         _choice("kernel", kernel, KERNELS)
         _choice("formulation", formulation, FORMULATIONS)
         _choice("pressure", pressure, PRESSURES)
@@ -144,8 +165,7 @@ class Simulation:
         if pressure == "auto":
             pressure = "difference" if layered else "symmetric"
         if alpha_min is None:
-            alpha_min = DIFFERENCE_ALPHA_MIN if (formulation, pressure) == ("continuity", "difference") else 0.0
-            alpha_min = min(alpha_min, alpha_max)
+            alpha_min = 0.0
         self.scene = scene
         #: The keyword arguments as given, for re-creating the run (checkpoints, sweeps).
         self.user_options = dict(
