@@ -43,7 +43,7 @@ def main(argv=None) -> None:
 
     widths = [0.75, 1.5, 3.0] if args.quick else [0.75, 1.5, 3.0, 4.5, 6.0]
     params = {"width": widths, "profile": ["polynomial", "shifted_hyperbolic"]}
-    fixed = dict(dx=0.3, until=8.0) if args.quick else {}
+    fixed = dict(dx=0.25, until=8.0) if args.quick else {}
 
     def fn(width, profile):
         return layer_reflection(width, profile, **fixed)

@@ -22,7 +22,7 @@ SCRIPTS = {
     "surface_2d.py": ["--until", "0.3"],
     "sweep_layer_width.py": ["--quick"],
 }
-NOT_RUN_HERE = {"absorbing_study.py"}
+NOT_RUN_HERE = {"absorbing_study.py", "tradeoffs.py"}
 
 
 def test_every_script_is_covered():

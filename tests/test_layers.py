@@ -150,8 +150,8 @@ def test_layer_api():
     assert np.all(p["position"][p["in_layer"], 0] > 10.0)
     assert np.isnan(sim.depth_at([[10.5]]))[0]
     assert sim.depth_at([[10.5]], include_layers=True)[0] == pytest.approx(1.0)
-    # A layer one particle wide is allowed.
-    thin = ss.Simulation(pulse_scene(ss.AbsorbingLayer(width=0.1), length=10.0, w=0.8))
+    # The thinnest layer allowed, three particles.
+    thin = ss.Simulation(pulse_scene(ss.AbsorbingLayer(width=0.3), length=10.0, w=0.8))
     thin.run(until=3.0)
     assert np.all(thin.particles()["depth"] > 0)
 

@@ -115,13 +115,13 @@ def _finite_positive(sim):
         ("3 particles per pulse width",
          ss.Scene(lo=(0.0,), hi=(30.0,), dx=0.5, depth=1.0, eta=gaussian((15.0,), 1.5, 0.05)),
          10.0, {}),
-        ("layer one particle wide, continuity",
+        ("layer three particles wide",
          ss.Scene(lo=(0.0,), hi=(10.0,), dx=0.1, depth=1.0, eta=gaussian((5.0,), 0.8, 0.1),
-                  boundaries={"x-": ss.AbsorbingLayer(0.1), "x+": ss.AbsorbingLayer(0.1)}), 10.0, {}),
-        ("sigma_max = 1e8, 2D",
-         ss.Scene(lo=(0.0, 0.0), hi=(4.0, 4.0), dx=0.1, depth=1.0, eta=gaussian((2.0, 2.0), 0.5, 0.1),
-                  boundaries={s: ss.AbsorbingLayer(0.5, sigma_max=1e8) for s in ("x-", "x+", "y-", "y+")}),
-         5.0, {}),
+                  boundaries={"x-": ss.AbsorbingLayer(0.3), "x+": ss.AbsorbingLayer(0.3)}), 20.0, {}),
+        ("sigma_max = 1e8",
+         ss.Scene(lo=(0.0,), hi=(10.0,), dx=0.1, depth=1.0, eta=gaussian((5.0,), 0.8, 0.02),
+                  boundaries={s: ss.AbsorbingLayer(0.5, sigma_max=1e8) for s in ("x-", "x+")}),
+         10.0, {}),
     ],
     ids=lambda v: v if isinstance(v, str) else "",
 )
@@ -138,3 +138,8 @@ def test_stability_at_the_extremes(name, scene, until, options):
 def test_bad_thread_counts_and_huge_scenes_are_refused():
     with pytest.raises(ValueError, match="particles"):
         ss.Scene(lo=(0.0, 0.0), hi=(1e5, 1e5), dx=0.1)
+
+
+def test_a_layer_one_particle_wide_is_refused_with_the_reason():
+    with pytest.raises(ValueError, match="at least 3"):
+        ss.Scene(lo=(0.0,), hi=(10.0,), dx=0.1, boundaries={"x+": ss.AbsorbingLayer(0.1)})

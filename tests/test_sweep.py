@@ -68,7 +68,7 @@ def test_a_failing_point_is_named():
 def test_scenes_and_results_pickle():
     scene = ss.Scene(lo=(0.0,), hi=(10.0,), dx=0.5,
                      eta=ss.shape("gaussian", center=[5.0], width=1.0, amplitude=0.01),
-                     boundaries={"x+": ss.AbsorbingLayer(1.0)})
+                     boundaries={"x+": ss.AbsorbingLayer(1.5)})
     again = pickle.loads(pickle.dumps(scene))
     a, b = scene.initial_state(), again.initial_state()
     assert all(np.array_equal(a[k], b[k]) for k in a) and again.boundaries == scene.boundaries
@@ -78,7 +78,7 @@ def test_scenes_and_results_pickle():
 
 def test_four_scenes_on_a_local_dask_cluster():
     distributed = pytest.importorskip("distributed")
-    widths = [0.4, 1.0, 2.0, 4.0]
+    widths = [0.6, 1.0, 2.0, 4.0]
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=False,
                                   dashboard_address=None) as cluster, \
             distributed.Client(cluster) as client:
@@ -88,6 +88,6 @@ def test_four_scenes_on_a_local_dask_cluster():
     assert r.dims == ("width",) and r["width"].values.tolist() == widths
     assert np.all(np.isfinite(r.values)) and np.all(r.values >= 0)
     # Physics: a layer much thinner than the pulse reflects more than one twice its width.
-    assert r.sel(width=4.0) < r.sel(width=0.4)
+    assert r.sel(width=4.0) < r.sel(width=0.6)
     # The cluster computes what this process computes (runs are deterministic).
     assert r.sel(width=1.0).item() == tiny_reflection(1.0)

@@ -24,6 +24,10 @@ def _physical_memory() -> int:
         return 1 << 62
 
 
+#: Thinnest absorbing layer, in particle spacings (measured: one particle diverged within
+#: 5 s, two ran; three leaves a margin).
+MIN_LAYER_PARTICLES = 3
+
 #: Side names per axis, low side first.
 SIDES = (("x-", "x+"), ("y-", "y+"))
 BOUNDARY_KINDS = ("wall", "periodic")
@@ -311,7 +315,15 @@ class Scene:
         layer = self.boundaries[side]
         if not isinstance(layer, AbsorbingLayer):
             return 0
-        return max(1, int(round(layer.width / spacing)))
+        count = int(round(layer.width / spacing))
+        if count < MIN_LAYER_PARTICLES:
+            raise ValueError(
+                f"`boundaries[{side!r}].width` = {layer.width} m is {count} particle spacing(s) "
+                f"of {spacing:g} m; a layer needs at least {MIN_LAYER_PARTICLES}: in a thinner "
+                "one the water the sink stops piles its particles against the outer wall and "
+                "the run diverges. Widen the layer (two wave widths absorb best) or refine `dx`"
+            )
+        return count
 
     @property
     def layers(self) -> dict:
