@@ -92,6 +92,7 @@ def main():
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--quick", action="store_true", help="sizes 1e3..1e5")
     parser.add_argument("--json", help="also write the rows here")
+    parser.add_argument("--terms", action="store_true", help="also time the optional terms")
     args = parser.parse_args()
     sizes = [s for s in args.sizes if s <= 1e5] if args.quick else args.sizes
     rows = []
@@ -117,6 +118,20 @@ def main():
                             print(f"{dim:>3} {r['n']:>8} {threads:>3} {precision:>7} {formulation:>11} "
                                   f"{r['ns']:>9.1f} {c_ns:>11.1f} {row['ratio']:>6.2f} {row['mpairs']:>8.1f} "
                                   f"{r['bytes']:>10.0f}", flush=True)
+        if args.terms:
+            # A scene models only what it asks for: the same still 2D scene, every optional term
+            # off, against the defaults (viscosity with its switch) and against a layered scene.
+            print()
+            print("optional terms, 2D, N = 1e5, 2 threads, float64, summation unless noted:")
+            base = dict(dim=2, n=1e5, threads=2, precision="float64", steps=20, repeat=args.repeat)
+            for label, extra in (
+                ("bare: no viscosity, no switch", dict(formulation="summation", options=dict(viscosity="none", switch=None))),
+                ("default: Monaghan + switch", dict(formulation="summation")),
+                ("continuity, difference form, no viscosity", dict(formulation="continuity", options=dict(pressure="difference", viscosity="none", switch=None))),
+            ):
+                r = run_ours(dict(base, **extra))
+                print(f"  {label:45s} {r['ns']:8.1f} ns/particle-step")
+                rows.append(dict(base, **extra, ns=r["ns"], label=label))
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(rows, indent=1))
 

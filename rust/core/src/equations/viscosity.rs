@@ -30,10 +30,9 @@ pub struct Monaghan;
 impl<R: Real> Viscosity<R> for Monaghan {
     #[inline(always)]
     fn pi(&self, vr: R, r2: R, h: R, c: R, depth: R, alpha: R) -> R {
-        if vr >= R::zero() {
-            return R::zero();
-        }
-        let mu = h * vr / (r2 + R::of(0.01) * h * h);
+        // Branch-free: the sign of v_ij . x_ij is a coin toss in a wave, and a mispredicted
+        // branch per pair costs more than the arithmetic.
+        let mu = h * vr.min(R::zero()) / (r2 + R::of(0.01) * h * h);
         -alpha * c * mu / depth
     }
 }
@@ -47,10 +46,7 @@ pub struct LaxFriedrichs;
 impl<R: Real> Viscosity<R> for LaxFriedrichs {
     #[inline(always)]
     fn pi(&self, vr: R, r2: R, h: R, c: R, depth: R, alpha: R) -> R {
-        if vr >= R::zero() {
-            return R::zero();
-        }
-        -alpha * c * vr / (depth * (r2 + R::of(0.01) * h * h).sqrt())
+        -alpha * c * vr.min(R::zero()) / (depth * (r2 + R::of(0.01) * h * h).sqrt())
     }
 }
 
