@@ -143,3 +143,20 @@ def test_bad_thread_counts_and_huge_scenes_are_refused():
 def test_a_layer_one_particle_wide_is_refused_with_the_reason():
     with pytest.raises(ValueError, match="at least 3"):
         ss.Scene(lo=(0.0,), hi=(10.0,), dx=0.1, boundaries={"x+": ss.AbsorbingLayer(0.1)})
+
+
+def test_periodic_checkpoints_do_not_change_the_run(tmp_path):
+    scene = small_scene(2, layer=True)
+    plain = ss.Simulation(scene)
+    plain.run(until=0.8)
+    saved = ss.Simulation(scene)
+    path = tmp_path / "long.ckpt"
+    saved.run(until=0.8, checkpoint=path, checkpoint_steps=7)
+    assert saved.steps == plain.steps
+    for key, value in plain.particles().items():
+        assert np.array_equal(value, saved.particles()[key]), key
+    assert ss.Simulation.load(path).time == 0.8
+    # A checkpoint taken mid-run resumes to the same end.
+    mid = ss.Simulation(scene)
+    mid.run(until=0.8, checkpoint=tmp_path / "mid.ckpt", checkpoint_steps=10 ** 9, checkpoint_seconds=1e-9)
+    assert mid.steps == plain.steps

@@ -229,6 +229,9 @@ class Simulation:
         callback=None,
         gauges=None,
         progress: Optional[bool] = None,
+        checkpoint=None,
+        checkpoint_steps: Optional[int] = None,
+        checkpoint_seconds: Optional[float] = None,
     ) -> None:
         """Advances to exactly ``t = until`` [s], optionally recording the run.
 
@@ -256,6 +259,13 @@ class Simulation:
             A progress bar (tqdm) over simulated time with steps per second. Default: shown
             on runs longer than a couple of seconds when standard error is a terminal and
             ``CI`` is not set; ``False`` never, ``True`` always.
+        checkpoint : str or PathLike, optional
+            Saves the run there (:meth:`save`, atomically) every ``checkpoint_steps`` steps
+            or ``checkpoint_seconds`` seconds of wall time, and at the end. Checkpoints are
+            taken between steps without changing them, so the run is bitwise the same with or
+            without. Not combined with ``every``/``output``/``callback``/``gauges``.
+        checkpoint_steps : int, optional
+        checkpoint_seconds : float, optional
 
         Examples
         --------
@@ -276,6 +286,25 @@ class Simulation:
             raise ValueError(
                 f"`until` must be a finite time >= the current time {self.time} s, got {until}"
             )
+        if checkpoint is not None:
+            if any(x is not None for x in (every, output, callback, gauges)):
+                raise ValueError(
+                    "`checkpoint` is not combined with `every`, `output`, `callback` or "
+                    "`gauges` yet; checkpoint in a loop of run() calls instead"
+                )
+            if checkpoint_steps is not None and (isinstance(checkpoint_steps, bool) or int(checkpoint_steps) < 1):
+                raise ValueError(f"`checkpoint_steps` must be >= 1, got {checkpoint_steps}")
+            if checkpoint_seconds is not None and not (float(checkpoint_seconds) > 0):
+                raise ValueError(f"`checkpoint_seconds` must be > 0, got {checkpoint_seconds}")
+            while True:
+                done = self._sim.advance(
+                    until,
+                    None if checkpoint_seconds is None else float(checkpoint_seconds),
+                    None if checkpoint_steps is None else int(checkpoint_steps),
+                )
+                self.save(checkpoint)
+                if done:
+                    return
         if (every is None and output is None and callback is None and gauges is None
                 and progress is False):
             self._sim.advance(until)

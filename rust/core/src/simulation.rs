@@ -331,6 +331,18 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     /// Advances to exactly `until` [s], or returns `Ok(false)` early once `deadline` passes, so
     /// a caller can check for interrupts between chunks.
     pub fn advance(&mut self, until: f64, deadline: Option<Instant>) -> Result<bool> {
+        self.advance_limited(until, deadline, None)
+    }
+
+    /// As [`Simulation::advance`], also stopping (at a step boundary, without changing the
+    /// steps) after `max_steps` steps.
+    pub fn advance_limited(
+        &mut self,
+        until: f64,
+        deadline: Option<Instant>,
+        max_steps: Option<u64>,
+    ) -> Result<bool> {
+        let stop_at = max_steps.map(|n| self.steps + n);
         if !until.is_finite() || until < self.time {
             return Err(Error::invalid(
                 "until",
@@ -353,7 +365,9 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                     self.time + R::of(dt).to_f64()
                 };
                 self.steps += 1;
-                if deadline.is_some_and(|d| Instant::now() >= d) {
+                if deadline.is_some_and(|d| Instant::now() >= d)
+                    || stop_at.is_some_and(|n| self.steps >= n)
+                {
                     return Ok(self.time >= until);
                 }
             }

@@ -467,12 +467,29 @@ impl CoreSimulation {
 
     /// Advances to exactly `until` [s]: computes in chunks with the GIL released and checks
     /// for Ctrl-C (KeyboardInterrupt) between them. The state stays consistent after one.
-    fn advance(&mut self, py: Python<'_>, until: f64) -> PyResult<()> {
+    /// With `seconds` or `steps`, returns early (at a step boundary, the steps unchanged) once
+    /// that much wall time has passed or that many steps were taken; returns whether `until`
+    /// was reached.
+    #[pyo3(signature = (until, seconds=None, steps=None))]
+    fn advance(
+        &mut self,
+        py: Python<'_>,
+        until: f64,
+        seconds: Option<f64>,
+        steps: Option<u64>,
+    ) -> PyResult<bool> {
+        let limit = seconds.map(|s| Instant::now() + Duration::from_secs_f64(s.max(0.0)));
+        let start_steps = dispatch!(&self.inner, sim, sim.steps());
         loop {
+            let chunk_end = Instant::now() + CHUNK;
+            let deadline = limit.map_or(chunk_end, |l| l.min(chunk_end));
+            let left = steps.map(|n| {
+                (start_steps + n).saturating_sub(dispatch!(&self.inner, sim, sim.steps()))
+            });
             let done = dispatch!(&mut self.inner, sim, {
                 py.detach(|| {
                     std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        sim.advance(until, Some(Instant::now() + CHUNK))
+                        sim.advance_limited(until, Some(deadline), left)
                     }))
                 })
             })
@@ -489,8 +506,10 @@ impl CoreSimulation {
             })?
             .map_err(to_py)?;
             py.check_signals()?;
-            if done {
-                return Ok(());
+            let steps_done =
+                steps.is_some_and(|n| dispatch!(&self.inner, sim, sim.steps()) >= start_steps + n);
+            if done || steps_done || limit.is_some_and(|l| Instant::now() >= l) {
+                return Ok(done);
             }
         }
     }
