@@ -61,7 +61,9 @@ def stoker(dx=0.01, **opts):
 
 def wave_train(dx=0.1, wavelengths=50, **opts):
     """Amplitude loss and phase error of a right-going linear wave after 50 wavelengths."""
-    lam, a, periods_box = 4.0, 1e-3, 4
+    # a = 1e-5 H keeps the train linear: at 1e-3 H it is halfway to breaking after 50
+    # wavelengths (shock distance H / (1.5 k a) = 420 m), and harmonics drain the fundamental.
+    lam, a, periods_box = 4.0, 1e-5, 4
     length = lam * periods_box
     k = 2 * math.pi / lam
     c = math.sqrt(G)
@@ -96,6 +98,7 @@ def run(quick):
         "cfl 0.15": dict(cfl=0.15),
         "cfl 0.6": dict(cfl=0.6),
         "float32": dict(precision="float32"),
+        "wendland_c4, smoothing 1.5": dict(kernel="wendland_c4", smoothing=1.5),
         "continuity (difference)": dict(formulation="continuity", pressure="difference"),
         "continuity (symmetric)": dict(formulation="continuity", pressure="symmetric"),
         "monaghan alpha=0.1, no switch": dict(switch=None, alpha=0.1),

@@ -21,7 +21,7 @@ SWITCHES = ("morris_monaghan", None)
 PRECISIONS = ("float64", "float32")
 #: Presets: what each sets (measured in docs/tradeoffs.md).
 PRESETS = {
-    "fast": dict(kernel="cubic_spline", smoothing=1.2, cfl=0.5, precision="float32"),
+    "fast": dict(kernel="cubic_spline", cfl=0.6),
     "balanced": dict(),
     "accurate": dict(kernel="wendland_c2", smoothing=1.5, cfl=0.2),
 }
@@ -83,12 +83,14 @@ class Simulation:
     switch_decay : float, default 0.2
         Decay constant l of the switch, tau = h / (l c).
     precision : {"float64", "float32"}
-        Floating-point precision of the particle state.
+        Floating-point precision of the particle state. float32 resolves depth changes down
+        to about 1e-4 of the depth (positions of tens of metres carry 1e-6 m of round-off):
+        fine for waves of a few percent of H, not for 1e-3 H (11 % error on the linear pulse).
     preset : {None, "fast", "balanced", "accurate"}
         Sets kernel, smoothing, cfl and precision where they are left at their defaults
         (explicit values win); measured in docs/tradeoffs.md:
 
-        - ``"fast"``: cubic spline, h = 1.2 dx, cfl 0.5, float32;
+        - ``"fast"``: cubic spline, cfl 0.6 (half the steps);
         - ``"balanced"``: the defaults;
         - ``"accurate"``: Wendland C2 at h = 1.5 dx, cfl 0.2.
 

@@ -55,6 +55,8 @@ impl Real for f32 {
         self as f64
     }
     fn newton_tolerance() -> Self {
+        // Tighter does not converge: positions of O(10 m) carry 1e-6 m of round-off, which
+        // already moves a kernel sum by ~1e-5 (docs/tradeoffs.md, float32).
         1e-5
     }
     fn calibration_tolerance() -> Self {
