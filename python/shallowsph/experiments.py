@@ -144,32 +144,11 @@ def paper_pulse_1d(
 
 
 def plot_paper_pulse(result: PaperPulse, path: str) -> None:
-    """Writes the seed's Fig. 1 and Fig. 2 side by side to ``path`` (PNG)."""
+    """Writes the seed's Fig. 1 and Fig. 2 side by side to ``path`` (PNG); see
+    :func:`shallowsph.plot.paper_pulse`."""
     import matplotlib
 
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from . import plot
 
-    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(13, 4.6), constrained_layout=True)
-    x, eta = result.x, result.eta
-    last = len(result.t) - 1
-    ax1.plot(x, eta["wall"][0], "k-", lw=1.6, label="initial pulse")
-    ax1.plot(x, eta["wall"][last], "k--", lw=1.0, label=f"walls, t = {result.t[last]:.1f} s")
-    ax1.plot(x, eta["infinity"][last], "k:", lw=1.4, label="infinity")
-    ax1.plot(x, eta["layer"][last], "C3-", lw=1.0, label="absorbing layers")
-    ax1.set(xlabel="x [m]", ylabel="surface elevation [m]",
-            title="Fig. 1: walls reflect, layers absorb like infinity")
-    ax1.legend(loc="upper left", fontsize=8)
-    amp = max(np.max(np.abs(eta["wall"][0])), 1e-12)
-    for k, t in enumerate(result.t):
-        offset = -1.2 * amp * k
-        ax2.plot(x, eta["wall"][k] + offset, "k--", lw=0.8)
-        ax2.plot(x, eta["layer"][k] + offset, "C3-", lw=1.8 if k == 0 else 1.0)
-        ax2.text(x[-1], offset + 0.15 * amp, f"t = {t:.1f} s", ha="right", fontsize=8)
-    ax2.set(xlabel="x [m]", yticks=[],
-            title="Fig. 2: every 7.4 s; dashed walls, solid layers")
-    fig.suptitle(
-        f"shallowsph: 1D pulse at 3/4 X; layer reflection {100 * result.reflection:.3f} % of the "
-        f"incident amplitude, energy left {result.energy_left:.1e}", fontsize=10)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    plot.save(plot.paper_pulse(result), path)

@@ -256,23 +256,9 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     /// depth H would read slightly deeper than H.
     fn calibrate_masses(&mut self) -> Result<()> {
         let target = self.state.depth.clone();
-        let support = R::of(SUPPORT);
         let tolerance = R::of(10.0) * R::calibration_tolerance();
         for _ in 0..30 {
-            let hmax = self
-                .state
-                .h
-                .iter()
-                .cloned()
-                .fold(R::zero(), |a, b| a.max(b));
-            let mut headroom = R::of(GRID_HEADROOM);
-            loop {
-                self.build_cloud(support * hmax * headroom)?;
-                if self.solve_depths(R::calibration_tolerance(), None) {
-                    break;
-                }
-                headroom *= R::of(1.5);
-            }
+            self.sum_depths(R::calibration_tolerance(), None)?;
             let mut worst = R::zero();
             let st = &mut self.state;
             for ((mass, depth), wanted) in st.mass.iter_mut().zip(&st.depth).zip(&target) {
@@ -663,7 +649,14 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     /// Summation formulation: rebuilds ghosts and the sorted cloud at the current positions,
     /// solves every particle's depth and smoothing length, and computes its rates.
     fn evaluate(&mut self, predict: Option<R>) -> Result<()> {
-        let support = R::of(SUPPORT);
+        self.sum_depths(R::newton_tolerance(), predict)?;
+        self.compute_forces();
+        Ok(())
+    }
+
+    /// Builds the cloud and solves every particle's summation depth and h, growing the grid's
+    /// cells when some h outgrows them (a strong expansion).
+    fn sum_depths(&mut self, tolerance: R, predict: Option<R>) -> Result<()> {
         let hmax = self
             .state
             .h
@@ -672,15 +665,12 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             .reduce(R::zero, |a, b| a.max(b));
         let mut headroom = R::of(GRID_HEADROOM);
         loop {
-            self.build_cloud(support * hmax * headroom)?;
-            if self.solve_depths(R::newton_tolerance(), predict) {
-                break;
+            self.build_cloud(R::of(SUPPORT) * hmax * headroom)?;
+            if self.solve_depths(tolerance, predict) {
+                return Ok(());
             }
-            // Some h outgrew the cells (a strong expansion): rebuild with larger ones.
             headroom *= R::of(1.5);
         }
-        self.compute_forces();
-        Ok(())
     }
 
     /// Evolved-depth formulation. The depth-velocity pair is integrated like Stormer-Verlet:
