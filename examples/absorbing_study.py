@@ -187,8 +187,8 @@ def run(quick: bool):
     plot_sweep(sweep)
     plot_width(table)
     (DATA / "absorbing_study.json").write_text(json.dumps(results, indent=1))
-    (ROOT / "docs" / "absorbing-tables.md").write_text(tables(results))
-    print("wrote", DATA / "absorbing_study.json", "and docs/absorbing-tables.md")
+    (FIGURES.parent / "absorbing-tables.md").write_text(tables(results))
+    print("wrote", DATA / "absorbing_study.json", "and", FIGURES.parent / "absorbing-tables.md")
 
 
 def tables(results) -> str:
@@ -299,4 +299,8 @@ def plot_2d(r, scene):
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true", help="coarse smoke run")
-    run(parser.parse_args().quick)
+    parser.add_argument("--outdir", type=pathlib.Path, default=ROOT / "docs",
+                        help="where the figures, data and tables go (default: docs/)")
+    args = parser.parse_args()
+    FIGURES, DATA = args.outdir / "figures", args.outdir / "data"
+    run(args.quick)

@@ -27,6 +27,7 @@ import numpy as np
 import shallowsph as ss
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
+DOCS = ROOT / "docs"
 G = 9.81
 
 
@@ -124,10 +125,11 @@ def run(quick):
             row[f"{problem}_seconds"] = seconds
         rows[name] = row
         print(name, row, flush=True)
-    (ROOT / "docs" / "data").mkdir(parents=True, exist_ok=True)
-    (ROOT / "docs" / "data" / "tradeoffs.json").write_text(json.dumps(rows, indent=1))
+    (DOCS / "data").mkdir(parents=True, exist_ok=True)
+    (DOCS / "figures").mkdir(parents=True, exist_ok=True)
+    (DOCS / "data" / "tradeoffs.json").write_text(json.dumps(rows, indent=1))
     plot(rows)
-    (ROOT / "docs" / "tradeoffs-table.md").write_text(table(rows))
+    (DOCS / "tradeoffs-table.md").write_text(table(rows))
 
 
 def table(rows):
@@ -165,11 +167,15 @@ def plot(rows):
             ax.annotate(name, (r[f"{problem}_seconds"], max(value, 1e-6)), fontsize=6)
         ax.set(xlabel="wall time [s]", ylabel=label, title=label)
     fig.suptitle("shallowsph: error against wall time, one knob changed from the defaults at a time")
-    fig.savefig(ROOT / "docs" / "figures" / "tradeoffs.png", dpi=110)
+    fig.savefig(DOCS / "figures" / "tradeoffs.png", dpi=110)
     plt.close(fig)
 
 
 if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--quick", action="store_true")
-    run(parser.parse_args().quick)
+    parser.add_argument("--outdir", type=pathlib.Path, default=DOCS,
+                        help="where the figure, data and table go (default: docs/)")
+    args = parser.parse_args()
+    DOCS = args.outdir
+    run(args.quick)

@@ -16,13 +16,16 @@ pytest.importorskip("matplotlib")
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 PNG = b"\x89PNG\r\n\x1a\n"
 
-#: Short runs of the scripts (all but the study, which writes docs/ and has its own --quick).
+#: Short runs of the scripts, each with its own flags; output goes to a temporary folder.
 SCRIPTS = {
     "gauges_and_output.py": ["--until", "1.0"],
     "surface_2d.py": ["--until", "0.3"],
     "sweep_layer_width.py": ["--quick"],
+    # The docs' study scripts, coarse: a few minutes, writing into the temporary folder.
+    "absorbing_study.py": ["--quick"],
+    "tradeoffs.py": ["--quick"],
 }
-NOT_RUN_HERE = {"absorbing_study.py", "tradeoffs.py"}
+NOT_RUN_HERE = set()
 
 
 def test_every_script_is_covered():
@@ -48,5 +51,5 @@ def test_script_runs(name, tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(sys, "argv", [name, *SCRIPTS[name], "--outdir", str(tmp_path)])
     runpy.run_path(str(EXAMPLES / name), run_name="__main__")
     assert capsys.readouterr().out
-    pngs = list(tmp_path.glob("*.png"))
+    pngs = list(tmp_path.rglob("*.png"))
     assert pngs and all(p.read_bytes()[:8] == PNG for p in pngs)
