@@ -424,15 +424,21 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             ));
         }
         let mut sim = Self::with_layers_unevaluated(domain, initial, config, layers)?;
-        sim.state = checkpoint.state;
-        sim.time = checkpoint.time;
-        sim.steps = checkpoint.steps;
-        sim.dt_next = checkpoint.dt_next;
-        sim.inside = checkpoint.inside;
-        sim.volume_sink = checkpoint.volume_sink;
-        sim.volume_exchanged = checkpoint.volume_exchanged;
-        sim.rebuild_cloud()?;
+        sim.resume(checkpoint)?;
         Ok(sim)
+    }
+
+    /// Puts the state, clock and budget of `checkpoint` in place, and the cloud that
+    /// interpolation reads.
+    fn resume(&mut self, checkpoint: Checkpoint<R, D>) -> Result<()> {
+        self.state = checkpoint.state;
+        self.time = checkpoint.time;
+        self.steps = checkpoint.steps;
+        self.dt_next = checkpoint.dt_next;
+        self.inside = checkpoint.inside;
+        self.volume_sink = checkpoint.volume_sink;
+        self.volume_exchanged = checkpoint.volume_exchanged;
+        self.rebuild_cloud()
     }
 
     /// Rebuilds the sorted cloud at the current state (for interpolation), leaving the state
@@ -457,24 +463,22 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     /// One leapfrog step that leaves the state as it was if the step diverges.
     fn step(&mut self, dt: R) -> Result<()> {
         match &mut self.last_good {
+            // Reuse the allocations of the previous copy.
             Some(saved) => {
                 saved.state.clone_from(&self.state);
                 saved.inside.clone_from(&self.inside);
+                saved.time = self.time;
+                saved.steps = self.steps;
+                saved.dt_next = self.dt_next;
                 saved.volume_sink = self.volume_sink;
                 saved.volume_exchanged = self.volume_exchanged;
-                saved.dt_next = self.dt_next;
             }
             None => self.last_good = Some(self.checkpoint()),
         }
         let result = self.leapfrog(dt);
         if result.is_err() {
             let saved = self.last_good.take().expect("saved above");
-            self.state = saved.state;
-            self.inside = saved.inside;
-            self.volume_sink = saved.volume_sink;
-            self.volume_exchanged = saved.volume_exchanged;
-            self.dt_next = saved.dt_next;
-            self.rebuild_cloud()?;
+            self.resume(saved)?;
         }
         result
     }
