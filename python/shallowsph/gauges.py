@@ -10,6 +10,18 @@ import numpy as np
 __all__ = ["Gauges"]
 
 
+def interval(name: str, value) -> Optional[float]:
+    """A recording interval [s]: None, or a finite number > 0."""
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"`{name}` must be a number or None, got {type(value).__name__}")
+    value = float(value)
+    if not math.isfinite(value) or value <= 0:
+        raise ValueError(f"`{name}` must be a finite number > 0, got {value}")
+    return value
+
+
 class Gauges:
     """Wave gauges at fixed points: surface elevation and velocity time series.
 
@@ -58,13 +70,7 @@ class Gauges:
         if not np.all(np.isfinite(pts)):
             raise ValueError("`points` must be finite")
         self.points = pts
-        if every is not None:
-            if isinstance(every, bool) or not isinstance(every, (int, float, np.integer, np.floating)):
-                raise TypeError(f"`every` must be a number or None, got {type(every).__name__}")
-            every = float(every)
-            if not math.isfinite(every) or every <= 0:
-                raise ValueError(f"`every` must be a finite number > 0, got {every}")
-        self.every = every
+        self.every = interval("every", every)
         if names is None:
             names = [f"g{i}" for i in range(len(pts))]
         names = [str(n) for n in names]

@@ -31,6 +31,7 @@ from typing import Callable, Optional
 import numpy as np
 
 from ._core import SimulationDiverged
+from .gauges import interval
 
 __all__ = [
     "drive",
@@ -122,12 +123,7 @@ def drive(
     from .progress import RunProgress
 
     gauge_list = _gauge_list(gauges)
-    if every is not None:
-        if isinstance(every, bool) or not isinstance(every, (int, float, np.integer, np.floating)):
-            raise TypeError(f"`every` must be a number or None, got {type(every).__name__}")
-        every = float(every)
-        if not math.isfinite(every) or every <= 0:
-            raise ValueError(f"`every` must be a finite number > 0, got {every}")
+    every = interval("every", every)
     if callback is not None and not callable(callback):
         raise TypeError(f"`callback` must be callable, got {type(callback).__name__}")
     if output is not None and not isinstance(output, (str, os.PathLike)):

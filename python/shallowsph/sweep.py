@@ -181,6 +181,21 @@ def _coord(values):
     return arr
 
 
+def _results(points, futures) -> list:
+    """The futures' results in order; the first failure cancels the rest and is re-raised
+    with its parameters attached."""
+    out = []
+    for p, f in zip(points, futures):
+        try:
+            out.append(f.result())
+        except Exception as exc:
+            for other in futures:
+                other.cancel()
+            _note(exc, p)
+            raise
+    return out
+
+
 def _note(exc: BaseException, point: dict) -> None:
     if hasattr(exc, "add_note"):
         exc.add_note(f"shallowsph.sweep: raised by the point {point}")
@@ -217,16 +232,7 @@ def _run_all(fn, points, executor, progress) -> list:
 
                 for _ in dask_completed(futures):
                     bar.update(1)
-            out = []
-            for p, f in zip(points, futures):
-                try:
-                    out.append(f.result())
-                except Exception as exc:
-                    for other in futures:
-                        other.cancel()
-                    _note(exc, p)
-                    raise
-            return out
+            return _results(points, futures)
         if not hasattr(executor, "submit"):
             raise TypeError(
                 "`executor` must be a concurrent.futures.Executor, a dask.distributed Client "
@@ -238,16 +244,7 @@ def _run_all(fn, points, executor, progress) -> list:
 
             for _ in cf.as_completed(futures):
                 bar.update(1)
-        out = []
-        for p, f in zip(points, futures):
-            try:
-                out.append(f.result())
-            except Exception as exc:
-                for other in futures:
-                    other.cancel()
-                _note(exc, p)
-                raise
-        return out
+        return _results(points, futures)
     finally:
         if bar is not None:
             bar.close()

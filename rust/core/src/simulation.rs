@@ -520,17 +520,13 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                     domain.enforce(x, &mut [v]);
                 });
         }
-        // The continuity equation takes the half-step velocity (see `evaluate_continuity`).
-        self.v_eval.clone_from(&self.state.v);
         if continuity {
+            // The continuity equation takes the half-step velocity (see `evaluate_continuity`).
+            self.v_eval.clone_from(&self.state.v);
             self.evaluate_continuity(Some(dt))?;
         } else {
             self.absorb_velocity(half);
-            let st = &self.state;
-            self.v_eval
-                .par_iter_mut()
-                .zip(st.v.par_iter().zip(st.accel.par_iter()))
-                .for_each(|(ve, (v, a))| *ve = *v + *a * half);
+            self.predict_velocity(half);
             self.evaluate(Some(dt))?;
         }
         let st = &mut self.state;
@@ -551,6 +547,15 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             self.track_crossings();
         }
         self.check_state()
+    }
+
+    /// The predicted v^{n+1} = v^{n+1/2} + dt/2 a^n the forces' viscosity sees, into `v_eval`.
+    fn predict_velocity(&mut self, half: R) {
+        let st = &self.state;
+        self.v_eval
+            .par_iter_mut()
+            .zip(st.v.par_iter().zip(st.accel.par_iter()))
+            .for_each(|(ve, (v, a))| *ve = *v + *a * half);
     }
 
     /// The layers' sink over `dt` on the depth, integrated exactly; a particle keeps its area,
@@ -724,12 +729,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             let half = R::of(0.5) * dt;
             self.absorb_depth(half);
             self.absorb_velocity(half);
-            let st = &self.state;
-            // The forces' viscosity sees the predicted v^{n+1} = v^{n+1/2} + dt/2 a^n.
-            self.v_eval
-                .par_iter_mut()
-                .zip(st.v.par_iter().zip(st.accel.par_iter()))
-                .for_each(|(ve, (v, a))| *ve = *v + *a * half);
+            self.predict_velocity(half);
         }
         // Pass 2 sees the new depths, masses and velocities, and each particle's moment M1.
         let (st, v_eval) = (&self.state, &self.v_eval);
