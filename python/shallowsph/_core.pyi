@@ -23,6 +23,7 @@ class _Options(TypedDict):
     cfl: float
     gravity: float
     formulation: str
+    smoothing_length: str
     pressure: str
     viscosity: str
     alpha: float

@@ -16,6 +16,7 @@ __all__ = ["Simulation"]
 KERNELS = ("cubic_spline", "wendland_c2", "wendland_c4")
 FORMULATIONS = ("auto", "summation", "continuity")
 PRESSURES = ("auto", "symmetric", "difference")
+SMOOTHING_LENGTHS = ("auto", "variable", "fixed")
 VISCOSITIES = ("monaghan", "lax_friedrichs", "none")
 SWITCHES = ("morris_monaghan", None)
 PRECISIONS = ("float64", "float32")
@@ -66,6 +67,13 @@ class Simulation:
         length and grad-h terms (Rodriguez-Paz & Bonet 2005). ``"continuity"``: depth evolved
         by the continuity equation with a fixed h. ``"auto"`` is continuity when the scene has
         absorbing layers (their sink acts on the evolved depth), else summation.
+    smoothing_length : {"auto", "variable", "fixed"}
+        For the summation formulation: ``"variable"`` solves h_i = smoothing (m_i/A_i)^(1/D)
+        with the depth each step (Newton-Raphson, grad-h terms), so the kernel follows water
+        that spreads or piles up; ``"fixed"`` keeps each particle's initial h, one kernel sum
+        and one gradient per pair, about 1.5x cheaper per step (BENCHMARKS.md) and as accurate
+        for waves small against the depth, less so for dam breaks (docs/tradeoffs.md).
+        ``"auto"`` is variable for summation. The continuity formulation always has a fixed h.
     pressure : {"auto", "symmetric", "difference"}
         Pressure-gradient form of the continuity formulation: ``"symmetric"`` conserves
         momentum, ``"difference"`` is exact for a uniform depth on any particle arrangement,
@@ -114,6 +122,7 @@ class Simulation:
         *,
         cfl: float = 0.3,
         formulation: str = "auto",
+        smoothing_length: str = "auto",
         pressure: str = "auto",
         viscosity: str = "monaghan",
         alpha: float = 1.0,
@@ -141,6 +150,7 @@ class Simulation:
         _choice("kernel", kernel, KERNELS)
         _choice("formulation", formulation, FORMULATIONS)
         _choice("pressure", pressure, PRESSURES)
+        _choice("smoothing_length", smoothing_length, SMOOTHING_LENGTHS)
         _choice("viscosity", viscosity, VISCOSITIES)
         _choice("switch", switch, SWITCHES)
         _choice("precision", precision, PRECISIONS)
@@ -164,6 +174,13 @@ class Simulation:
         # gradient that vanishes for the uniform depth it leaves (docs/absorbing-layers.md).
         if formulation == "auto":
             formulation = "continuity" if layered else "summation"
+        if smoothing_length == "auto":
+            smoothing_length = "variable" if formulation == "summation" else "fixed"
+        elif smoothing_length == "variable" and formulation == "continuity":
+            raise ValueError(
+                "`smoothing_length='variable'` needs formulation='summation': the continuity "
+                "formulation evolves the depth with each particle's h fixed"
+            )
         if pressure == "auto":
             pressure = "difference" if layered else "symmetric"
         if alpha_min is None:
@@ -172,8 +189,8 @@ class Simulation:
         #: The keyword arguments as given, for re-creating the run (checkpoints, sweeps).
         self.user_options = dict(
             kernel=kernel, smoothing=smoothing, threads=threads, cfl=cfl,
-            formulation=formulation, pressure=pressure, viscosity=viscosity, alpha=alpha,
-            switch=switch, alpha_min=alpha_min, alpha_max=alpha_max, switch_decay=switch_decay,
+            formulation=formulation, smoothing_length=smoothing_length, pressure=pressure,
+            viscosity=viscosity, alpha=alpha, switch=switch, alpha_min=alpha_min, alpha_max=alpha_max, switch_decay=switch_decay,
             precision=precision,
         )
         self.options = dict(
@@ -182,6 +199,7 @@ class Simulation:
             cfl=cfl,
             gravity=scene.gravity,
             formulation=formulation,
+            smoothing_length=smoothing_length,
             pressure=pressure,
             viscosity=viscosity,
             alpha=alpha,

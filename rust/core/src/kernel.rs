@@ -133,17 +133,63 @@ impl<R: Real, const D: usize> Kernel<R, D> {
         (w, dw_dr, dw_dh)
     }
 
-    /// dW/dr divided by r [1/m^(D+2)], the factor that multiplies the separation vector in
-    /// grad W = (dW/dr / r) r_vec. Finite at r = 0 since f'(q) ~ q there.
+    /// f'(q)/q, finite at q = 0 (every shape here has f'(q) ~ q there); zero for q >= 2.
+    /// Written without a division by q where the shape allows it (all but the cubic's outer
+    /// part), because a division per pair costs more than the polynomial.
     #[inline(always)]
-    pub fn dw_dr_over_r(&self, r: R, h: R) -> R {
-        let inv_h = R::one() / h;
-        let q = r * inv_h;
-        let (_, df) = self.shape(q);
-        if q <= R::zero() {
+    pub fn shape_gradient(&self, q: R) -> R {
+        let two = R::of(2.0);
+        if q >= two {
             return R::zero();
         }
-        self.norm / pow_dim::<R, D>(h) * inv_h * df / r
+        let one = R::one();
+        match self.kind {
+            KernelKind::CubicSpline => {
+                if q < one {
+                    R::of(-3.0) + R::of(2.25) * q
+                } else {
+                    let a = two - q;
+                    R::of(-0.75) * a * a / q
+                }
+            }
+            KernelKind::WendlandC2 => {
+                let a = one - R::of(0.5) * q;
+                if D == 1 {
+                    R::of(-3.0) * a * a
+                } else {
+                    R::of(-5.0) * a * a * a
+                }
+            }
+            KernelKind::WendlandC4 => {
+                let a = one - R::of(0.5) * q;
+                let a2 = a * a;
+                let a4 = a2 * a2;
+                if D == 1 {
+                    R::of(-3.5) * a4 * (one + two * q)
+                } else {
+                    R::of(-14.0 / 3.0) * a4 * a * (one + R::of(2.5) * q)
+                }
+            }
+        }
+    }
+
+    /// W(r, h) [1/m^D] from 1/h, for loops where h is fixed and its inverse computed once.
+    #[inline(always)]
+    pub fn w_inv(&self, r: R, inv_h: R) -> R {
+        self.norm * pow_dim::<R, D>(inv_h) * self.shape(r * inv_h).0
+    }
+
+    /// dW/dr divided by r [1/m^(D+2)] from 1/h: the factor that multiplies the separation
+    /// vector in grad W = (dW/dr / r) r_vec. Finite at r = 0.
+    #[inline(always)]
+    pub fn gradient_inv(&self, r: R, inv_h: R) -> R {
+        self.norm * pow_dim::<R, D>(inv_h) * inv_h * inv_h * self.shape_gradient(r * inv_h)
+    }
+
+    /// dW/dr divided by r [1/m^(D+2)], see [`Kernel::gradient_inv`].
+    #[inline(always)]
+    pub fn dw_dr_over_r(&self, r: R, h: R) -> R {
+        self.gradient_inv(r, R::one() / h)
     }
 }
 
@@ -206,6 +252,7 @@ mod tests {
             );
             assert!((w - k.w(r, h)).abs() <= 1e-14 * scale);
             assert!((k.dw_dr_over_r(r, h) * r - dw_dr).abs() < 1e-12 * scale);
+            assert!((k.w_inv(r, 1.0 / h) - w).abs() <= 1e-14 * scale);
         }
     }
 

@@ -57,5 +57,5 @@ pub use equations::viscosity::MorrisMonaghan;
 pub use error::{Error, Result};
 pub use kernel::KernelKind;
 pub use math::{Real, Vector};
-pub use scene::{Config, Formulation, InitialState, ViscosityKind};
+pub use scene::{Config, Formulation, InitialState, SmoothingLength, ViscosityKind};
 pub use simulation::{Checkpoint, Diagnostics, Simulation, State};

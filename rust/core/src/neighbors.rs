@@ -72,10 +72,10 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
     fn cell_coords(&self, x: &Vector<R, D>) -> [usize; D] {
         let mut c = [0usize; D];
         for a in 0..D {
-            let f = ((x[a] - self.origin[a]) * self.inv_cell[a])
-                .floor()
-                .to_f64();
-            c[a] = f.clamp(0.0, (self.dims[a] - 1) as f64) as usize;
+            // A saturating cast truncates: the same cell as floor() for f >= 0, and cell 0 for
+            // f < 0 or NaN, as the clamp wants (and no libm call per query).
+            let f = ((x[a] - self.origin[a]) * self.inv_cell[a]).to_f64();
+            c[a] = (f as usize).min(self.dims[a] - 1);
         }
         c
     }

@@ -6,12 +6,23 @@ use crate::error::{Error, Result};
 use crate::kernel::KernelKind;
 use crate::math::{Real, Vector};
 
+/// How the summation formulation chooses each particle's smoothing length.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SmoothingLength {
+    /// h_i = eta (m_i / A_i)^(1/D), solved with the depth by Newton-Raphson each step, with
+    /// grad-h terms: the kernel follows the water as it spreads or piles up (bores, dam breaks).
+    Variable,
+    /// h_i fixed at its initial value: one kernel sum per particle and one kernel gradient per
+    /// pair (at the pair's mean h). Cheaper; the resolution does not adapt to the flow.
+    Fixed,
+}
+
 /// How the water depth is obtained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Formulation {
-    /// Depth by kernel summation with a variable smoothing length and grad-h terms. Conserves
-    /// water volume exactly and momentum to round-off; the standard for scenes without layers.
-    Summation,
+    /// Depth by kernel summation. Conserves water volume exactly and momentum to round-off;
+    /// the standard for scenes without layers (with a variable smoothing length).
+    Summation(SmoothingLength),
     /// Depth evolved by the continuity equation with a fixed smoothing length; the depth is a
     /// state variable an absorbing layer's sink can act on. Volume is conserved exactly, and
     /// momentum too with [`PressureForm::Symmetric`].
@@ -59,7 +70,7 @@ impl<R: Real> Default for Config<R> {
             smoothing: R::of(1.3),
             cfl: R::of(0.3),
             gravity: R::of(9.81),
-            formulation: Formulation::Summation,
+            formulation: Formulation::Summation(SmoothingLength::Variable),
             viscosity: ViscosityKind::Monaghan,
             alpha: R::one(),
             switch: Some(MorrisMonaghan {

@@ -14,7 +14,7 @@ use crate::integrator;
 use crate::kernel::{Kernel, SUPPORT};
 use crate::math::{root_dim, Real, Vector};
 use crate::neighbors::CellGrid;
-use crate::scene::{Config, Formulation, InitialState, ViscosityKind};
+use crate::scene::{Config, Formulation, InitialState, SmoothingLength, ViscosityKind};
 
 /// Per-particle state in the order the particles were given (struct of arrays).
 #[derive(Clone, Debug)]
@@ -131,7 +131,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         let pool = sim.pool.clone();
         pool.install(|| -> Result<()> {
             match sim.config.formulation {
-                Formulation::Summation => {
+                Formulation::Summation(_) => {
                     sim.calibrate_masses()?;
                     sim.evaluate(None)?;
                 }
@@ -231,7 +231,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         if let Some(l) = &sim.layers {
             sim.inside = sim.state.x.iter().map(|x| l.in_domain(x)).collect();
             if l.split {
-                if sim.config.formulation == Formulation::Summation {
+                if matches!(sim.config.formulation, Formulation::Summation(_)) {
                     return Err(Error::invalid(
                         "formulation",
                         "a split-field absorbing layer damps parts of an evolved depth; use \
@@ -452,10 +452,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             .iter()
             .cloned()
             .fold(R::zero(), |a, b| a.max(b));
-        let headroom = match self.config.formulation {
-            Formulation::Summation => GRID_HEADROOM,
-            Formulation::Continuity(_) => 1.0,
-        };
+        let headroom = self.grid_headroom();
         let pool = self.pool.clone();
         pool.install(|| self.build_cloud(R::of(SUPPORT) * hmax * R::of(headroom)))
     }
@@ -672,13 +669,22 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             .par_iter()
             .cloned()
             .reduce(R::zero, |a, b| a.max(b));
-        let mut headroom = R::of(GRID_HEADROOM);
+        let mut headroom = R::of(self.grid_headroom());
         loop {
             self.build_cloud(R::of(SUPPORT) * hmax * headroom)?;
             if self.solve_depths(tolerance, predict) {
                 return Ok(());
             }
             headroom *= R::of(1.5);
+        }
+    }
+
+    /// How much wider than the largest support the neighbour grid is built: room for h to grow
+    /// with a variable smoothing length, none otherwise.
+    fn grid_headroom(&self) -> f64 {
+        match self.config.formulation {
+            Formulation::Summation(SmoothingLength::Variable) => GRID_HEADROOM,
+            _ => 1.0,
         }
     }
 
@@ -839,6 +845,10 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     /// too small. With `predict = Some(dt)` Newton starts from h advected by the last div v,
     /// h (1 + dt div v / D), which usually meets the tolerance at the first evaluation.
     fn solve_depths(&mut self, tolerance: R, predict: Option<R>) -> bool {
+        if self.config.formulation == Formulation::Summation(SmoothingLength::Fixed) {
+            self.sum_fixed_depths();
+            return true;
+        }
         let (cloud, grid, kernel) = (&self.cloud, &self.grid, &self.kernel);
         let h_max = grid.radius() / R::of(SUPPORT);
         let eta = self.config.smoothing;
@@ -880,6 +890,22 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         true
     }
 
+    /// The summation depth of every particle at its fixed h, into the state and the cloud.
+    fn sum_fixed_depths(&mut self) {
+        let (cloud, grid, kernel) = (&self.cloud, &self.grid, &self.kernel);
+        let st = &mut self.state;
+        st.depth
+            .par_iter_mut()
+            .zip(self.slot.par_iter())
+            .for_each(|(depth, &k)| *depth = depth::sum_fixed(k as usize, cloud, grid, kernel));
+        self.depth_eval.copy_from_slice(&st.depth);
+        let c = &mut self.cloud;
+        c.depth
+            .par_iter_mut()
+            .zip(c.source.par_iter())
+            .for_each(|(depth, &i)| *depth = st.depth[i as usize]);
+    }
+
     fn compute_forces(&mut self) {
         let g = self.config.gravity;
         self.cloud
@@ -901,14 +927,22 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         let g = self.config.gravity;
         let st = &mut self.state;
         match self.config.formulation {
-            Formulation::Summation => st
+            Formulation::Summation(h) => st
                 .accel
                 .par_iter_mut()
                 .zip(st.ddepth.par_iter_mut())
                 .zip(st.div_v.par_iter_mut())
                 .zip(self.slot.par_iter())
                 .for_each(|(((a, dd), dv), &k)| {
-                    let r = forces::summation(k as usize, cloud, grid, kernel, g, viscosity);
+                    let k = k as usize;
+                    let r = match h {
+                        SmoothingLength::Variable => {
+                            forces::summation(k, cloud, grid, kernel, g, viscosity)
+                        }
+                        SmoothingLength::Fixed => {
+                            forces::summation_fixed(k, cloud, grid, kernel, g, viscosity)
+                        }
+                    };
                     *a = r.accel;
                     *dd = r.ddepth;
                     *dv = r.div_v;

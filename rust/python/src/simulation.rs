@@ -8,7 +8,8 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use shallowsph_core::{
     Checkpoint, Config, CornerRule, Domain, Formulation, InitialState, KernelKind, Layer, Layers,
-    MorrisMonaghan, PressureForm, Profile, Real, Side, Simulation, State, Vector, ViscosityKind,
+    MorrisMonaghan, PressureForm, Profile, Real, Side, Simulation, SmoothingLength, State, Vector,
+    ViscosityKind,
 };
 
 use crate::convert::{scalar_array, scalars, vector_array, vectors};
@@ -62,6 +63,7 @@ pub struct Options {
     cfl: f64,
     gravity: f64,
     formulation: String,
+    smoothing_length: String,
     pressure: String,
     viscosity: String,
     alpha: f64,
@@ -153,7 +155,15 @@ fn config<R: Real>(o: &Options) -> PyResult<Config<R>> {
         }
     };
     let formulation = match o.formulation.as_str() {
-        "summation" => Formulation::Summation,
+        "summation" => Formulation::Summation(match o.smoothing_length.as_str() {
+            "variable" => SmoothingLength::Variable,
+            "fixed" => SmoothingLength::Fixed,
+            other => {
+                return Err(PyValueError::new_err(format!(
+                    "`smoothing_length` must be 'variable' or 'fixed', got {other:?}"
+                )))
+            }
+        }),
         "continuity" => Formulation::Continuity(pressure),
         other => {
             return Err(PyValueError::new_err(format!(

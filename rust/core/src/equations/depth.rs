@@ -89,3 +89,20 @@ pub fn solve<R: Real, const D: usize>(
         within_grid,
     }
 }
+
+/// The depth of the cloud entry `k` by kernel summation at its own, fixed smoothing length:
+/// A_i = sum_j m_j W(r_ij, h_i).
+pub fn sum_fixed<R: Real, const D: usize>(
+    k: usize,
+    cloud: &Cloud<R, D>,
+    grid: &CellGrid<R, D>,
+    kernel: &Kernel<R, D>,
+) -> R {
+    let h = cloud.h[k];
+    let inv_h = R::one() / h;
+    let mut sum = R::zero();
+    grid.for_each_neighbor(&cloud.x[k], R::of(SUPPORT) * h, &cloud.x, |j, _, r2| {
+        sum += cloud.mass[j] * kernel.w_inv(r2.sqrt(), inv_h);
+    });
+    sum
+}

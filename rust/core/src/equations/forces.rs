@@ -73,6 +73,59 @@ pub fn summation<R: Real, const D: usize, V: Viscosity<R>>(
     }
 }
 
+/// Summation formulation at fixed smoothing lengths, one kernel gradient per pair at the mean
+/// h_bar = (h_i + h_j)/2: a_i = -sum_j m_j (g + Pi_ij) grad W(h_bar), the symmetric form
+/// (P_i/A_i^2 + P_j/A_j^2 = g). Pairwise antisymmetric, so momentum is conserved to round-off.
+pub fn summation_fixed<R: Real, const D: usize, V: Viscosity<R>>(
+    k: usize,
+    cloud: &Cloud<R, D>,
+    grid: &CellGrid<R, D>,
+    kernel: &Kernel<R, D>,
+    gravity: R,
+    viscosity: V,
+) -> Rates<R, D> {
+    let half = R::of(0.5);
+    let (xi, vi, hi) = (cloud.x[k], cloud.v[k], cloud.h[k]);
+    let (ai, ci, alpha_i) = (cloud.depth[k], cloud.sound[k], cloud.alpha[k]);
+    let inv_hi = R::one() / hi;
+    let mut accel = Vector::<R, D>::zeros();
+    let mut vdotgrad = R::zero();
+    grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
+        let hj = cloud.h[j];
+        let hbar = half * (hi + hj);
+        // Zero beyond the pair's support; the particle itself has r = 0 and adds nothing.
+        let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, hj));
+        let mj = cloud.mass[j];
+        let vr = (vi - cloud.v[j]).dot(&r);
+        let pi = viscosity.pi(
+            vr,
+            r2,
+            hbar,
+            half * (ci + cloud.sound[j]),
+            half * (ai + cloud.depth[j]),
+            half * (alpha_i + cloud.alpha[j]),
+        );
+        accel -= r * (mj * (gravity + pi) * g);
+        vdotgrad += mj * vr * g;
+    });
+    Rates {
+        accel,
+        ddepth: vdotgrad,
+        div_v: -vdotgrad / ai,
+    }
+}
+
+/// 2 / (h_i + h_j), the inverse of a pair's mean smoothing length. Most pairs of a fixed-h run
+/// share one h, and then it is 1/h_i, known without a division per pair (bitwise the same).
+#[inline(always)]
+fn inverse_mean_h<R: Real>(hi: R, inv_hi: R, hj: R) -> R {
+    if hj == hi {
+        inv_hi
+    } else {
+        R::of(2.0) / (hi + hj)
+    }
+}
+
 /// How the evolved-depth formulation writes the pressure gradient.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PressureForm {
@@ -109,15 +162,13 @@ pub fn continuity_rate<R: Real, const D: usize>(
     grid: &CellGrid<R, D>,
     kernel: &Kernel<R, D>,
 ) -> DepthRate<R, D> {
-    let half = R::of(0.5);
     let (xi, vi, hi, ai) = (cloud.x[k], cloud.v[k], cloud.h[k], cloud.depth[k]);
+    let inv_hi = R::one() / hi;
     let mut vdotgrad = Vector::<R, D>::zeros();
     let mut moment = R::zero();
     grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
-        if r2 == R::zero() {
-            return;
-        }
-        let g = kernel.dw_dr_over_r(r2.sqrt(), half * (hi + cloud.h[j]));
+        // The particle itself has r = 0 and adds nothing.
+        let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, cloud.h[j]));
         let area_j = cloud.mass[j] / cloud.depth[j];
         vdotgrad += (vi - cloud.v[j]).component_mul(&r) * (area_j * g);
         moment -= area_j * g * r2;
@@ -148,15 +199,12 @@ pub fn continuity_force<R: Real, const D: usize, V: Viscosity<R>>(
     let (ai, ci, alpha_i) = (cloud.depth[k], cloud.sound[k], cloud.alpha[k]);
     let mut accel = Vector::<R, D>::zeros();
     let mut depth_difference = Vector::<R, D>::zeros();
+    let inv_hi = R::one() / hi;
     grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
-        if r2 == R::zero() {
-            return;
-        }
-        let hbar = half * (hi + cloud.h[j]);
-        let g = kernel.dw_dr_over_r(r2.sqrt(), hbar);
-        if g == R::zero() {
-            return;
-        }
+        // The particle itself has r = 0 and adds nothing (its viscosity term is 0 too).
+        let hj = cloud.h[j];
+        let hbar = half * (hi + hj);
+        let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, hj));
         let (mj, aj) = (cloud.mass[j], cloud.depth[j]);
         let pi = viscosity.pi(
             (vi - cloud.v[j]).dot(&r),

@@ -32,8 +32,8 @@ impl<R: Real> Viscosity<R> for Monaghan {
     fn pi(&self, vr: R, r2: R, h: R, c: R, depth: R, alpha: R) -> R {
         // Branch-free: the sign of v_ij . x_ij is a coin toss in a wave, and a mispredicted
         // branch per pair costs more than the arithmetic.
-        let mu = h * vr.min(R::zero()) / (r2 + R::of(0.01) * h * h);
-        -alpha * c * mu / depth
+        // -alpha c mu / A with mu = h min(vr, 0) / (r^2 + 0.01 h^2), with one division.
+        -alpha * c * h * vr.min(R::zero()) / ((r2 + R::of(0.01) * h * h) * depth)
     }
 }
 
