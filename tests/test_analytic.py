@@ -28,6 +28,42 @@ def test_linear_pulse_splits_as_dalembert(formulation):
     assert abs(np.sum(x * bump) / np.sum(bump) - np.sqrt(9.81) * 4.0) <= 0.05
 
 
+@pytest.mark.parametrize("options, tolerance", [
+    (dict(formulation="summation"), 0.01),
+    (dict(formulation="continuity", pressure="difference"), 0.01),
+    # The summed depth at a fixed h answers a displacement through the lattice's first kernel
+    # moment M1, 1.0 % (h = 1.3 dx) to 1.2 % (1.5 dx) off 1 in 1D, and c^2 follows M1.
+    (dict(formulation="summation", smoothing_length="fixed", pressure="difference"), 0.02),
+])
+@pytest.mark.parametrize("smoothing", [1.3, 1.5])
+def test_standing_wave_oscillates_at_the_shallow_water_frequency(options, tolerance, smoothing):
+    """A linear standing wave, lambda = 4 m = 80 dx, in a periodic box: omega = k sqrt(g H).
+
+    The kernel's smoothing lowers omega by (k h)^2 times a moment of W, 2e-3 here; a = 1e-4 H
+    keeps the nonlinearity at 1e-4 and leapfrog's phase error is (omega dt)^2 / 24 ~ 1e-5. The
+    symmetric pressure forms without grad-h terms are left out: their stiffness rests on
+    lattice sums of W'', 5-18 % off (documented under `pressure` in Simulation).
+    """
+    length, dx, a, g = 4.0, 0.05, 1e-4, 9.81
+    k = 2 * np.pi / length
+    scene = ss.Scene(lo=(0.0,), hi=(length,), dx=dx, depth=1.0,
+                     eta=lambda p: a * np.cos(k * p[:, 0]),
+                     boundaries={"x-": "periodic", "x+": "periodic"})
+    sim = ss.Simulation(scene, viscosity="none", smoothing=smoothing, **options)
+    times = np.linspace(0.0, 3.0, 151)
+    amplitude = []
+    for t in times:
+        sim.run(until=t)
+        p = sim.particles()
+        amplitude.append(2 * np.mean((p["depth"] - 1.0) * np.cos(k * p["position"][:, 0])))
+    amplitude = np.array(amplitude)
+    i = np.nonzero(np.sign(amplitude[:-1]) != np.sign(amplitude[1:]))[0]
+    zeros = times[i] - amplitude[i] * (times[i + 1] - times[i]) / (amplitude[i + 1] - amplitude[i])
+    omega = np.pi / np.mean(np.diff(zeros))
+    assert len(zeros) >= 4
+    assert abs(omega / (k * np.sqrt(g)) - 1.0) <= tolerance
+
+
 def test_stoker_dam_break():
     """Issue 2 acceptance: 1.0 m | 0.5 m, dx = 0.01, t = 1 s: mean |error| <= 1 % of h_left."""
     scene = ss.Scene(lo=(-5.0,), hi=(5.0,), dx=0.01, depth=0.5,

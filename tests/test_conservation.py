@@ -7,7 +7,11 @@ from hypothesis import given, strategies as st
 import shallowsph as ss
 from conftest import gaussian
 
-FORMULATIONS = [dict(formulation="summation"), dict(formulation="continuity", pressure="symmetric")]
+FORMULATIONS = [
+    dict(formulation="summation"),
+    dict(formulation="summation", smoothing_length="fixed"),
+    dict(formulation="continuity", pressure="symmetric"),
+]
 
 
 @st.composite
@@ -104,13 +108,14 @@ def test_permutation_invariance(scene, seed):
     assert np.allclose(pb["position"], pa["position"][perm], rtol=0, atol=1e-11)
 
 
+@pytest.mark.parametrize("options", FORMULATIONS)
 @pytest.mark.parametrize("dim", [1, 2])
-def test_results_do_not_depend_on_thread_count(dim):
+def test_results_do_not_depend_on_thread_count(dim, options):
     lo, hi = (0.0,) * dim, (6.0,) * dim
     scene = ss.Scene(lo=lo, hi=hi, dx=0.1, eta=gaussian((2.5,) * dim, 0.8, 0.05))
     runs = []
     for threads in (1, 2, 2):
-        sim = ss.Simulation(scene, threads=threads)
+        sim = ss.Simulation(scene, threads=threads, **options)
         sim.run(until=0.5)
         runs.append(sim.particles())
     for other in runs[1:]:

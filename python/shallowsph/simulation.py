@@ -70,14 +70,18 @@ class Simulation:
     smoothing_length : {"auto", "variable", "fixed"}
         For the summation formulation: ``"variable"`` solves h_i = smoothing (m_i/A_i)^(1/D)
         with the depth each step (Newton-Raphson, grad-h terms), so the kernel follows water
-        that spreads or piles up; ``"fixed"`` keeps each particle's initial h, one kernel sum
-        and one gradient per pair, about 1.5x cheaper per step (BENCHMARKS.md) and as accurate
-        for waves small against the depth, less so for dam breaks (docs/tradeoffs.md).
-        ``"auto"`` is variable for summation. The continuity formulation always has a fixed h.
+        that spreads or piles up; ``"fixed"`` keeps each particle's initial h: one kernel sum
+        and one gradient per pair, about 1.5x cheaper per step (BENCHMARKS.md), with the
+        pressure gradient in the form ``pressure`` says. ``"auto"`` is variable for summation.
+        The continuity formulation always has a fixed h.
     pressure : {"auto", "symmetric", "difference"}
-        Pressure-gradient form of the continuity formulation: ``"symmetric"`` conserves
-        momentum, ``"difference"`` is exact for a uniform depth on any particle arrangement,
-        which the absorbing layers need. ``"auto"`` is difference with layers, else symmetric.
+        Pressure-gradient form of the continuity formulation and of the fixed-h summation.
+        ``"symmetric"`` conserves momentum and survives bores, but its linear wave speed rests
+        on lattice sums of the kernel's second derivative and is 5 % (h = 1.3 dx) to 18 %
+        (1.5 dx) off. ``"difference"`` has the right wave speed (1 %) and is exact for a
+        uniform depth on any particle arrangement, which the absorbing layers need, but does
+        not conserve momentum and diverges on dam breaks. ``"auto"`` is difference with
+        layers, else symmetric (tests/test_analytic.py, docs/tradeoffs.md).
     viscosity : {"monaghan", "lax_friedrichs", "none"}
         Artificial viscosity, acting on compressing pairs only.
     alpha : float, default 1.0

@@ -13,8 +13,9 @@ pub enum SmoothingLength {
     /// grad-h terms: the kernel follows the water as it spreads or piles up (bores, dam breaks).
     Variable,
     /// h_i fixed at its initial value: one kernel sum per particle and one kernel gradient per
-    /// pair (at the pair's mean h). Cheaper; the resolution does not adapt to the flow.
-    Fixed,
+    /// pair (at the pair's mean h), with the pressure gradient in the given form (see
+    /// [`crate::equations::forces::summation_fixed`]). Cheaper; the resolution does not adapt.
+    Fixed(PressureForm),
 }
 
 /// How the water depth is obtained.

@@ -845,7 +845,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     /// too small. With `predict = Some(dt)` Newton starts from h advected by the last div v,
     /// h (1 + dt div v / D), which usually meets the tolerance at the first evaluation.
     fn solve_depths(&mut self, tolerance: R, predict: Option<R>) -> bool {
-        if self.config.formulation == Formulation::Summation(SmoothingLength::Fixed) {
+        if let Formulation::Summation(SmoothingLength::Fixed(_)) = self.config.formulation {
             self.sum_fixed_depths();
             return true;
         }
@@ -939,8 +939,8 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                         SmoothingLength::Variable => {
                             forces::summation(k, cloud, grid, kernel, g, viscosity)
                         }
-                        SmoothingLength::Fixed => {
-                            forces::summation_fixed(k, cloud, grid, kernel, g, viscosity)
+                        SmoothingLength::Fixed(form) => {
+                            forces::summation_fixed(k, cloud, grid, kernel, g, viscosity, form)
                         }
                     };
                     *a = r.accel;

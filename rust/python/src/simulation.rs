@@ -157,7 +157,7 @@ fn config<R: Real>(o: &Options) -> PyResult<Config<R>> {
     let formulation = match o.formulation.as_str() {
         "summation" => Formulation::Summation(match o.smoothing_length.as_str() {
             "variable" => SmoothingLength::Variable,
-            "fixed" => SmoothingLength::Fixed,
+            "fixed" => SmoothingLength::Fixed(pressure),
             other => {
                 return Err(PyValueError::new_err(format!(
                     "`smoothing_length` must be 'variable' or 'fixed', got {other:?}"

@@ -74,8 +74,15 @@ pub fn summation<R: Real, const D: usize, V: Viscosity<R>>(
 }
 
 /// Summation formulation at fixed smoothing lengths, one kernel gradient per pair at the mean
-/// h_bar = (h_i + h_j)/2: a_i = -sum_j m_j (g + Pi_ij) grad W(h_bar), the symmetric form
-/// (P_i/A_i^2 + P_j/A_j^2 = g). Pairwise antisymmetric, so momentum is conserved to round-off.
+/// h_bar = (h_i + h_j)/2. The pressure gradient in the `form` asked for:
+/// - [`PressureForm::Symmetric`]: a_i = -sum_j m_j g grad W(h_bar) (P_i/A_i^2 + P_j/A_j^2 = g),
+///   pairwise antisymmetric, so momentum is conserved to round-off; but its wave speed rests
+///   on lattice sums of W'' and is 5-20 % off at h/dx = 1.3-1.5 (tests/test_analytic.py).
+/// - [`PressureForm::Difference`]: a_i = -(g/M1_i) sum_j V_j (A_j - A_i) grad W(h_bar), with the
+///   first moment M1_i accumulated in the same loop: right wave speed, momentum not conserved.
+///
+/// The artificial viscosity is the symmetric -sum_j m_j Pi_ij grad W in both.
+#[allow(clippy::too_many_arguments)]
 pub fn summation_fixed<R: Real, const D: usize, V: Viscosity<R>>(
     k: usize,
     cloud: &Cloud<R, D>,
@@ -83,31 +90,46 @@ pub fn summation_fixed<R: Real, const D: usize, V: Viscosity<R>>(
     kernel: &Kernel<R, D>,
     gravity: R,
     viscosity: V,
+    form: PressureForm,
 ) -> Rates<R, D> {
     let half = R::of(0.5);
     let (xi, vi, hi) = (cloud.x[k], cloud.v[k], cloud.h[k]);
     let (ai, ci, alpha_i) = (cloud.depth[k], cloud.sound[k], cloud.alpha[k]);
     let inv_hi = R::one() / hi;
     let mut accel = Vector::<R, D>::zeros();
+    let mut depth_difference = Vector::<R, D>::zeros();
+    let mut moment = R::zero();
     let mut vdotgrad = R::zero();
     grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
         let hj = cloud.h[j];
         let hbar = half * (hi + hj);
         // Zero beyond the pair's support; the particle itself has r = 0 and adds nothing.
         let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, hj));
-        let mj = cloud.mass[j];
+        let (mj, aj) = (cloud.mass[j], cloud.depth[j]);
         let vr = (vi - cloud.v[j]).dot(&r);
         let pi = viscosity.pi(
             vr,
             r2,
             hbar,
             half * (ci + cloud.sound[j]),
-            half * (ai + cloud.depth[j]),
+            half * (ai + aj),
             half * (alpha_i + cloud.alpha[j]),
         );
-        accel -= r * (mj * (gravity + pi) * g);
+        let pressure = match form {
+            PressureForm::Symmetric => gravity,
+            PressureForm::Difference => {
+                let area_g = mj / aj * g;
+                depth_difference += r * ((aj - ai) * area_g);
+                moment -= area_g * r2;
+                R::zero()
+            }
+        };
+        accel -= r * (mj * (pressure + pi) * g);
         vdotgrad += mj * vr * g;
     });
+    if form == PressureForm::Difference {
+        accel -= depth_difference * (gravity * R::of(D as f64) / moment);
+    }
     Rates {
         accel,
         ddepth: vdotgrad,
@@ -169,9 +191,9 @@ pub fn continuity_rate<R: Real, const D: usize>(
     grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
         // The particle itself has r = 0 and adds nothing.
         let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, cloud.h[j]));
-        let area_j = cloud.mass[j] / cloud.depth[j];
-        vdotgrad += (vi - cloud.v[j]).component_mul(&r) * (area_j * g);
-        moment -= area_j * g * r2;
+        let area_g = cloud.mass[j] / cloud.depth[j] * g;
+        vdotgrad += (vi - cloud.v[j]).component_mul(&r) * area_g;
+        moment -= area_g * r2;
     });
     let moment = moment / R::of(D as f64);
     let ddepth_axis = vdotgrad * (ai / moment);
