@@ -92,16 +92,29 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
     /// Bins `points` and returns the stable cell order: `order[k]` is the point stored at sorted
     /// position `k`. Neighbour queries then take positions in that order.
     pub fn sort(&mut self, points: &[Vector<R, D>], order: &mut Vec<u32>) {
+        self.sort_chained(points, &[], order);
+    }
+
+    /// As [`CellGrid::sort`] for the points of `first` followed by those of `second`, without
+    /// joining them in one array (the particles and their wall images).
+    pub fn sort_chained(
+        &mut self,
+        first: &[Vector<R, D>],
+        second: &[Vector<R, D>],
+        order: &mut Vec<u32>,
+    ) {
         let ncell = self.cell_count();
         self.cell_start.clear();
         self.cell_start.resize(ncell + 1, 0);
         let mut cell_of = std::mem::take(&mut self.cell_of);
         let this = &*self;
-        points
+        first
             .par_iter()
+            .chain(second.par_iter())
             .map(|x| this.linear(&this.cell_coords(x)) as u32)
             .collect_into_vec(&mut cell_of);
         self.cell_of = cell_of;
+        let points_len = first.len() + second.len();
         for &c in &self.cell_of {
             self.cell_start[c as usize + 1] += 1;
         }
@@ -110,7 +123,7 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
         }
         let mut fill = self.cell_start[..ncell].to_vec();
         order.clear();
-        order.resize(points.len(), 0);
+        order.resize(points_len, 0);
         for (i, &c) in self.cell_of.iter().enumerate() {
             let slot = &mut fill[c as usize];
             order[*slot as usize] = i as u32;

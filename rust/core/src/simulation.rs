@@ -17,7 +17,7 @@ use crate::neighbors::CellGrid;
 use crate::scene::{Config, Formulation, InitialState, SmoothingLength, ViscosityKind};
 
 /// Per-particle state in the order the particles were given (struct of arrays).
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct State<R: Real, const D: usize> {
     /// Position [m].
     pub x: Vec<Vector<R, D>>,
@@ -39,6 +39,38 @@ pub struct State<R: Real, const D: usize> {
     pub div_v: Vec<R>,
     /// Depth parts of the split-field layers (empty otherwise): sum_a parts[a] = depth.
     pub depth_parts: Vec<Vector<R, D>>,
+}
+
+/// Written out so that `clone_from` reuses every column's allocation: the derived one would
+/// build a whole new state and drop the old, a transient copy every step (96 B/particle in 2D).
+impl<R: Real, const D: usize> Clone for State<R, D> {
+    fn clone(&self) -> Self {
+        Self {
+            x: self.x.clone(),
+            v: self.v.clone(),
+            depth: self.depth.clone(),
+            mass: self.mass.clone(),
+            h: self.h.clone(),
+            alpha: self.alpha.clone(),
+            accel: self.accel.clone(),
+            ddepth: self.ddepth.clone(),
+            div_v: self.div_v.clone(),
+            depth_parts: self.depth_parts.clone(),
+        }
+    }
+
+    fn clone_from(&mut self, source: &Self) {
+        self.x.clone_from(&source.x);
+        self.v.clone_from(&source.v);
+        self.depth.clone_from(&source.depth);
+        self.mass.clone_from(&source.mass);
+        self.h.clone_from(&source.h);
+        self.alpha.clone_from(&source.alpha);
+        self.accel.clone_from(&source.accel);
+        self.ddepth.clone_from(&source.ddepth);
+        self.div_v.clone_from(&source.div_v);
+        self.depth_parts.clone_from(&source.depth_parts);
+    }
 }
 
 /// Totals over the particles, accumulated in `f64` in particle order.
@@ -92,9 +124,11 @@ pub struct Simulation<R: Real, const D: usize> {
     v_eval: Vec<Vector<R, D>>,
     depth_eval: Vec<R>,
     ghosts: Ghosts<R, D>,
-    points: Vec<Vector<R, D>>,
     order: Vec<u32>,
     slot: Vec<u32>,
+    /// Each particle's grad-h factor (summation) or first moment M1 (continuity), in particle
+    /// order, on its way to the cloud.
+    omega: Vec<R>,
     cloud: Cloud<R, D>,
     grid: CellGrid<R, D>,
     // Absorbing layers and their water budget (absent: no cost).
@@ -217,9 +251,9 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             dt_next: R::zero(),
             pool,
             ghosts: Ghosts::default(),
-            points: Vec::new(),
             order: Vec::new(),
             slot: vec![0; n],
+            omega: vec![R::one(); n],
             cloud: Cloud::default(),
             grid,
             inside: Vec::new(),
@@ -670,12 +704,15 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             .cloned()
             .reduce(R::zero, |a, b| a.max(b));
         let mut headroom = R::of(self.grid_headroom());
+        let mut predict = predict;
         loop {
             self.build_cloud(R::of(SUPPORT) * hmax * headroom)?;
             if self.solve_depths(tolerance, predict) {
                 return Ok(());
             }
             headroom *= R::of(1.5);
+            // The state's h is the last solve's now, the better start for the next.
+            predict = None;
         }
     }
 
@@ -707,38 +744,44 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         self.depth_eval.clone_from(&self.state.depth);
         self.build_cloud(R::of(SUPPORT) * hmax)?;
         let (cloud, grid, kernel) = (&self.cloud, &self.grid, &self.kernel);
-        let rates: Vec<_> = self
-            .slot
-            .par_iter()
-            .map(|&k| forces::continuity_rate(k as usize, cloud, grid, kernel))
-            .collect();
+        // The rates read only the cloud, so each particle's state takes its own as it comes.
+        let (advance, dt) = (step.is_some(), step.unwrap_or(R::zero()));
         let st = &mut self.state;
-        st.div_v
+        let rates = st
+            .div_v
             .par_iter_mut()
             .zip(st.ddepth.par_iter_mut())
-            .zip(rates.par_iter())
-            .for_each(|((dv, dd), r)| {
-                *dv = r.div_v;
-                *dd = r.ddepth;
+            .zip(st.depth.par_iter_mut())
+            .zip(self.omega.par_iter_mut().zip(self.slot.par_iter()));
+        let rate = |k: u32| forces::continuity_rate(k as usize, cloud, grid, kernel);
+        if st.depth_parts.is_empty() {
+            rates.for_each(|(((div_v, ddepth), depth), (omega, &k))| {
+                let r = rate(k);
+                (*div_v, *ddepth, *omega) = (r.div_v, r.ddepth, r.moment);
+                if advance {
+                    *depth += dt * r.ddepth;
+                }
             });
-        if let Some(dt) = step {
-            st.depth
-                .par_iter_mut()
-                .zip(rates.par_iter())
-                .for_each(|(a, r)| *a += dt * r.ddepth);
-            if !st.depth_parts.is_empty() {
-                st.depth_parts
-                    .par_iter_mut()
-                    .zip(rates.par_iter())
-                    .for_each(|(q, r)| *q += r.ddepth_axis * dt);
-            }
+        } else {
+            rates.zip(st.depth_parts.par_iter_mut()).for_each(
+                |((((div_v, ddepth), depth), (omega, &k)), parts)| {
+                    let r = rate(k);
+                    (*div_v, *ddepth, *omega) = (r.div_v, r.ddepth, r.moment);
+                    if advance {
+                        *depth += dt * r.ddepth;
+                        *parts += r.ddepth_axis * dt;
+                    }
+                },
+            );
+        }
+        if step.is_some() {
             let half = R::of(0.5) * dt;
             self.absorb_depth(half);
             self.absorb_velocity(half);
             self.predict_velocity(half);
         }
         // Pass 2 sees the new depths, masses and velocities, and each particle's moment M1.
-        let (st, v_eval) = (&self.state, &self.v_eval);
+        let (st, v_eval, moment) = (&self.state, &self.v_eval, &self.omega);
         let c = &mut self.cloud;
         c.depth
             .par_iter_mut()
@@ -750,7 +793,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 let i = i as usize;
                 *depth = st.depth[i];
                 *mass = st.mass[i];
-                *omega = rates[i].moment;
+                *omega = moment[i];
                 *v = mirrored(&v_eval[i], flip);
             });
         self.compute_forces();
@@ -784,13 +827,11 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         }
         self.grid = CellGrid::new(lo, hi, radius, self.domain.periodic());
         self.ghosts.build(&self.domain, &st.x, radius);
-        self.points.clear();
-        self.points.extend_from_slice(&st.x);
-        self.points.extend_from_slice(&self.ghosts.x);
-        self.grid.sort(&self.points, &mut self.order);
+        self.grid
+            .sort_chained(&st.x, &self.ghosts.x, &mut self.order);
         // Gather every column in grid order, in parallel: entry k is point order[k], a real
         // particle or the ghost of one.
-        let (order, ghosts, points) = (&self.order, &self.ghosts, &self.points);
+        let (order, ghosts) = (&self.order, &self.ghosts);
         let source_of = |p: u32| -> (usize, u8) {
             let p = p as usize;
             if p < n {
@@ -812,7 +853,14 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         gather(&mut c.alpha, &st.alpha);
         order
             .par_iter()
-            .map(|&p| points[p as usize])
+            .map(|&p| {
+                let p = p as usize;
+                if p < n {
+                    st.x[p]
+                } else {
+                    ghosts.x[p - n]
+                }
+            })
             .collect_into_vec(&mut c.x);
         let v_eval = &self.v_eval;
         order
@@ -852,40 +900,38 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         let (cloud, grid, kernel) = (&self.cloud, &self.grid, &self.kernel);
         let h_max = grid.radius() / R::of(SUPPORT);
         let eta = self.config.smoothing;
-        let div_v = &self.state.div_v;
-        let guess = |i: usize, k: usize| match predict {
-            Some(dt) => cloud.h[k] * (R::one() + dt * div_v[i] / R::of(D as f64)),
-            None => cloud.h[k],
-        };
-        let solutions: Vec<_> = self
-            .slot
-            .par_iter()
-            .enumerate()
-            .map(|(i, &k)| {
+        // Newton reads only the cloud, so the state can take the solutions as they come.
+        let st = &mut self.state;
+        let within_grid = st
+            .depth
+            .par_iter_mut()
+            .zip(st.h.par_iter_mut())
+            .zip(self.omega.par_iter_mut())
+            .zip(self.slot.par_iter().zip(st.div_v.par_iter()))
+            .map(|(((depth, h), omega), (&k, &div_v))| {
                 let k = k as usize;
-                depth::solve(k, cloud, grid, kernel, eta, guess(i, k), h_max, tolerance)
+                let guess = match predict {
+                    Some(dt) => cloud.h[k] * (R::one() + dt * div_v / R::of(D as f64)),
+                    None => cloud.h[k],
+                };
+                let s = depth::solve(k, cloud, grid, kernel, eta, guess, h_max, tolerance);
+                (*depth, *h, *omega) = (s.depth, s.h, s.omega);
+                s.within_grid
             })
-            .collect();
-        if solutions.iter().any(|s| !s.within_grid) {
+            .reduce(|| true, |a, b| a && b);
+        if !within_grid {
             return false;
         }
-        let st = &mut self.state;
-        for (i, s) in solutions.iter().enumerate() {
-            st.depth[i] = s.depth;
-            st.h[i] = s.h;
-            self.depth_eval[i] = s.depth;
-        }
-        let c = &mut self.cloud;
+        self.depth_eval.copy_from_slice(&st.depth);
+        let (c, omega) = (&mut self.cloud, &self.omega);
         c.depth
             .par_iter_mut()
             .zip(c.h.par_iter_mut())
             .zip(c.omega.par_iter_mut())
             .zip(c.source.par_iter())
-            .for_each(|(((depth, h), omega), &i)| {
-                let s = &solutions[i as usize];
-                *depth = s.depth;
-                *h = s.h;
-                *omega = s.omega;
+            .for_each(|(((depth, h), om), &i)| {
+                let i = i as usize;
+                (*depth, *h, *om) = (st.depth[i], st.h[i], omega[i]);
             });
         true
     }

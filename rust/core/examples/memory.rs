@@ -1,0 +1,79 @@
+//! Resident memory of the engine alone, per particle, on the 2D benchmark lattice:
+//!
+//!     cargo run --release -p shallowsph-core --example memory -- [SIDE] [summation|fixed|continuity]
+//!
+//! Reads VmRSS and VmHWM from /proc/self/status (Linux) before building the initial state,
+//! after building the simulation and after a few steps.
+
+use shallowsph_core::{
+    Config, Domain, Formulation, InitialState, PressureForm, Side, Simulation, SmoothingLength,
+    Vector,
+};
+
+fn status(key: &str) -> f64 {
+    let text = std::fs::read_to_string("/proc/self/status").expect("Linux /proc");
+    let line = text.lines().find(|l| l.starts_with(key)).expect("key");
+    let kib: f64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
+    kib * 1024.0
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let side: usize = args.get(1).map_or(1000, |s| s.parse().expect("SIDE"));
+    let formulation = match args.get(2).map_or("summation", |s| s.as_str()) {
+        "summation" => Formulation::Summation(SmoothingLength::Variable),
+        "fixed" => Formulation::Summation(SmoothingLength::Fixed(PressureForm::Symmetric)),
+        "continuity" => Formulation::Continuity(PressureForm::Difference),
+        other => panic!("unknown formulation {other}"),
+    };
+    let n = side * side;
+    let base = status("VmRSS:");
+    let centre = 0.5 * side as f64;
+    let position: Vec<Vector<f64, 2>> = (0..n)
+        .map(|k| Vector::<f64, 2>::new((k % side) as f64 + 0.5, (k / side) as f64 + 0.5))
+        .collect();
+    let depth = position
+        .iter()
+        .map(|x| 1.0 + 0.1 * (-(x - Vector::from_element(centre)).norm_squared() / 25.0).exp())
+        .collect();
+    let initial = InitialState {
+        position,
+        velocity: vec![Vector::zeros(); n],
+        depth,
+        area: vec![1.0; n],
+    };
+    let domain = Domain {
+        lo: Vector::zeros(),
+        hi: Vector::from_element(side as f64),
+        sides: [[Side::Wall; 2]; 2],
+    };
+    let config = Config {
+        formulation,
+        threads: Some(1),
+        ..Config::default()
+    };
+    let mut sim = Simulation::new(domain, initial, config).expect("valid scene");
+    let built = status("VmRSS:");
+    let built_peak = status("VmHWM:");
+    for _ in 0..3 {
+        let until = sim.time() + sim.next_dt() * 0.999;
+        sim.advance(until, None).expect("finite");
+        if std::env::var("MEMORY_TRACE").is_ok() {
+            eprintln!(
+                "  step: rss {:.0} hwm {:.0}",
+                (status("VmRSS:") - base) / n as f64,
+                (status("VmHWM:") - base) / n as f64
+            );
+        }
+    }
+    let stepped = status("VmRSS:");
+    let peak = status("VmHWM:");
+    let per = |bytes: f64| (bytes - base) / n as f64;
+    println!(
+        "N = {n}: built {:.0} B/particle (peak {:.0}), after 3 steps {:.0}, peak {:.0}",
+        per(built),
+        per(built_peak),
+        per(stepped),
+        per(peak)
+    );
+}
