@@ -85,6 +85,18 @@ def test_divergence_is_caught_and_the_last_good_state_kept():
     assert np.all(np.isfinite(p["depth"])) and np.all(p["depth"] > 0)
     assert np.all(np.isfinite(p["position"])) and np.all(np.isfinite(p["velocity"]))
     assert sim.time < 50.0
+    # Without the rollback copy the same run still raises, at the same step, and is left as
+    # it diverged.
+    bare = ss.Simulation(scene, cfl=1.0, viscosity="none", rollback=False)
+    with pytest.raises(ss.SimulationDiverged) as bare_info:
+        bare.run(until=50.0)
+    assert str(bare_info.value) == message
+    p = bare.particles()
+    bad = (~np.isfinite(p["depth"]) | (p["depth"] <= 0) | ~np.all(np.isfinite(p["velocity"]), axis=1)
+           | ~np.all(np.isfinite(p["position"]), axis=1))
+    assert np.any(bad)
+    with pytest.raises(TypeError, match="rollback"):
+        ss.Simulation(scene, rollback="no")
 
 
 def _finite_positive(sim):
@@ -160,3 +172,18 @@ def test_periodic_checkpoints_do_not_change_the_run(tmp_path):
     mid = ss.Simulation(scene)
     mid.run(until=0.8, checkpoint=tmp_path / "mid.ckpt", checkpoint_steps=10 ** 9, checkpoint_seconds=1e-9)
     assert mid.steps == plain.steps
+
+
+def test_engine_memory_per_particle():
+    """Issue 4's budget, 250 B per particle in 2D at float64, holds without the rollback copy;
+    the copy is one state (x, v, accel: 3 x 16 B; depth, mass, h, alpha, dA/dt, div v: 6 x 8 B)."""
+    n = 120
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(float(n), float(n)), dx=1.0, depth=1.0,
+                     eta=gaussian((60.0, 60.0), 5.0, 0.1))
+    per_particle = {}
+    for rollback in (True, False):
+        sim = ss.Simulation(scene, rollback=rollback)
+        sim.run(until=3 * sim._sim.next_dt)
+        per_particle[rollback] = sim.memory_bytes / len(sim)
+    assert per_particle[False] <= 250
+    assert per_particle[True] - per_particle[False] >= 96

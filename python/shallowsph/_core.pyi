@@ -32,6 +32,7 @@ class _Options(TypedDict):
     alpha_max: float
     switch_decay: float
     threads: Optional[int]
+    rollback: bool
 
 class _LayerSpec(TypedDict):
     axis: int
@@ -109,6 +110,9 @@ class CoreSimulation:
     @property
     def steps(self) -> int:
         """Steps taken."""
+    @property
+    def memory_bytes(self) -> int:
+        """Heap bytes the engine holds between steps."""
     @property
     def next_dt(self) -> float:
         """The next time step [s]."""

@@ -105,6 +105,11 @@ class Simulation:
         - ``"fast"``: cubic spline, cfl 0.6 (half the steps);
         - ``"balanced"``: the defaults;
         - ``"accurate"``: Wendland C2 at h = 1.5 dx, cfl 0.2.
+    rollback : bool, default True
+        Keep a copy of the state before each step, so that a step that diverges raises
+        :class:`SimulationDiverged` with the last good state in place (and savable). The copy
+        costs 96 bytes per particle in 2D at float64 (BENCHMARKS.md); ``False`` saves it, and
+        a diverged run is then left in its diverged (non-finite) state.
 
     Examples
     --------
@@ -136,6 +141,7 @@ class Simulation:
         switch_decay: float = 0.2,
         precision: str = "float64",
         preset: Optional[str] = None,
+        rollback: bool = True,
     ):
         if not isinstance(scene, Scene):
             raise TypeError(f"`scene` must be a shallowsph.Scene, got {type(scene).__name__}")
@@ -151,6 +157,9 @@ class Simulation:
             cfl = chosen.get("cfl", cfl)
             precision = chosen.get("precision", precision)
         self.preset = preset
+        if not isinstance(rollback, (bool, np.bool_)):
+            raise TypeError(f"`rollback` must be True or False, got {rollback!r}")
+        rollback = bool(rollback)
         _choice("kernel", kernel, KERNELS)
         _choice("formulation", formulation, FORMULATIONS)
         _choice("pressure", pressure, PRESSURES)
@@ -194,8 +203,8 @@ class Simulation:
         self.user_options = dict(
             kernel=kernel, smoothing=smoothing, threads=threads, cfl=cfl,
             formulation=formulation, smoothing_length=smoothing_length, pressure=pressure,
-            viscosity=viscosity, alpha=alpha, switch=switch, alpha_min=alpha_min, alpha_max=alpha_max, switch_decay=switch_decay,
-            precision=precision,
+            viscosity=viscosity, alpha=alpha, switch=switch, alpha_min=alpha_min,
+            alpha_max=alpha_max, switch_decay=switch_decay, precision=precision, rollback=rollback,
         )
         self.options = dict(
             kernel=kernel,
@@ -212,6 +221,7 @@ class Simulation:
             alpha_max=alpha_max,
             switch_decay=switch_decay,
             threads=threads,
+            rollback=rollback,
         )
         self.precision = precision
         state = scene.initial_state()
@@ -352,6 +362,13 @@ class Simulation:
     def dim(self) -> int:
         """Spatial dimension."""
         return self._sim.dim
+
+    @property
+    def memory_bytes(self) -> int:
+        """Bytes the engine holds between steps: the particle state, the rollback copy (see
+        ``rollback``), the sorted particles and wall images, the neighbour grid and scratch.
+        In 2D at float64 about 330 bytes per particle, 240 without the rollback copy."""
+        return self._sim.memory_bytes
 
     def __len__(self) -> int:
         return len(self._sim)

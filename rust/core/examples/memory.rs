@@ -1,6 +1,7 @@
 //! Resident memory of the engine alone, per particle, on the 2D benchmark lattice:
 //!
-//!     cargo run --release -p shallowsph-core --example memory -- [SIDE] [summation|fixed|continuity]
+//!     cargo run --release -p shallowsph-core --example memory -- \
+//!         [SIDE] [summation|fixed|continuity] [rollback|no-rollback]
 //!
 //! Reads VmRSS and VmHWM from /proc/self/status (Linux) before building the initial state,
 //! after building the simulation and after a few steps.
@@ -47,9 +48,11 @@ fn main() {
         hi: Vector::from_element(side as f64),
         sides: [[Side::Wall; 2]; 2],
     };
+    let rollback = args.get(3).map_or("rollback", |s| s.as_str()) == "rollback";
     let config = Config {
         formulation,
         threads: Some(1),
+        rollback,
         ..Config::default()
     };
     let mut sim = Simulation::new(domain, initial, config).expect("valid scene");

@@ -4,7 +4,7 @@
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::math::{Real, Vector};
+use crate::math::{heap_bytes, Real, Vector};
 
 /// What closes one side of the box.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -119,6 +119,11 @@ pub struct Ghosts<R: Real, const D: usize> {
 }
 
 impl<R: Real, const D: usize> Ghosts<R, D> {
+    /// Heap bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        heap_bytes(&self.x) + heap_bytes(&self.source) + heap_bytes(&self.flip)
+    }
+
     /// Mirrors every real particle within `radius` of a wall; particles near a corner get the
     /// images across both walls and the corner image.
     pub fn build(&mut self, domain: &Domain<R, D>, real: &[Vector<R, D>], radius: R) {

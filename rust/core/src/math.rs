@@ -77,6 +77,11 @@ pub fn pow_dim<R: Real, const D: usize>(x: R) -> R {
     }
 }
 
+/// Heap bytes a vector holds (its capacity, not its length).
+pub fn heap_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
+}
+
 /// `x^(1/D)` for the spatial dimension `D`.
 #[inline(always)]
 pub fn root_dim<R: Real, const D: usize>(x: R) -> R {

@@ -7,7 +7,7 @@
 
 use rayon::prelude::*;
 
-use crate::math::{Real, Vector};
+use crate::math::{heap_bytes, Real, Vector};
 
 /// Cells and the sorted order of the points binned into them.
 #[derive(Clone, Debug)]
@@ -56,6 +56,19 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
             cell_start: Vec::new(),
             cell_of: Vec::new(),
         }
+    }
+
+    /// As [`CellGrid::new`], keeping this grid's allocations.
+    pub fn reshape(&mut self, lo: Vector<R, D>, hi: Vector<R, D>, radius: R, periodic: [bool; D]) {
+        let cell_start = std::mem::take(&mut self.cell_start);
+        let cell_of = std::mem::take(&mut self.cell_of);
+        *self = Self::new(lo, hi, radius, periodic);
+        (self.cell_start, self.cell_of) = (cell_start, cell_of);
+    }
+
+    /// Heap bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        heap_bytes(&self.cell_start) + heap_bytes(&self.cell_of)
     }
 
     /// The search radius the grid was built for [m].

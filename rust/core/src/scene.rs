@@ -62,6 +62,10 @@ pub struct Config<R: Real> {
     pub switch: Option<MorrisMonaghan<R>>,
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
+    /// Keep a copy of the state before each step, put back if the step diverges (one more
+    /// state's worth of memory, 96 B per particle in 2D at f64). Without it a diverged run
+    /// is left in its diverged state.
+    pub rollback: bool,
 }
 
 impl<R: Real> Default for Config<R> {
@@ -80,6 +84,7 @@ impl<R: Real> Default for Config<R> {
                 decay: R::of(0.2),
             }),
             threads: None,
+            rollback: true,
         }
     }
 }

@@ -12,7 +12,7 @@ use crate::equations::{depth, Cloud};
 use crate::error::{Error, Result};
 use crate::integrator;
 use crate::kernel::{Kernel, SUPPORT};
-use crate::math::{root_dim, Real, Vector};
+use crate::math::{heap_bytes, root_dim, Real, Vector};
 use crate::neighbors::CellGrid;
 use crate::scene::{Config, Formulation, InitialState, SmoothingLength, ViscosityKind};
 
@@ -39,6 +39,22 @@ pub struct State<R: Real, const D: usize> {
     pub div_v: Vec<R>,
     /// Depth parts of the split-field layers (empty otherwise): sum_a parts[a] = depth.
     pub depth_parts: Vec<Vector<R, D>>,
+}
+
+impl<R: Real, const D: usize> State<R, D> {
+    /// Heap bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        heap_bytes(&self.x)
+            + heap_bytes(&self.v)
+            + heap_bytes(&self.depth)
+            + heap_bytes(&self.mass)
+            + heap_bytes(&self.h)
+            + heap_bytes(&self.alpha)
+            + heap_bytes(&self.accel)
+            + heap_bytes(&self.ddepth)
+            + heap_bytes(&self.div_v)
+            + heap_bytes(&self.depth_parts)
+    }
 }
 
 /// Written out so that `clone_from` reuses every column's allocation: the derived one would
@@ -343,6 +359,26 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         self.state.x.is_empty()
     }
 
+    /// Heap bytes the simulation holds between steps: the state, the rollback copy, the
+    /// sorted cloud, the neighbour grid and the scratch arrays.
+    pub fn memory_bytes(&self) -> usize {
+        let rollback = self
+            .last_good
+            .as_ref()
+            .map_or(0, |c| c.state.memory_bytes() + heap_bytes(&c.inside));
+        self.state.memory_bytes()
+            + rollback
+            + heap_bytes(&self.v_eval)
+            + heap_bytes(&self.depth_eval)
+            + self.ghosts.memory_bytes()
+            + heap_bytes(&self.order)
+            + heap_bytes(&self.slot)
+            + heap_bytes(&self.omega)
+            + self.cloud.memory_bytes()
+            + self.grid.memory_bytes()
+            + heap_bytes(&self.inside)
+    }
+
     /// The time step the next step will take (before clamping to an end time) [s].
     pub fn next_dt(&self) -> f64 {
         self.dt_next.to_f64()
@@ -493,6 +529,9 @@ impl<R: Real, const D: usize> Simulation<R, D> {
 
     /// One leapfrog step that leaves the state as it was if the step diverges.
     fn step(&mut self, dt: R) -> Result<()> {
+        if !self.config.rollback {
+            return self.leapfrog(dt);
+        }
         match &mut self.last_good {
             // Reuse the allocations of the previous copy.
             Some(saved) => {
@@ -825,7 +864,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 hi[a] += radius;
             }
         }
-        self.grid = CellGrid::new(lo, hi, radius, self.domain.periodic());
+        self.grid.reshape(lo, hi, radius, self.domain.periodic());
         self.ghosts.build(&self.domain, &st.x, radius);
         self.grid
             .sort_chained(&st.x, &self.ghosts.x, &mut self.order);

@@ -72,6 +72,7 @@ pub struct Options {
     alpha_max: f64,
     switch_decay: f64,
     threads: Option<usize>,
+    rollback: bool,
 }
 
 /// One absorbing layer as passed from Python (`shallowsph.layers` prepares it).
@@ -204,6 +205,7 @@ fn config<R: Real>(o: &Options) -> PyResult<Config<R>> {
         alpha: R::of(o.alpha),
         switch,
         threads: o.threads,
+        rollback: o.rollback,
     })
 }
 
@@ -540,6 +542,12 @@ impl CoreSimulation {
     #[getter]
     fn next_dt(&self) -> f64 {
         dispatch!(&self.inner, sim, sim.next_dt())
+    }
+
+    /// Heap bytes the engine holds between steps.
+    #[getter]
+    fn memory_bytes(&self) -> usize {
+        dispatch!(&self.inner, sim, sim.memory_bytes())
     }
 
     /// Spatial dimension.

@@ -12,7 +12,7 @@ pub mod depth;
 pub mod forces;
 pub mod viscosity;
 
-use crate::math::{Real, Vector};
+use crate::math::{heap_bytes, Real, Vector};
 
 /// Particles and their wall images, stored in neighbour-grid order for the pair loops.
 #[derive(Clone, Debug, Default)]
@@ -48,6 +48,20 @@ impl<R: Real, const D: usize> Cloud<R, D> {
     /// Whether the cloud is empty.
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
+    }
+
+    /// Heap bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        heap_bytes(&self.x)
+            + heap_bytes(&self.v)
+            + heap_bytes(&self.depth)
+            + heap_bytes(&self.mass)
+            + heap_bytes(&self.h)
+            + heap_bytes(&self.omega)
+            + heap_bytes(&self.alpha)
+            + heap_bytes(&self.sound)
+            + heap_bytes(&self.source)
+            + heap_bytes(&self.flip)
     }
 
     /// Empties every column, keeping the allocations.
