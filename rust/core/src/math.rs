@@ -77,6 +77,22 @@ pub fn pow_dim<R: Real, const D: usize>(x: R) -> R {
     }
 }
 
+/// Copies `source` into `target` in parallel chunks (a plain copy of a whole state runs on
+/// one core, which the other cores wait for); `target` takes the length of `source`.
+pub fn par_copy<T: Copy + Send + Sync>(target: &mut Vec<T>, source: &[T]) {
+    use rayon::prelude::*;
+    if target.len() != source.len() {
+        target.clear();
+        target.extend_from_slice(source);
+        return;
+    }
+    const CHUNK: usize = 1 << 14;
+    target
+        .par_chunks_mut(CHUNK)
+        .zip(source.par_chunks(CHUNK))
+        .for_each(|(t, s)| t.copy_from_slice(s));
+}
+
 /// Heap bytes a vector holds (its capacity, not its length).
 pub fn heap_bytes<T>(v: &Vec<T>) -> usize {
     v.capacity() * std::mem::size_of::<T>()

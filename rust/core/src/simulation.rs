@@ -12,7 +12,7 @@ use crate::equations::{depth, Cloud};
 use crate::error::{Error, Result};
 use crate::integrator;
 use crate::kernel::{Kernel, SUPPORT};
-use crate::math::{heap_bytes, root_dim, Real, Vector};
+use crate::math::{heap_bytes, par_copy, root_dim, Real, Vector};
 use crate::neighbors::CellGrid;
 use crate::scene::{Config, Formulation, InitialState, SmoothingLength, ViscosityKind};
 
@@ -76,16 +76,16 @@ impl<R: Real, const D: usize> Clone for State<R, D> {
     }
 
     fn clone_from(&mut self, source: &Self) {
-        self.x.clone_from(&source.x);
-        self.v.clone_from(&source.v);
-        self.depth.clone_from(&source.depth);
-        self.mass.clone_from(&source.mass);
-        self.h.clone_from(&source.h);
-        self.alpha.clone_from(&source.alpha);
-        self.accel.clone_from(&source.accel);
-        self.ddepth.clone_from(&source.ddepth);
-        self.div_v.clone_from(&source.div_v);
-        self.depth_parts.clone_from(&source.depth_parts);
+        par_copy(&mut self.x, &source.x);
+        par_copy(&mut self.v, &source.v);
+        par_copy(&mut self.depth, &source.depth);
+        par_copy(&mut self.mass, &source.mass);
+        par_copy(&mut self.h, &source.h);
+        par_copy(&mut self.alpha, &source.alpha);
+        par_copy(&mut self.accel, &source.accel);
+        par_copy(&mut self.ddepth, &source.ddepth);
+        par_copy(&mut self.div_v, &source.div_v);
+        par_copy(&mut self.depth_parts, &source.depth_parts);
     }
 }
 
@@ -536,7 +536,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             // Reuse the allocations of the previous copy.
             Some(saved) => {
                 saved.state.clone_from(&self.state);
-                saved.inside.clone_from(&self.inside);
+                par_copy(&mut saved.inside, &self.inside);
                 saved.time = self.time;
                 saved.steps = self.steps;
                 saved.dt_next = self.dt_next;
@@ -592,7 +592,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         }
         if continuity {
             // The continuity equation takes the half-step velocity (see `evaluate_continuity`).
-            self.v_eval.clone_from(&self.state.v);
+            par_copy(&mut self.v_eval, &self.state.v);
             self.evaluate_continuity(Some(dt))?;
         } else {
             self.absorb_velocity(half);
@@ -780,7 +780,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             .par_iter()
             .cloned()
             .reduce(R::zero, |a, b| a.max(b));
-        self.depth_eval.clone_from(&self.state.depth);
+        par_copy(&mut self.depth_eval, &self.state.depth);
         self.build_cloud(R::of(SUPPORT) * hmax)?;
         let (cloud, grid, kernel) = (&self.cloud, &self.grid, &self.kernel);
         // The rates read only the cloud, so each particle's state takes its own as it comes.
@@ -961,7 +961,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         if !within_grid {
             return false;
         }
-        self.depth_eval.copy_from_slice(&st.depth);
+        par_copy(&mut self.depth_eval, &st.depth);
         let (c, omega) = (&mut self.cloud, &self.omega);
         c.depth
             .par_iter_mut()
@@ -983,7 +983,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             .par_iter_mut()
             .zip(self.slot.par_iter())
             .for_each(|(depth, &k)| *depth = depth::sum_fixed(k as usize, cloud, grid, kernel));
-        self.depth_eval.copy_from_slice(&st.depth);
+        par_copy(&mut self.depth_eval, &st.depth);
         let c = &mut self.cloud;
         c.depth
             .par_iter_mut()
