@@ -4,7 +4,9 @@ For each knob, error against wall time on three problems with known answers:
 - the linear pulse (H = 1, a = 1e-3, w = 1 m, t = 4 s) against d'Alembert,
 - the Stoker dam break (1.0 | 0.5 m, t = 1 s) against the exact solution,
 - a long periodic train of linear waves (50 wavelengths of travel): amplitude loss and phase
-  error, the measure of numerical dissipation and dispersion.
+  error, the measure of numerical dissipation and dispersion;
+and, from docs/data/absorbing_study.json (examples/absorbing_study.py), the absorbing layers'
+reflection R_A against their cost for each width and profile.
 
     python examples/tradeoffs.py           # writes docs/data/tradeoffs.json, docs/figures/tradeoffs.png
     python examples/tradeoffs.py --quick
@@ -100,6 +102,8 @@ def run(quick):
         "cfl 0.6": dict(cfl=0.6),
         "float32": dict(precision="float32"),
         "wendland_c4, smoothing 1.5": dict(kernel="wendland_c4", smoothing=1.5),
+        "summation, fixed h (symmetric)": dict(smoothing_length="fixed", pressure="symmetric"),
+        "summation, fixed h (difference)": dict(smoothing_length="fixed", pressure="difference"),
         "continuity (difference)": dict(formulation="continuity", pressure="difference"),
         "continuity (symmetric)": dict(formulation="continuity", pressure="symmetric"),
         "monaghan alpha=0.1, no switch": dict(switch=None, alpha=0.1),
@@ -153,7 +157,7 @@ def plot(rows):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    fig, axes = plt.subplots(1, 3, figsize=(16, 5), constrained_layout=True)
+    fig, axes = plt.subplots(1, 4, figsize=(21, 5), constrained_layout=True)
     for ax, (problem, label) in zip(axes, (("pulse", "linear pulse: max error / a"),
                                            ("stoker", "Stoker: mean |error| [m]"),
                                            ("train", "wave train: amplitude loss"))):
@@ -166,9 +170,34 @@ def plot(rows):
             ax.loglog(r[f"{problem}_seconds"], max(value, 1e-6), "o")
             ax.annotate(name, (r[f"{problem}_seconds"], max(value, 1e-6)), fontsize=6)
         ax.set(xlabel="wall time [s]", ylabel=label, title=label)
-    fig.suptitle("shallowsph: error against wall time, one knob changed from the defaults at a time")
+    plot_layers(axes[3])
+    fig.suptitle("shallowsph: error against cost, one knob changed from the defaults at a time")
     fig.savefig(DOCS / "figures" / "tradeoffs.png", dpi=110)
     plt.close(fig)
+
+
+def plot_layers(ax):
+    """Layer width and profile: R_A against the run's cost relative to the same domain without
+    a layer. A layer's cost is its particles (every particle costs the same per step), so the
+    extra cost is its share of the particles; wall times of these 1D runs are dominated by fixed overheads."""
+    study = ROOT / "docs" / "data" / "absorbing_study.json"
+    if not study.exists():
+        ax.set_title("layers: run examples/absorbing_study.py first")
+        return
+    table = json.loads(study.read_text())["1d_width_profile"]
+    profiles = {}
+    for key, r in table.items():
+        profile, width = key.split(" | ")
+        profiles.setdefault(profile, []).append((float(width.rstrip("w")), r))
+    for profile, points in profiles.items():
+        points.sort()
+        ax.semilogy([100 * r["layer_share"] for _, r in points], [r["R_A"] for _, r in points],
+                    "o-", label=profile)
+        for width, r in points:
+            ax.annotate(f"{width:g}w", (100 * r["layer_share"], r["R_A"]), fontsize=6)
+    ax.legend(fontsize=7)
+    ax.set(xlabel="extra cost over no layer [%] (the layer's share of the particles)", ylabel="R_A",
+           title="absorbing layer (1D, 60 m domain): width and profile")
 
 
 if __name__ == "__main__":
