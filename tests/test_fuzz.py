@@ -90,3 +90,76 @@ def test_scene_files(scene, simulation, garbage):
                 ss.Simulation(s).run(until=0.02)
         except DOCUMENTED:
             pass
+
+
+@st.composite
+def valid_runs(draw):
+    """A valid scene and valid options, drawn across the whole option space, so that the fuzz
+    reaches the time stepping (the tests above are mostly refused up front)."""
+    dim = draw(st.sampled_from([1, 2]))
+    dx = draw(st.sampled_from([0.05, 0.1, 0.25]))
+    n = draw(st.integers(12, 80) if dim == 1 else st.integers(8, 24))
+    length = n * dx
+    depth = draw(st.floats(0.01, 5.0))
+    amplitude = draw(st.floats(-0.5, 0.9)) * depth
+    width = draw(st.floats(2 * dx, max(2 * dx, 0.3 * length)))
+    sides = ["x-", "x+", "y-", "y+"][: 2 * dim]
+    kinds = {}
+    for axis in range(dim):
+        kind = draw(st.sampled_from(["wall", "periodic", "layer"]))
+        lo_side, hi_side = sides[2 * axis], sides[2 * axis + 1]
+        if kind == "periodic":
+            kinds[lo_side] = kinds[hi_side] = "periodic"
+        else:
+            kinds[lo_side] = "wall"
+            kinds[hi_side] = (ss.AbsorbingLayer(width=draw(st.floats(3 * dx, 2.0)),
+                                                profile=draw(st.sampled_from(
+                                                    ["polynomial", "constant", "hyperbolic",
+                                                     "shifted_hyperbolic"])))
+                              if kind == "layer" else "wall")
+    centre = [0.5 * length] * dim
+    scene = ss.Scene(lo=(0.0,) * dim, hi=(length,) * dim, dx=dx, depth=depth, boundaries=kinds,
+                     eta=lambda p: amplitude * np.exp(-np.sum((p - centre) ** 2, axis=1) / width**2))
+    options = dict(
+        kernel=draw(st.sampled_from(["wendland_c2", "cubic_spline", "wendland_c4"])),
+        smoothing=draw(st.floats(0.8, 2.5)),
+        cfl=draw(st.floats(0.05, 1.0)),
+        viscosity=draw(st.sampled_from(["monaghan", "lax_friedrichs", "none"])),
+        switch=draw(st.sampled_from(["morris_monaghan", None])),
+        precision=draw(st.sampled_from(["float64", "float32"])),
+        threads=draw(st.sampled_from([1, 2])),
+    )
+    if scene.layers:
+        options["formulation"] = "continuity"
+    else:
+        options.update(draw(st.sampled_from([
+            dict(formulation="summation"),
+            dict(formulation="summation", smoothing_length="fixed", pressure="symmetric"),
+            dict(formulation="summation", smoothing_length="fixed", pressure="difference"),
+            dict(formulation="continuity", pressure="symmetric"),
+            dict(formulation="continuity", pressure="difference"),
+        ])))
+    return scene, options, 20 * dx / math.sqrt(9.81 * depth)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(run=valid_runs())
+def test_valid_runs_end_finite_or_diverge_cleanly(run):
+    """Every valid run ends with a finite state and positive depths, or raises
+    SimulationDiverged with the last good state (finite, positive) in place."""
+    scene, options, until = run
+    try:
+        sim = ss.Simulation(scene, **options)
+    except ValueError as refused:
+        # Some draws cannot work (a periodic box shorter than two supports once h has grown,
+        # a kernel too narrow for its lattice): refused up front, naming the argument.
+        assert "`" in str(refused)
+        return
+    try:
+        sim.run(until=until)
+        assert sim.time == until
+    except ss.SimulationDiverged:
+        assert sim.time < until
+    p = sim.particles()
+    assert np.all(np.isfinite(p["depth"])) and np.all(p["depth"] > 0)
+    assert np.all(np.isfinite(p["position"])) and np.all(np.isfinite(p["velocity"]))

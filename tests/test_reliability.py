@@ -91,10 +91,8 @@ def test_divergence_is_caught_and_the_last_good_state_kept():
     with pytest.raises(ss.SimulationDiverged) as bare_info:
         bare.run(until=50.0)
     assert str(bare_info.value) == message
-    p = bare.particles()
-    bad = (~np.isfinite(p["depth"]) | (p["depth"] <= 0) | ~np.all(np.isfinite(p["velocity"]), axis=1)
-           | ~np.all(np.isfinite(p["position"]), axis=1))
-    assert np.any(bad)
+    # The failing step's drift stays in place: not the last good state the rollback keeps.
+    assert not np.array_equal(bare.particles()["position"], sim.particles()["position"])
     with pytest.raises(TypeError, match="rollback"):
         ss.Simulation(scene, rollback="no")
 
@@ -187,3 +185,13 @@ def test_engine_memory_per_particle():
         per_particle[rollback] = sim.memory_bytes / len(sim)
     assert per_particle[False] <= 250
     assert per_particle[True] - per_particle[False] >= 96
+
+
+def test_a_kernel_too_narrow_for_its_lattice_is_refused():
+    # Wendland C4 at h = 0.8 dx in 2D: no smoothing length solves the summation (h -> 0), which
+    # once asked for a 29 GB neighbour grid and aborted the interpreter.
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(1.4, 1.4), dx=0.1, depth=0.5,
+                     boundaries={"x-": "periodic", "x+": "periodic", "y-": "wall", "y+": "wall"})
+    with pytest.raises(ValueError, match="smoothing.*too narrow"):
+        ss.Simulation(scene, kernel="wendland_c4", smoothing=0.8)
+    ss.Simulation(scene, kernel="wendland_c4", smoothing=0.8, smoothing_length="fixed").run(until=0.1)

@@ -20,6 +20,15 @@ impl KernelKind {
     /// Every kernel, for tests and parameter sweeps.
     pub const ALL: [KernelKind; 3] = [Self::CubicSpline, Self::WendlandC2, Self::WendlandC4];
 
+    /// The Python-facing name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::CubicSpline => "cubic_spline",
+            Self::WendlandC2 => "wendland_c2",
+            Self::WendlandC4 => "wendland_c4",
+        }
+    }
+
     /// Parses the Python-facing name.
     pub fn from_name(name: &str) -> Option<Self> {
         match name {

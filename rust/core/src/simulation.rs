@@ -156,6 +156,9 @@ pub struct Simulation<R: Real, const D: usize> {
     last_good: Option<Checkpoint<R, D>>,
 }
 
+/// A summation depth further than this (relative) from its target has no smoothing length.
+const UNSOLVED_RESIDUAL: f64 = 1e-3;
+
 /// Headroom of the neighbour grid over the largest support when h can grow (summation).
 const GRID_HEADROOM: f64 = 1.25;
 
@@ -746,7 +749,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         let mut predict = predict;
         loop {
             self.build_cloud(R::of(SUPPORT) * hmax * headroom)?;
-            if self.solve_depths(tolerance, predict) {
+            if self.solve_depths(tolerance, predict)? {
                 return Ok(());
             }
             headroom *= R::of(1.5);
@@ -864,6 +867,20 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 hi[a] += radius;
             }
         }
+        // A collapsed smoothing length would ask for more cells than memory holds (an abort,
+        // not an error); a sane grid has a few particles per cell.
+        let cells: f64 = (0..D)
+            .map(|a| ((hi[a] - lo[a]) / radius).to_f64().max(1.0))
+            .product();
+        if cells.is_nan() || cells > 64.0 * n as f64 + 1024.0 {
+            return Err(Error::Diverged {
+                step: self.steps + 1,
+                time: self.time,
+                particle: 0,
+                quantity: "neighbour search radius",
+                value: radius.to_f64(),
+            });
+        }
         self.grid.reshape(lo, hi, radius, self.domain.periodic());
         self.ghosts.build(&self.domain, &st.x, radius);
         self.grid
@@ -931,23 +948,25 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     /// Solves every particle's depth and h by summation to `tolerance`; false if the grid was
     /// too small. With `predict = Some(dt)` Newton starts from h advected by the last div v,
     /// h (1 + dt div v / D), which usually meets the tolerance at the first evaluation.
-    fn solve_depths(&mut self, tolerance: R, predict: Option<R>) -> bool {
+    fn solve_depths(&mut self, tolerance: R, predict: Option<R>) -> Result<bool> {
         if let Formulation::Summation(SmoothingLength::Fixed(_)) = self.config.formulation {
             self.sum_fixed_depths();
-            return true;
+            return Ok(true);
         }
         let (cloud, grid, kernel) = (&self.cloud, &self.grid, &self.kernel);
         let h_max = grid.radius() / R::of(SUPPORT);
         let eta = self.config.smoothing;
         // Newton reads only the cloud, so the state can take the solutions as they come.
         let st = &mut self.state;
-        let within_grid = st
+        // (every h within the grid, the first particle whose depth has no h) over all.
+        let (within_grid, unsolved) = st
             .depth
             .par_iter_mut()
             .zip(st.h.par_iter_mut())
             .zip(self.omega.par_iter_mut())
             .zip(self.slot.par_iter().zip(st.div_v.par_iter()))
-            .map(|(((depth, h), omega), (&k, &div_v))| {
+            .enumerate()
+            .map(|(i, (((depth, h), omega), (&k, &div_v)))| {
                 let k = k as usize;
                 let guess = match predict {
                     Some(dt) => cloud.h[k] * (R::one() + dt * div_v / R::of(D as f64)),
@@ -955,11 +974,25 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 };
                 let s = depth::solve(k, cloud, grid, kernel, eta, guess, h_max, tolerance);
                 (*depth, *h, *omega) = (s.depth, s.h, s.omega);
-                s.within_grid
+                // Far from any root, not merely short of the tolerance (nor of the grid).
+                let unsolved = s.within_grid && s.residual > R::of(UNSOLVED_RESIDUAL);
+                (s.within_grid, unsolved.then_some(i))
             })
-            .reduce(|| true, |a, b| a && b);
+            .reduce(
+                || (true, None),
+                |(wa, ua), (wb, ub)| {
+                    let first = match (ua, ub) {
+                        (Some(a), Some(b)) => Some(a.min(b)),
+                        (a, b) => a.or(b),
+                    };
+                    (wa && wb, first)
+                },
+            );
         if !within_grid {
-            return false;
+            return Ok(false);
+        }
+        if let Some(i) = unsolved {
+            return Err(self.unsolved_depth(i));
         }
         par_copy(&mut self.depth_eval, &st.depth);
         let (c, omega) = (&mut self.cloud, &self.omega);
@@ -972,7 +1005,35 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 let i = i as usize;
                 (*depth, *h, *om) = (st.depth[i], st.h[i], omega[i]);
             });
-        true
+        Ok(true)
+    }
+
+    /// The error for a particle whose summation depth has no smoothing length: while the
+    /// simulation is built (no step size yet) the options cannot work for this scene; later
+    /// the run broke down there.
+    fn unsolved_depth(&self, particle: usize) -> Error {
+        let h = self.state.h[particle].to_f64();
+        if self.dt_next == R::zero() {
+            Error::invalid(
+                "smoothing",
+                format!(
+                    "the variable smoothing length finds no h for particle {particle} with the \
+                     {} kernel at smoothing = {} (h went to {h:.3e} m): the kernel is too \
+                     narrow for the particle lattice; raise `smoothing` (1.3 is the default) or \
+                     use smoothing_length='fixed'",
+                    self.config.kernel.name(),
+                    self.config.smoothing
+                ),
+            )
+        } else {
+            Error::Diverged {
+                step: self.steps + 1,
+                time: self.time,
+                particle,
+                quantity: "smoothing length",
+                value: h,
+            }
+        }
     }
 
     /// The summation depth of every particle at its fixed h, into the state and the cloud.

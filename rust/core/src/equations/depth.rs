@@ -22,6 +22,9 @@ pub struct DepthSolution<R> {
     pub omega: R,
     /// False if h reached `h_max` (the grid must be rebuilt with larger cells).
     pub within_grid: bool,
+    /// |m (eta/h)^D - A| / (m (eta/h)^D) at the returned h: 0 at the root; large where there
+    /// is none (a kernel too narrow for the lattice sends h to 0).
+    pub residual: R,
 }
 
 /// Iteration cap; Newton from the previous step's h converges in two or three.
@@ -82,11 +85,13 @@ pub fn solve<R: Real, const D: usize>(
         (sum, dsum_dh) = sums(h);
     }
     let omega = R::one() + h / (dim * sum) * dsum_dh;
+    let target = mi * pow_dim::<R, D>(eta / h);
     DepthSolution {
         depth: sum,
         h,
         omega,
         within_grid,
+        residual: ((target - sum) / target).abs(),
     }
 }
 
