@@ -3,13 +3,17 @@
     python bench/run.py                 # the table in BENCHMARKS.md (a few minutes)
     python bench/run.py --quick         # N up to 1e5
     python bench/run.py --sizes 1e4 1e5 --threads 1 2 --dims 2
+    python bench/run.py --pysph         # and PySPH's shallow-water examples (bench/pysph_compare.py)
 
 Each configuration runs in a fresh subprocess (so its peak memory can be read from
 getrusage), first a warm-up run, then a timed run of a fixed number of steps; the median of
 --repeat timed runs is reported. sph_limit (a tight C step: Wendland C2, h = 1.3 dx, summation
 depth, Monaghan viscosity; build line in its header) runs in the same session, same N, same
 threads, and the ratio ours/C is printed. Wall-clock numbers are noisy on a shared machine:
-compare ratios measured side by side, not numbers across runs.
+compare ratios measured side by side, not numbers across runs. With --pysph the table of
+bench/pysph_compare.py follows (PySPH's 1D wet and 2D cylindrical dam breaks against ours,
+particle-steps per second, same N, steps and threads; its first run installs PySPH into
+bench/.venv-pysph, about 3 minutes).
 """
 
 from __future__ import annotations
@@ -93,6 +97,8 @@ def main():
     parser.add_argument("--quick", action="store_true", help="sizes 1e3..1e5")
     parser.add_argument("--json", help="also write the rows here")
     parser.add_argument("--terms", action="store_true", help="also time the optional terms")
+    parser.add_argument("--pysph", action="store_true",
+                        help="also compare with PySPH's shallow-water examples (bench/pysph_compare.py)")
     args = parser.parse_args()
     sizes = [s for s in args.sizes if s <= 1e5] if args.quick else args.sizes
     rows = []
@@ -132,6 +138,18 @@ def main():
                 r = run_ours(dict(base, **extra))
                 print(f"  {label:45s} {r['ns']:8.1f} ns/particle-step")
                 rows.append(dict(base, **extra, ns=r["ns"], label=label))
+    if args.pysph:
+        # PySPH on its own cases, same N, steps and threads; --quick: the examples' resolutions.
+        import pysph_compare
+        print()
+        try:
+            pysph_rows = pysph_compare.compare(args.threads, args.repeat, args.quick,
+                                               log=lambda s: print(s, flush=True),
+                                               ours_python=sys.executable)
+        except RuntimeError as error:
+            print(f"PySPH comparison not run: {error}")
+            pysph_rows = []
+        rows.extend(dict(r, table="pysph") for r in pysph_rows)
     if args.json:
         pathlib.Path(args.json).write_text(json.dumps(rows, indent=1))
 
