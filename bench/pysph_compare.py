@@ -104,7 +104,7 @@ WARM_STEPS = 3
 PYSPH_WORKER = r'''
 import importlib, inspect, json, os, sys, tempfile, time
 cfg = json.loads(sys.argv[1])
-out = tempfile.mkdtemp(prefix="pysph_bench_")
+out = os.getcwd()   # a temporary directory of the parent, removed after the run
 if cfg["dim"] == 1:
     import pysph.examples.shallow_water.rectangular_dambreak_wetbed_1d as example
     App = example.RectangularDamBreak
