@@ -195,3 +195,14 @@ def test_a_kernel_too_narrow_for_its_lattice_is_refused():
     with pytest.raises(ValueError, match="smoothing.*too narrow"):
         ss.Simulation(scene, kernel="wendland_c4", smoothing=0.8)
     ss.Simulation(scene, kernel="wendland_c4", smoothing=0.8, smoothing_length="fixed").run(until=0.1)
+
+
+def test_mass_calibration_stays_bounded_at_a_depth_step():
+    # A kernel sum cannot follow a step; the calibration corrects the lattice's bias only, so
+    # each volume stays within 10 % of depth x area (an unbounded one made 0.16 to 6.9 here).
+    n = 40
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(float(n), float(n)), dx=1.0, depth=1.0,
+                     eta=lambda p: np.where(np.sum((p - n / 2) ** 2, axis=1) < (n / 4) ** 2, 1.0, 0.0))
+    sim = ss.Simulation(scene)
+    ratio = sim.particles()["volume"] / scene.initial_state()["depth"]
+    assert np.all(ratio >= 1 / 1.1 - 1e-12) and np.all(ratio <= 1.1 + 1e-12)

@@ -156,6 +156,9 @@ pub struct Simulation<R: Real, const D: usize> {
     last_good: Option<Checkpoint<R, D>>,
 }
 
+/// How far the mass calibration may scale a particle's water volume, either way.
+const MASS_CALIBRATION_LIMIT: f64 = 1.1;
+
 /// A summation depth further than this (relative) from its target has no smoothing length.
 const UNSOLVED_RESIDUAL: f64 = 1e-3;
 
@@ -307,17 +310,26 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     /// initial depth at every particle. A kernel sum over a lattice is not exactly 1/dx^D
     /// (for Wendland C2 at h = 1.3 dx it is 0.25 % high), so without this still water of
     /// depth H would read slightly deeper than H.
+    ///
+    /// The correction is bounded to a factor [`MASS_CALIBRATION_LIMIT`] either way: it is there
+    /// for the lattice's bias, and a kernel sum cannot follow a step in the depth, where an
+    /// unbounded correction deconvolves the step into masses from 0.16 to 6.9 times their
+    /// volume (and h up to 3.5 dx, which sizes every cell of the neighbour grid).
     fn calibrate_masses(&mut self) -> Result<()> {
         let target = self.state.depth.clone();
+        let volume = self.state.mass.clone();
+        let limit = R::of(MASS_CALIBRATION_LIMIT);
         let tolerance = R::of(10.0) * R::calibration_tolerance();
         for _ in 0..30 {
             self.sum_depths(R::calibration_tolerance(), None)?;
             let mut worst = R::zero();
             let st = &mut self.state;
-            for ((mass, depth), wanted) in st.mass.iter_mut().zip(&st.depth).zip(&target) {
+            let columns = st.mass.iter_mut().zip(&volume);
+            for ((mass, volume), (depth, wanted)) in columns.zip(st.depth.iter().zip(&target)) {
                 let ratio = *wanted / *depth;
-                worst = worst.max((ratio - R::one()).abs());
-                *mass *= ratio;
+                let bounded = (*mass * ratio).max(*volume / limit).min(*volume * limit);
+                worst = worst.max((bounded / *mass - R::one()).abs());
+                *mass = bounded;
             }
             if worst <= tolerance {
                 break;
