@@ -44,7 +44,13 @@ length = float(side)   # dx = 1 m, like sph_limit
 centre = 0.5 * length
 eta = lambda p: 0.1 * np.exp(-np.sum((p - centre) ** 2, axis=1) / 25.0)
 scene = ss.Scene(lo=(0.0,) * dim, hi=(length,) * dim, dx=1.0, depth=1.0, eta=eta)
-options = dict(threads=cfg["threads"], precision=cfg["precision"], formulation=cfg["formulation"])
+# "fixed-h": the summation with a fixed smoothing length, sph_limit's configuration.
+formulation = cfg["formulation"]
+options = dict(threads=cfg["threads"], precision=cfg["precision"])
+if formulation == "fixed-h":
+    options.update(formulation="summation", smoothing_length="fixed")
+else:
+    options.update(formulation=formulation)
 options.update(cfg.get("options", {}))
 sim = ss.Simulation(scene, **options)
 dt = sim._sim.next_dt
@@ -61,7 +67,7 @@ k = np.arange(-3, 4)
 grid = np.stack(np.meshgrid(*([k] * dim)), -1).reshape(-1, dim)
 pairs = int(np.sum(np.sum(grid ** 2, axis=1) < r * r)) - 1
 print(json.dumps(dict(ns=1e9 * sorted(times)[len(times) // 2], n=len(sim),
-                      bytes=peak * 1024 / len(sim), pairs=pairs)))
+                      bytes=peak * 1024 / len(sim), engine=sim.memory_bytes / len(sim), pairs=pairs)))
 """
 
 
@@ -92,7 +98,10 @@ def main():
     parser.add_argument("--dims", nargs="+", type=int, default=[1, 2])
     parser.add_argument("--threads", nargs="+", type=int, default=[1, 2])
     parser.add_argument("--precisions", nargs="+", default=["float64", "float32"])
-    parser.add_argument("--formulations", nargs="+", default=["summation", "continuity"])
+    parser.add_argument("--formulations", nargs="+", default=None,
+                        help="summation (variable h), fixed-h (summation at fixed h: sph_limit's "
+                             "configuration), continuity; default all three in 2D, where the "
+                             "sph_limit target is set, and summation and continuity in 1D")
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--quick", action="store_true", help="sizes 1e3..1e5")
     parser.add_argument("--json", help="also write the rows here")
@@ -105,7 +114,7 @@ def main():
     with tempfile.TemporaryDirectory() as tmp:
         exe = build_c(tmp) if C_SOURCE.exists() else None
         header = (f"{'dim':>3} {'N':>8} {'thr':>3} {'prec':>7} {'formulation':>11} {'ns/p-step':>9} "
-                  f"{'C ns/p-step':>11} {'ours/C':>6} {'Mpair/s':>8} {'B/particle':>10}")
+                  f"{'C ns/p-step':>11} {'ours/C':>6} {'Mpair/s':>8} {'B/p peak':>8} {'B/p engine':>10}")
         print(header)
         print("-" * len(header))
         for dim in args.dims:
@@ -114,16 +123,19 @@ def main():
                 for threads in args.threads:
                     c_ns = run_c(exe, dim, n, threads, steps, args.repeat) if exe else math.nan
                     for precision in args.precisions:
-                        for formulation in args.formulations:
+                        formulations = args.formulations or (
+                            ["summation", "fixed-h", "continuity"] if dim == 2 else ["summation", "continuity"])
+                        for formulation in formulations:
                             cfg = dict(dim=dim, n=n, threads=threads, precision=precision,
                                        formulation=formulation, steps=steps, repeat=args.repeat)
                             r = run_ours(cfg)
                             row = dict(cfg, ns=r["ns"], c_ns=c_ns, ratio=r["ns"] / c_ns,
-                                       mpairs=r["pairs"] / r["ns"] * 1e3, bytes=r["bytes"], n_actual=r["n"])
+                                       mpairs=r["pairs"] / r["ns"] * 1e3, bytes=r["bytes"],
+                                       engine=r["engine"], n_actual=r["n"])
                             rows.append(row)
                             print(f"{dim:>3} {r['n']:>8} {threads:>3} {precision:>7} {formulation:>11} "
                                   f"{r['ns']:>9.1f} {c_ns:>11.1f} {row['ratio']:>6.2f} {row['mpairs']:>8.1f} "
-                                  f"{r['bytes']:>10.0f}", flush=True)
+                                  f"{r['bytes']:>8.0f} {r['engine']:>10.0f}", flush=True)
         if args.terms:
             # A scene models only what it asks for: the same still 2D scene, every optional term
             # off, against the defaults (viscosity with its switch) and against a layered scene.
@@ -133,10 +145,12 @@ def main():
             for label, extra in (
                 ("bare: no viscosity, no switch", dict(formulation="summation", options=dict(viscosity="none", switch=None))),
                 ("default: Monaghan + switch", dict(formulation="summation")),
+                ("default, rollback=False", dict(formulation="summation", options=dict(rollback=False))),
+                ("fixed h, no viscosity, no switch", dict(formulation="fixed-h", options=dict(viscosity="none", switch=None))),
                 ("continuity, difference form, no viscosity", dict(formulation="continuity", options=dict(pressure="difference", viscosity="none", switch=None))),
             ):
                 r = run_ours(dict(base, **extra))
-                print(f"  {label:45s} {r['ns']:8.1f} ns/particle-step")
+                print(f"  {label:45s} {r['ns']:8.1f} ns/particle-step  {r['engine']:5.0f} B/particle (engine)")
                 rows.append(dict(base, **extra, ns=r["ns"], label=label))
     if args.pysph:
         # PySPH on its own cases, same N, steps and threads; --quick: the examples' resolutions.
