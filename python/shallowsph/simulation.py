@@ -102,9 +102,12 @@ class Simulation:
         Sets kernel, smoothing, cfl and precision where they are left at their defaults
         (explicit values win); measured in docs/tradeoffs.md:
 
-        - ``"fast"``: cubic spline, cfl 0.6 (half the steps);
-        - ``"balanced"``: the defaults;
-        - ``"accurate"``: Wendland C2 at h = 1.5 dx, cfl 0.2.
+        - ``"fast"``: cubic spline, cfl 0.6 (half the steps): linear pulse 1.3 % of a,
+          Stoker 0.10 % of h_left, wave train loss 1.3 % over 50 wavelengths, 0.4-0.6x the
+          default's time;
+        - ``"balanced"``: the defaults: pulse 1.4 %, Stoker 0.12 %, train loss 1.8 %;
+        - ``"accurate"``: Wendland C2 at h = 1.5 dx, cfl 0.2: pulse 0.13 %, Stoker 0.11 %,
+          train loss 1.1 %, 1.2-1.4x the default's time.
     rollback : bool, default True
         Keep a copy of the state before each step, so that a step that diverges raises
         :class:`SimulationDiverged` with the last good state in place (and savable). The copy
