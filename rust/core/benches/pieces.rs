@@ -12,36 +12,11 @@ use std::hint::black_box;
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use shallowsph_core::kernel::Kernel;
 use shallowsph_core::neighbors::CellGrid;
-use shallowsph_core::{
-    Config, Domain, Formulation, InitialState, KernelKind, PressureForm, Side, Simulation,
-    SmoothingLength, Vector,
-};
+use shallowsph_core::{Config, Formulation, KernelKind, PressureForm, Simulation, SmoothingLength};
 
-/// A `side` x `side` lattice at dx = 1 with a Gaussian bump of 0.1 m on 1 m of water.
-fn lattice(side: usize) -> (Domain<f64, 2>, InitialState<f64, 2>) {
-    let length = side as f64;
-    let centre = 0.5 * length;
-    let position: Vec<Vector<f64, 2>> = (0..side * side)
-        .map(|k| Vector::<f64, 2>::new((k % side) as f64 + 0.5, (k / side) as f64 + 0.5))
-        .collect();
-    let depth = position
-        .iter()
-        .map(|x| 1.0 + 0.1 * (-(x - Vector::from_element(centre)).norm_squared() / 25.0).exp())
-        .collect();
-    let n = position.len();
-    let domain = Domain {
-        lo: Vector::zeros(),
-        hi: Vector::from_element(length),
-        sides: [[Side::Wall; 2]; 2],
-    };
-    let initial = InitialState {
-        position,
-        velocity: vec![Vector::zeros(); n],
-        depth,
-        area: vec![1.0; n],
-    };
-    (domain, initial)
-}
+#[path = "support/lattice.rs"]
+mod support;
+use support::lattice;
 
 fn kernels(c: &mut Criterion) {
     let mut group = c.benchmark_group("kernel");

@@ -4,12 +4,13 @@
 //!         [SIDE] [summation|fixed|continuity] [rollback|no-rollback]
 //!
 //! Reads VmRSS and VmHWM from /proc/self/status (Linux) before building the initial state,
-//! after building the simulation and after a few steps.
+//! after building the simulation and after a few steps; MEMORY_TRACE=1 prints each step's.
 
-use shallowsph_core::{
-    Config, Domain, Formulation, InitialState, PressureForm, Side, Simulation, SmoothingLength,
-    Vector,
-};
+use shallowsph_core::{Config, Formulation, PressureForm, Simulation, SmoothingLength};
+
+#[path = "../benches/support/lattice.rs"]
+mod support;
+use support::lattice;
 
 fn status(key: &str) -> f64 {
     let text = std::fs::read_to_string("/proc/self/status").expect("Linux /proc");
@@ -29,25 +30,7 @@ fn main() {
     };
     let n = side * side;
     let base = status("VmRSS:");
-    let centre = 0.5 * side as f64;
-    let position: Vec<Vector<f64, 2>> = (0..n)
-        .map(|k| Vector::<f64, 2>::new((k % side) as f64 + 0.5, (k / side) as f64 + 0.5))
-        .collect();
-    let depth = position
-        .iter()
-        .map(|x| 1.0 + 0.1 * (-(x - Vector::from_element(centre)).norm_squared() / 25.0).exp())
-        .collect();
-    let initial = InitialState {
-        position,
-        velocity: vec![Vector::zeros(); n],
-        depth,
-        area: vec![1.0; n],
-    };
-    let domain = Domain {
-        lo: Vector::zeros(),
-        hi: Vector::from_element(side as f64),
-        sides: [[Side::Wall; 2]; 2],
-    };
+    let (domain, initial) = lattice(side);
     let rollback = args.get(3).map_or("rollback", |s| s.as_str()) == "rollback";
     let config = Config {
         formulation,

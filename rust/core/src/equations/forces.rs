@@ -35,7 +35,7 @@ pub fn summation<R: Real, const D: usize, V: Viscosity<R>>(
     let half = R::of(0.5);
     let half_g = half * gravity;
     let (xi, vi, hi) = (cloud.x[k], cloud.v[k], cloud.h[k]);
-    let (ai, ci, alpha_i) = (cloud.depth[k], cloud.sound[k], cloud.alpha[k]);
+    let ai = cloud.depth[k];
     let inv_omega_i = R::one() / cloud.omega[k];
     let support2 = R::of(SUPPORT * SUPPORT);
     let mut accel = Vector::<R, D>::zeros();
@@ -52,14 +52,7 @@ pub fn summation<R: Real, const D: usize, V: Viscosity<R>>(
         let mj = cloud.mass[j];
         let vij = vi - cloud.v[j];
         let vr = vij.dot(&r);
-        let pi = viscosity.pi(
-            vr,
-            r2,
-            half * (hi + hj),
-            half * (ci + cloud.sound[j]),
-            half * (ai + cloud.depth[j]),
-            half * (alpha_i + cloud.alpha[j]),
-        );
+        let pi = cloud.viscosity(viscosity, k, j, vr, r2, half * (hi + hj));
         let coefficient = half_g * (gi * inv_omega_i + gj / cloud.omega[j]) + pi * half * (gi + gj);
         accel -= r * (mj * coefficient);
         vdotgrad += mj * vr * gi;
@@ -94,7 +87,7 @@ pub fn summation_fixed<R: Real, const D: usize, V: Viscosity<R>>(
 ) -> Rates<R, D> {
     let half = R::of(0.5);
     let (xi, vi, hi) = (cloud.x[k], cloud.v[k], cloud.h[k]);
-    let (ai, ci, alpha_i) = (cloud.depth[k], cloud.sound[k], cloud.alpha[k]);
+    let ai = cloud.depth[k];
     let inv_hi = R::one() / hi;
     let mut accel = Vector::<R, D>::zeros();
     let mut depth_difference = Vector::<R, D>::zeros();
@@ -107,14 +100,7 @@ pub fn summation_fixed<R: Real, const D: usize, V: Viscosity<R>>(
         let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, hj));
         let (mj, aj) = (cloud.mass[j], cloud.depth[j]);
         let vr = (vi - cloud.v[j]).dot(&r);
-        let pi = viscosity.pi(
-            vr,
-            r2,
-            hbar,
-            half * (ci + cloud.sound[j]),
-            half * (ai + aj),
-            half * (alpha_i + cloud.alpha[j]),
-        );
+        let pi = cloud.viscosity(viscosity, k, j, vr, r2, hbar);
         let pressure = match form {
             PressureForm::Symmetric => gravity,
             PressureForm::Difference => {
@@ -218,7 +204,7 @@ pub fn continuity_force<R: Real, const D: usize, V: Viscosity<R>>(
 ) -> Vector<R, D> {
     let half = R::of(0.5);
     let (xi, vi, hi) = (cloud.x[k], cloud.v[k], cloud.h[k]);
-    let (ai, ci, alpha_i) = (cloud.depth[k], cloud.sound[k], cloud.alpha[k]);
+    let ai = cloud.depth[k];
     let mut accel = Vector::<R, D>::zeros();
     let mut depth_difference = Vector::<R, D>::zeros();
     let inv_hi = R::one() / hi;
@@ -228,14 +214,7 @@ pub fn continuity_force<R: Real, const D: usize, V: Viscosity<R>>(
         let hbar = half * (hi + hj);
         let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, hj));
         let (mj, aj) = (cloud.mass[j], cloud.depth[j]);
-        let pi = viscosity.pi(
-            (vi - cloud.v[j]).dot(&r),
-            r2,
-            hbar,
-            half * (ci + cloud.sound[j]),
-            half * (ai + aj),
-            half * (alpha_i + cloud.alpha[j]),
-        );
+        let pi = cloud.viscosity(viscosity, k, j, (vi - cloud.v[j]).dot(&r), r2, hbar);
         let pressure = match form {
             PressureForm::Symmetric => half * gravity * (ai / aj + aj / ai),
             PressureForm::Difference => {

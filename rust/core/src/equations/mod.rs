@@ -13,6 +13,7 @@ pub mod forces;
 pub mod viscosity;
 
 use crate::math::{heap_bytes, Real, Vector};
+use viscosity::Viscosity;
 
 /// Particles and their wall images, stored in neighbour-grid order for the pair loops.
 #[derive(Clone, Debug, Default)]
@@ -48,6 +49,29 @@ impl<R: Real, const D: usize> Cloud<R, D> {
     /// Whether the cloud is empty.
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
+    }
+
+    /// The artificial viscosity Pi_ij of entries `k` and `j` (`vr` = v_ij . x_ij, `r2` =
+    /// |x_ij|^2) at smoothing length `h`, with the pair's mean wave speed, depth and alpha.
+    #[inline(always)]
+    pub fn viscosity<V: Viscosity<R>>(
+        &self,
+        viscosity: V,
+        k: usize,
+        j: usize,
+        vr: R,
+        r2: R,
+        h: R,
+    ) -> R {
+        let half = R::of(0.5);
+        viscosity.pi(
+            vr,
+            r2,
+            h,
+            half * (self.sound[k] + self.sound[j]),
+            half * (self.depth[k] + self.depth[j]),
+            half * (self.alpha[k] + self.alpha[j]),
+        )
     }
 
     /// Heap bytes held.
