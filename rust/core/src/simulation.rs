@@ -885,12 +885,21 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             .map(|a| ((hi[a] - lo[a]) / radius).to_f64().max(1.0))
             .product();
         if cells.is_nan() || cells > 64.0 * n as f64 + 1024.0 {
+            // The radius follows the smallest support that still covers every particle's; the
+            // particle to name is the one whose h set it.
+            let particle = (0..n)
+                .max_by(|&a, &b| {
+                    st.h[a]
+                        .partial_cmp(&st.h[b])
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                })
+                .unwrap_or(0);
             return Err(Error::Diverged {
                 step: self.steps + 1,
                 time: self.time,
-                particle: 0,
-                quantity: "neighbour search radius",
-                value: radius.to_f64(),
+                particle,
+                quantity: "smoothing length",
+                value: st.h[particle].to_f64(),
             });
         }
         self.grid.reshape(lo, hi, radius, self.domain.periodic());
