@@ -918,43 +918,38 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             }
         };
         let c = &mut self.cloud;
-        let gather = |out: &mut Vec<R>, field: &[R]| {
-            order
-                .par_iter()
-                .map(|&p| field[source_of(p).0])
-                .collect_into_vec(out)
-        };
-        gather(&mut c.depth, &self.depth_eval);
-        gather(&mut c.mass, &st.mass);
-        gather(&mut c.h, &st.h);
-        gather(&mut c.alpha, &st.alpha);
-        order
-            .par_iter()
-            .map(|&p| {
-                let p = p as usize;
-                if p < n {
-                    st.x[p]
-                } else {
-                    ghosts.x[p - n]
-                }
-            })
-            .collect_into_vec(&mut c.x);
+        let len = order.len();
+        c.x.resize(len, Vector::zeros());
+        c.v.resize(len, Vector::zeros());
+        for column in [&mut c.depth, &mut c.mass, &mut c.h, &mut c.alpha] {
+            column.resize(len, R::zero());
+        }
+        c.source.resize(len, 0);
+        c.flip.resize(len, 0);
+        // One pass writes every column of an entry (separate passes re-read the order and
+        // the ghost tables once per column).
         let v_eval = &self.v_eval;
-        order
-            .par_iter()
-            .map(|&p| {
-                let (i, flip) = source_of(p);
-                mirrored(&v_eval[i], flip)
-            })
-            .collect_into_vec(&mut c.v);
-        order
-            .par_iter()
-            .map(|&p| source_of(p).0 as u32)
-            .collect_into_vec(&mut c.source);
-        order
-            .par_iter()
-            .map(|&p| source_of(p).1)
-            .collect_into_vec(&mut c.flip);
+        let depth_eval = &self.depth_eval;
+        c.x.par_iter_mut()
+            .zip(c.v.par_iter_mut())
+            .zip(c.depth.par_iter_mut().zip(c.mass.par_iter_mut()))
+            .zip(c.h.par_iter_mut().zip(c.alpha.par_iter_mut()))
+            .zip(c.source.par_iter_mut().zip(c.flip.par_iter_mut()))
+            .zip(order.par_iter())
+            .for_each(
+                |(((((x, v), (depth, mass)), (h, alpha)), (source, flip)), &p)| {
+                    let (i, f) = source_of(p);
+                    *x = if (p as usize) < n {
+                        st.x[i]
+                    } else {
+                        ghosts.x[p as usize - n]
+                    };
+                    *v = mirrored(&v_eval[i], f);
+                    (*depth, *mass) = (depth_eval[i], st.mass[i]);
+                    (*h, *alpha) = (st.h[i], st.alpha[i]);
+                    (*source, *flip) = (i as u32, f);
+                },
+            );
         c.omega.clear();
         c.omega.resize(order.len(), R::one());
         c.sound.resize(order.len(), R::zero());
