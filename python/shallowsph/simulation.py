@@ -370,7 +370,7 @@ class Simulation:
     def memory_bytes(self) -> int:
         """Bytes the engine holds between steps: the particle state, the rollback copy (see
         ``rollback``), the sorted particles and wall images, the neighbour grid and scratch.
-        In 2D at float64 about 330 bytes per particle, 240 without the rollback copy."""
+        In 2D at float64 about 320 bytes per particle, 220 without the rollback copy."""
         return self._sim.memory_bytes
 
     def __len__(self) -> int:

@@ -355,6 +355,18 @@ mod tests {
         }
     }
 
+    /// `layers` around the box [0, 10]^2, corners summed, no tangential damping.
+    fn in_box(layers: Vec<Layer<f64, 2>>, split: bool) -> Layers<f64, 2> {
+        Layers {
+            layers,
+            corners: CornerRule::Sum,
+            lo: Vector::<f64, 2>::zeros(),
+            hi: Vector::<f64, 2>::new(10.0, 10.0),
+            split,
+            tangential: 0.0,
+        }
+    }
+
     #[test]
     fn profiles_follow_their_formulas() {
         let c = 3.0_f64;
@@ -376,14 +388,7 @@ mod tests {
 
     #[test]
     fn sink_decays_exactly_and_never_overshoots() {
-        let layers = Layers {
-            layers: vec![layer(Profile::Constant { sigma_max: 1e8 })],
-            corners: CornerRule::Sum,
-            lo: Vector::<f64, 2>::zeros(),
-            hi: Vector::<f64, 2>::new(10.0, 10.0),
-            split: false,
-            tangential: 0.0,
-        };
+        let layers = in_box(vec![layer(Profile::Constant { sigma_max: 1e8 })], false);
         let x = Vector::<f64, 2>::new(11.0, 5.0);
         let mut v = Vector::<f64, 2>::new(0.3, -0.2);
         let mut depth = 1.2;
@@ -406,14 +411,7 @@ mod tests {
     fn corners_sum_or_max() {
         let mut y = layer(Profile::Constant { sigma_max: 2.0 });
         y.axis = 1;
-        let mut layers = Layers {
-            layers: vec![layer(Profile::Constant { sigma_max: 3.0 }), y],
-            corners: CornerRule::Sum,
-            lo: Vector::<f64, 2>::zeros(),
-            hi: Vector::<f64, 2>::new(10.0, 10.0),
-            split: false,
-            tangential: 0.0,
-        };
+        let mut layers = in_box(vec![layer(Profile::Constant { sigma_max: 3.0 }), y], false);
         let corner = Vector::<f64, 2>::new(11.0, 11.0);
         assert_eq!(layers.sink(&corner).unwrap().sigma, 5.0);
         assert_eq!(layers.sink(&corner).unwrap().layer, 0);
@@ -424,14 +422,7 @@ mod tests {
 
     #[test]
     fn split_form_damps_only_its_own_axis() {
-        let layers = Layers {
-            layers: vec![layer(Profile::Constant { sigma_max: 1e8 })],
-            corners: CornerRule::Sum,
-            lo: Vector::<f64, 2>::zeros(),
-            hi: Vector::<f64, 2>::new(10.0, 10.0),
-            split: true,
-            tangential: 0.0,
-        };
+        let layers = in_box(vec![layer(Profile::Constant { sigma_max: 1e8 })], true);
         let x = Vector::<f64, 2>::new(11.0, 5.0);
         let mut v = Vector::<f64, 2>::new(0.3, -0.2);
         let mut parts = Vector::<f64, 2>::new(0.7, 0.6);
@@ -456,14 +447,7 @@ mod tests {
     fn normal_outer_current_is_refused() {
         let mut l = layer(Profile::Constant { sigma_max: 1.0 });
         l.velocity_out[0] = 0.5;
-        let layers = Layers {
-            layers: vec![l],
-            corners: CornerRule::Sum,
-            lo: Vector::<f64, 2>::zeros(),
-            hi: Vector::<f64, 2>::new(10.0, 10.0),
-            split: false,
-            tangential: 0.0,
-        };
+        let layers = in_box(vec![l], false);
         assert!(layers
             .validate()
             .unwrap_err()

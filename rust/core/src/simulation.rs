@@ -138,7 +138,6 @@ pub struct Simulation<R: Real, const D: usize> {
     pool: std::sync::Arc<rayon::ThreadPool>,
     // Scratch reused every step.
     v_eval: Vec<Vector<R, D>>,
-    depth_eval: Vec<R>,
     ghosts: Ghosts<R, D>,
     order: Vec<u32>,
     slot: Vec<u32>,
@@ -264,7 +263,6 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         let mut sim = Self {
             kernel: Kernel::new(config.kernel),
             v_eval: state.v.clone(),
-            depth_eval: state.depth.clone(),
             domain,
             config,
             state,
@@ -384,7 +382,6 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         self.state.memory_bytes()
             + rollback
             + heap_bytes(&self.v_eval)
-            + heap_bytes(&self.depth_eval)
             + self.ghosts.memory_bytes()
             + heap_bytes(&self.order)
             + heap_bytes(&self.slot)
@@ -530,7 +527,6 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     /// as it is.
     fn rebuild_cloud(&mut self) -> Result<()> {
         self.v_eval.clone_from(&self.state.v);
-        self.depth_eval.clone_from(&self.state.depth);
         let hmax = self
             .state
             .h
@@ -795,7 +791,6 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             .par_iter()
             .cloned()
             .reduce(R::zero, |a, b| a.max(b));
-        par_copy(&mut self.depth_eval, &self.state.depth);
         self.build_cloud(R::of(SUPPORT) * hmax)?;
         let (cloud, grid, kernel) = (&self.cloud, &self.grid, &self.kernel);
         // The rates read only the cloud, so each particle's state takes its own as it comes.
@@ -929,7 +924,6 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         // One pass writes every column of an entry (separate passes re-read the order and
         // the ghost tables once per column).
         let v_eval = &self.v_eval;
-        let depth_eval = &self.depth_eval;
         c.x.par_iter_mut()
             .zip(c.v.par_iter_mut())
             .zip(c.depth.par_iter_mut().zip(c.mass.par_iter_mut()))
@@ -945,7 +939,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                         ghosts.x[p as usize - n]
                     };
                     *v = mirrored(&v_eval[i], f);
-                    (*depth, *mass) = (depth_eval[i], st.mass[i]);
+                    (*depth, *mass) = (st.depth[i], st.mass[i]);
                     (*h, *alpha) = (st.h[i], st.alpha[i]);
                     (*source, *flip) = (i as u32, f);
                 },
@@ -1010,7 +1004,6 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         if let Some(i) = unsolved {
             return Err(self.unsolved_depth(i));
         }
-        par_copy(&mut self.depth_eval, &st.depth);
         let (c, omega) = (&mut self.cloud, &self.omega);
         c.depth
             .par_iter_mut()
@@ -1060,7 +1053,6 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             .par_iter_mut()
             .zip(self.slot.par_iter())
             .for_each(|(depth, &k)| *depth = depth::sum_fixed(k as usize, cloud, grid, kernel));
-        par_copy(&mut self.depth_eval, &st.depth);
         let c = &mut self.cloud;
         c.depth
             .par_iter_mut()
