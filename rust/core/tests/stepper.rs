@@ -1,0 +1,328 @@
+//! The stepper, tested in Rust: conservation, restart, determinism and rollback.
+//!
+//! Each property has a 1D case and a 2D case; the tolerances follow from the arithmetic
+//! (exact sums, or round-off of a sum of N terms), not from today's output.
+
+use shallowsph_core::{
+    Config, Domain, Error, Formulation, InitialState, Layer, Layers, PressureForm, Profile, Side,
+    Simulation, SmoothingLength, Vector,
+};
+
+/// A lattice of spacing `dx` filling [0, len]^D, with depth `depth(x)` and velocity `vel(x)`.
+fn lattice<const D: usize>(
+    len: f64,
+    dx: f64,
+    depth: impl Fn(&Vector<f64, D>) -> f64,
+    vel: impl Fn(&Vector<f64, D>) -> Vector<f64, D>,
+) -> InitialState<f64, D> {
+    let n = (len / dx).round() as usize;
+    let count = n.pow(D as u32);
+    let position: Vec<Vector<f64, D>> = (0..count)
+        .map(|mut k| {
+            Vector::<f64, D>::from_fn(|_, _| {
+                let i = k % n;
+                k /= n;
+                (i as f64 + 0.5) * dx
+            })
+        })
+        .collect();
+    InitialState {
+        velocity: position.iter().map(&vel).collect(),
+        depth: position.iter().map(&depth).collect(),
+        area: vec![dx.powi(D as i32); count],
+        position,
+    }
+}
+
+fn domain<const D: usize>(len: f64, side: Side) -> Domain<f64, D> {
+    Domain {
+        lo: Vector::<f64, D>::zeros(),
+        hi: Vector::<f64, D>::from_element(len),
+        sides: [[side; 2]; D],
+    }
+}
+
+/// A Gaussian hump of amplitude `a` centred in the box.
+fn hump<const D: usize>(len: f64, a: f64) -> impl Fn(&Vector<f64, D>) -> f64 {
+    move |x| 1.0 + a * (-(x - Vector::<f64, D>::from_element(0.5 * len)).norm_squared()).exp()
+}
+
+fn still<const D: usize>(_: &Vector<f64, D>) -> Vector<f64, D> {
+    Vector::zeros()
+}
+
+fn config(formulation: Formulation, threads: usize) -> Config<f64> {
+    Config {
+        formulation,
+        threads: Some(threads),
+        ..Config::default()
+    }
+}
+
+const SUMMATION: Formulation = Formulation::Summation(SmoothingLength::Variable);
+const CONTINUITY: Formulation = Formulation::Continuity(PressureForm::Difference);
+const CONSERVATIVE: Formulation = Formulation::Continuity(PressureForm::Symmetric);
+
+fn run<const D: usize>(
+    initial: InitialState<f64, D>,
+    domain: Domain<f64, D>,
+    config: Config<f64>,
+    until: f64,
+) -> Simulation<f64, D> {
+    let mut sim = Simulation::new(domain, initial, config).unwrap();
+    sim.advance(until, None).unwrap();
+    assert_eq!(sim.time(), until, "the run lands exactly on its end time");
+    sim
+}
+
+/// Bitwise equality of two simulations' states and clocks.
+fn assert_same<const D: usize>(a: &Simulation<f64, D>, b: &Simulation<f64, D>) {
+    assert_eq!(a.time(), b.time());
+    assert_eq!(a.steps(), b.steps());
+    let (sa, sb) = (a.state(), b.state());
+    assert_eq!(sa.x, sb.x);
+    assert_eq!(sa.v, sb.v);
+    assert_eq!(sa.depth, sb.depth);
+    assert_eq!(sa.mass, sb.mass);
+    assert_eq!(sa.h, sb.h);
+    assert_eq!(sa.alpha, sb.alpha);
+    assert_eq!(a.next_dt(), b.next_dt());
+}
+
+#[test]
+fn volume_is_conserved_exactly() {
+    // Particles carry their water volumes: without layers the total is the same sum of the
+    // same numbers at every step, in 1D and 2D, for both formulations.
+    for formulation in [SUMMATION, CONTINUITY] {
+        let sim = run(
+            lattice::<1>(20.0, 0.1, hump(20.0, 0.05), still),
+            domain(20.0, Side::Wall),
+            config(formulation, 2),
+            2.0,
+        );
+        let start = Simulation::new(
+            domain(20.0, Side::Wall),
+            lattice::<1>(20.0, 0.1, hump(20.0, 0.05), still),
+            config(formulation, 2),
+        )
+        .unwrap()
+        .diagnostics()
+        .volume;
+        assert_eq!(sim.diagnostics().volume, start, "{formulation:?} 1D");
+        assert!(sim.steps() > 50);
+        let start2 = Simulation::new(
+            domain(6.0, Side::Wall),
+            lattice::<2>(6.0, 0.2, hump(6.0, 0.05), still),
+            config(formulation, 2),
+        )
+        .unwrap()
+        .diagnostics()
+        .volume;
+        let sim2 = run(
+            lattice::<2>(6.0, 0.2, hump(6.0, 0.05), still),
+            domain(6.0, Side::Wall),
+            config(formulation, 2),
+            1.0,
+        );
+        assert_eq!(sim2.diagnostics().volume, start2, "{formulation:?} 2D");
+    }
+}
+
+#[test]
+fn momentum_is_conserved_on_periodic_domains() {
+    // Pairwise antisymmetric forces: on a periodic box the total momentum changes only by
+    // round-off, a few ulps of the largest pair force summed over every particle and step.
+    let flow = |x: &Vector<f64, 2>| Vector::<f64, 2>::new(0.1 + 0.02 * x[1].sin(), 0.05);
+    for formulation in [SUMMATION, CONSERVATIVE] {
+        let initial = lattice::<2>(6.0, 0.2, hump(6.0, 0.05), flow);
+        let mut sim =
+            Simulation::new(domain(6.0, Side::Periodic), initial, config(formulation, 2)).unwrap();
+        let before = sim.diagnostics();
+        sim.advance(1.0, None).unwrap();
+        let after = sim.diagnostics();
+        let scale = before.volume * 1.0; // |momentum| bound: volume x a velocity of 1 m/s
+        let steps = sim.steps() as f64;
+        for a in 0..2 {
+            let drift = (after.momentum[a] - before.momentum[a]).abs();
+            assert!(
+                drift <= 1e-13 * scale * steps,
+                "{formulation:?}: momentum[{a}] drifted by {drift:e} over {steps} steps"
+            );
+        }
+        // The flow did move: the check is not vacuous.
+        assert!(after.momentum[0].abs() > 0.05 * before.volume);
+    }
+    let flow1 = |x: &Vector<f64, 1>| Vector::<f64, 1>::new(0.1 + 0.05 * x[0].sin());
+    let initial = lattice::<1>(
+        2.0 * std::f64::consts::PI * 3.0,
+        0.05 * std::f64::consts::PI,
+        hump(18.85, 0.05),
+        flow1,
+    );
+    let len = 2.0 * std::f64::consts::PI * 3.0;
+    let mut sim =
+        Simulation::new(domain(len, Side::Periodic), initial, config(SUMMATION, 2)).unwrap();
+    let before = sim.diagnostics();
+    sim.advance(3.0, None).unwrap();
+    let drift = (sim.diagnostics().momentum[0] - before.momentum[0]).abs();
+    assert!(
+        drift <= 1e-13 * before.volume * sim.steps() as f64,
+        "1D drift {drift:e}"
+    );
+}
+
+#[test]
+fn results_are_bitwise_the_same_for_any_thread_count() {
+    for formulation in [SUMMATION, CONTINUITY] {
+        let one = run(
+            lattice::<2>(6.0, 0.2, hump(6.0, 0.05), still),
+            domain(6.0, Side::Wall),
+            config(formulation, 1),
+            0.5,
+        );
+        let two = run(
+            lattice::<2>(6.0, 0.2, hump(6.0, 0.05), still),
+            domain(6.0, Side::Wall),
+            config(formulation, 2),
+            0.5,
+        );
+        let three = run(
+            lattice::<2>(6.0, 0.2, hump(6.0, 0.05), still),
+            domain(6.0, Side::Wall),
+            config(formulation, 3),
+            0.5,
+        );
+        assert_same(&one, &two);
+        assert_same(&one, &three);
+    }
+}
+
+/// Unsplit sponge layers 1 m wide on every side of a 6 m physical domain.
+fn layered_2d() -> (Domain<f64, 2>, Layers<f64, 2>) {
+    let layer = |axis: usize, high: bool| Layer {
+        axis,
+        high,
+        inner: if high { 7.0 } else { 1.0 },
+        width: 1.0,
+        profile: Profile::Polynomial {
+            order: 2.0,
+            sigma_max: 10.0,
+        },
+        depth_out: 1.0,
+        velocity_out: Vector::zeros(),
+        damp_depth: true,
+        damp_velocity: true,
+    };
+    let layers = Layers {
+        layers: vec![
+            layer(0, false),
+            layer(0, true),
+            layer(1, false),
+            layer(1, true),
+        ],
+        corners: shallowsph_core::CornerRule::Sum,
+        lo: Vector::from_element(1.0),
+        hi: Vector::from_element(7.0),
+        split: false,
+        tangential: 1.0,
+    };
+    (domain(8.0, Side::Wall), layers)
+}
+
+#[test]
+fn a_restart_continues_bitwise() {
+    // Straight to t = 1 against 20 steps towards it, checkpoint, restore, then on to t = 1:
+    // with layers (the water budget and the domain flags are part of the checkpoint) and
+    // without.
+    for layered in [false, true] {
+        let build = || {
+            let (d, layers) = layered_2d();
+            let initial = lattice::<2>(8.0, 0.2, hump(8.0, 0.05), still);
+            let layers = layered.then_some(layers);
+            Simulation::with_layers(d, initial, config(CONTINUITY, 2), layers).unwrap()
+        };
+        let mut straight = build();
+        straight.advance(1.0, None).unwrap();
+        let mut first = build();
+        assert!(!first.advance_limited(1.0, None, Some(20)).unwrap());
+        let checkpoint = first.checkpoint();
+        let (d, layers) = layered_2d();
+        let mut resumed = Simulation::restore(
+            d,
+            config(CONTINUITY, 2),
+            layered.then_some(layers),
+            checkpoint,
+        )
+        .unwrap();
+        resumed.advance(1.0, None).unwrap();
+        assert_same(&straight, &resumed);
+        assert_eq!(straight.diagnostics(), resumed.diagnostics());
+    }
+    // 1D, summation: stopping at any step boundary changes nothing either.
+    let build = || {
+        Simulation::new(
+            domain(20.0, Side::Wall),
+            lattice::<1>(20.0, 0.1, hump(20.0, 0.05), still),
+            config(SUMMATION, 2),
+        )
+        .unwrap()
+    };
+    let mut straight = build();
+    straight.advance(1.0, None).unwrap();
+    let mut stepped = build();
+    while !stepped.advance_limited(1.0, None, Some(7)).unwrap() {}
+    assert_same(&straight, &stepped);
+}
+
+#[test]
+fn a_diverging_step_is_rolled_back() {
+    // A violent dam break at the largest Courant number without viscosity blows up; the
+    // error names the step, and the state is the last good one (finite, positive depths),
+    // from which the run can be checkpointed and resumed.
+    let initial = lattice::<1>(10.0, 0.1, |x| if x[0] < 5.0 { 5.1 } else { 0.1 }, still);
+    let cfg = Config {
+        cfl: 1.0,
+        viscosity: shallowsph_core::ViscosityKind::None,
+        ..config(SUMMATION, 2)
+    };
+    let mut sim = Simulation::new(domain(10.0, Side::Wall), initial.clone(), cfg.clone()).unwrap();
+    let err = sim.advance(50.0, None).unwrap_err();
+    let Error::Diverged { step, time, .. } = err else {
+        panic!("expected a divergence, got {err}");
+    };
+    assert_eq!(
+        step,
+        sim.steps() + 1,
+        "the state is the one before the failing step"
+    );
+    assert_eq!(time, sim.time());
+    let st = sim.state();
+    assert!(st.depth.iter().all(|a| a.is_finite() && *a > 0.0));
+    assert!(st.x.iter().chain(&st.v).all(|v| v[0].is_finite()));
+    // The same run without the rollback copy fails at the same step, left as it diverged.
+    let mut bare = Simulation::new(
+        domain(10.0, Side::Wall),
+        initial,
+        Config {
+            rollback: false,
+            ..cfg
+        },
+    )
+    .unwrap();
+    assert_eq!(bare.advance(50.0, None).unwrap_err(), err);
+    assert_ne!(bare.state().x, sim.state().x);
+}
+
+#[test]
+fn still_water_with_walls_stays_exactly_still_in_1d() {
+    // A uniform lattice between walls: every particle's forces cancel by symmetry up to
+    // round-off, so the velocities stay at round-off over many steps.
+    let sim = run(
+        lattice::<1>(10.0, 0.1, |_| 1.0, still),
+        domain(10.0, Side::Wall),
+        config(SUMMATION, 2),
+        5.0,
+    );
+    let vmax = sim.state().v.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    assert!(vmax < 1e-10, "max |v| = {vmax:e}");
+}
