@@ -10,8 +10,8 @@
 use std::hint::black_box;
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
-use shallowsph_core::kernel::Kernel;
-use shallowsph_core::neighbors::CellGrid;
+use shallowsph_core::kernels::Kernel;
+use shallowsph_core::neighbours::CellGrid;
 use shallowsph_core::{Config, Formulation, KernelKind, PressureForm, Simulation, SmoothingLength};
 
 #[path = "support/lattice.rs"]

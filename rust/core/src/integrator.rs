@@ -1,11 +1,141 @@
-//! Leapfrog kick-drift-kick with an adaptive step (the pieces `Simulation::step` assembles).
+//! The time loop, in one place: leapfrog kick-drift-kick with an adaptive step, the rollback
+//! of a step that diverges, and the rule that lands a run exactly on its end time.
 //!
 //! v^{n+1/2} = v^n + dt/2 a^n;  x^{n+1} = x^n + dt v^{n+1/2};  an evolved depth drifts with
 //! the half-step velocity, A^{n+1} = A^n + dt dA/dt(x^{n+1}, v^{n+1/2}) (Stormer-Verlet for
 //! the depth-velocity pair); the forces at n+1 take the predicted v* = v^{n+1/2} + dt/2 a^n
-//! for the viscosity;  v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}.
+//! for the viscosity;  v^{n+1} = v^{n+1/2} + dt/2 a^{n+1}. What happens between the drift
+//! and the last kick is the scheme's ([`Scheme::evaluate`]).
 
+use std::time::Instant;
+
+use rayon::prelude::*;
+
+use crate::engine::{Checkpoint, Engine};
+use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
+use crate::scheme::Scheme;
+
+/// Advances `e` to exactly `until` [s] with `scheme`; returns `Ok(false)` early, at a step
+/// boundary and without changing the steps, once `deadline` passes or `max_steps` steps were
+/// taken (so a caller can check for interrupts, record or checkpoint between calls and get
+/// the same run as one call). With `rollback`, a step that diverges leaves the state as it
+/// was before it.
+pub fn advance<R: Real, const D: usize>(
+    e: &mut Engine<R, D>,
+    scheme: &impl Scheme<R, D>,
+    rollback: &mut Option<Checkpoint<R, D>>,
+    until: f64,
+    deadline: Option<Instant>,
+    max_steps: Option<u64>,
+) -> Result<bool> {
+    if !until.is_finite() || until < e.time {
+        return Err(Error::invalid(
+            "until",
+            format!(
+                "must be a finite time >= the current time {} s, got {until}",
+                e.time
+            ),
+        ));
+    }
+    let stop_at = max_steps.map(|n| e.steps + n);
+    while e.time < until {
+        let remaining = until - e.time;
+        let dt = clamp_to_end(e.dt_next.to_f64(), remaining);
+        step(e, scheme, rollback, R::of(dt))?;
+        // Land exactly on `until`, whatever the rounding of the last increments.
+        e.time = if dt >= remaining {
+            until
+        } else {
+            e.time + R::of(dt).to_f64()
+        };
+        e.steps += 1;
+        if deadline.is_some_and(|d| Instant::now() >= d) || stop_at.is_some_and(|n| e.steps >= n) {
+            return Ok(e.time >= until);
+        }
+    }
+    Ok(true)
+}
+
+/// One leapfrog step that leaves the state as it was if the step diverges (when `rollback`
+/// is kept: `Some` after the first step, or `None` and `e.config.rollback`).
+fn step<R: Real, const D: usize>(
+    e: &mut Engine<R, D>,
+    scheme: &impl Scheme<R, D>,
+    rollback: &mut Option<Checkpoint<R, D>>,
+    dt: R,
+) -> Result<()> {
+    if !e.config.rollback {
+        return leapfrog(e, scheme, dt);
+    }
+    match rollback {
+        // Reuse the allocations of the previous copy.
+        Some(saved) => e.save_into(saved),
+        None => *rollback = Some(e.checkpoint()),
+    }
+    let result = leapfrog(e, scheme, dt);
+    if result.is_err() {
+        let saved = rollback.take().expect("saved above");
+        e.resume(saved);
+        scheme.rebuild(e)?;
+    }
+    result
+}
+
+/// One leapfrog kick-drift-kick step of length `dt`.
+///
+/// With absorbing layers the sink is folded in as an integrating factor: for a constant
+/// sigma, (eta, v) e^{sigma t} obey the undamped equations, so the leapfrog of those is exact
+/// in its damping. In the original variables that places half a sink on the velocity after
+/// the first kick and half before the second, and half on the depth before its drift and half
+/// after, all before the forces are evaluated, so the forces see the layer as the sink leaves
+/// it (docs/absorbing-layers.md, "Time stepping").
+fn leapfrog<R: Real, const D: usize>(
+    e: &mut Engine<R, D>,
+    scheme: &impl Scheme<R, D>,
+    dt: R,
+) -> Result<()> {
+    let half = R::of(0.5) * dt;
+    match &mut e.absorber {
+        None => {
+            let (domain, st) = (&e.domain, &mut e.state);
+            st.x.par_iter_mut()
+                .zip(st.v.par_iter_mut())
+                .zip(st.accel.par_iter())
+                .for_each(|((x, v), a)| {
+                    kick_drift(x, v, a, dt);
+                    domain.enforce(x, &mut [v]);
+                });
+        }
+        Some(absorber) => {
+            let st = &mut e.state;
+            st.v.par_iter_mut()
+                .zip(st.accel.par_iter())
+                .for_each(|(v, a)| *v += *a * half);
+            absorber.absorb_velocity(st, half);
+            absorber.absorb_depth(st, scheme.depth_sink_before_drift(dt));
+            let domain = &e.domain;
+            st.x.par_iter_mut()
+                .zip(st.v.par_iter_mut())
+                .for_each(|(x, v)| {
+                    *x += *v * dt;
+                    domain.enforce(x, &mut [v]);
+                });
+        }
+    }
+    scheme.evaluate(e, dt)?;
+    let st = &mut e.state;
+    st.v.par_iter_mut()
+        .zip(st.accel.par_iter())
+        .for_each(|(v, a)| *v += *a * half);
+    if let Some(switch) = e.config.switch {
+        switch.advance_all(st, e.config.gravity, dt);
+    }
+    if let Some(absorber) = &mut e.absorber {
+        absorber.track_crossings(&e.state.x, &e.state.mass);
+    }
+    e.check_state()
+}
 
 /// First half kick and drift of one particle.
 #[inline(always)]
@@ -49,7 +179,6 @@ pub fn clamp_to_end(dt: f64, remaining: f64) -> f64 {
         dt
     }
 }
-
 #[cfg(test)]
 mod tests {
     use super::*;

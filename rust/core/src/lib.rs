@@ -39,23 +39,27 @@
 //! assert_eq!(sim.diagnostics().volume, before); // water volume is conserved exactly
 //! ```
 
-pub mod absorbing;
 pub mod boundary;
+pub mod config;
+pub mod engine;
 pub mod equations;
 pub mod error;
 pub mod integrator;
-pub mod kernel;
+pub mod kernels;
 pub mod math;
-pub mod neighbors;
-pub mod scene;
+pub mod neighbours;
+pub mod particles;
+pub mod scheme;
 pub mod simulation;
 
-pub use absorbing::{CornerRule, Layer, Layers, Profile};
+pub use boundary::absorbing::{CornerRule, Layer, Layers, Profile};
 pub use boundary::{Domain, Side};
-pub use equations::forces::PressureForm;
+pub use config::{Config, Formulation, Options, SmoothingLength, Value, ViscosityKind};
+pub use engine::Checkpoint;
+pub use equations::pressure::PressureForm;
 pub use equations::viscosity::MorrisMonaghan;
 pub use error::{Error, Result};
-pub use kernel::KernelKind;
+pub use kernels::KernelKind;
 pub use math::{Real, Vector};
-pub use scene::{Config, Formulation, InitialState, SmoothingLength, ViscosityKind};
-pub use simulation::{Checkpoint, Diagnostics, Simulation, State};
+pub use particles::{ColumnData, ColumnKind, ColumnRef, InitialState, State};
+pub use simulation::{Diagnostics, Simulation};

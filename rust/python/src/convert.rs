@@ -1,9 +1,10 @@
-//! NumPy arrays <-> particle vectors, and option names <-> core enums.
+//! NumPy arrays <-> particle vectors, and Python dicts -> core option tables.
 
 use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use shallowsph_core::{Real, Vector};
+use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyTuple};
+use shallowsph_core::{Options, Real, Value, Vector};
 
 /// An `(N, D)` float64 array as `N` vectors at precision `R`.
 pub fn vectors<R: Real, const D: usize>(
@@ -54,4 +55,55 @@ pub fn vector_array<'py, R: Real + numpy::Element, const D: usize>(
 /// A new 1-D array in the simulation's precision.
 pub fn scalar_array<'py, R: Real + numpy::Element>(py: Python<'py>, v: &[R]) -> Bound<'py, PyAny> {
     PyArray1::from_slice(py, v).into_any()
+}
+
+/// A Python dict of option values as a core [`Options`] table: `None`, `bool`, `int`,
+/// `float`, `str`, a list of numbers or a list of dicts (nested tables).
+pub fn table(dict: &Bound<'_, PyDict>) -> PyResult<Options> {
+    let mut entries = Vec::with_capacity(dict.len());
+    for (key, value) in dict.iter() {
+        let key: String = key.extract()?;
+        let value = self::value(&key, &value)?;
+        entries.push((key, value));
+    }
+    Ok(Options::new(entries))
+}
+
+fn value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<Value> {
+    if v.is_none() {
+        return Ok(Value::Absent);
+    }
+    if v.is_instance_of::<PyBool>() {
+        return Ok(Value::Flag(v.extract()?));
+    }
+    if v.is_instance_of::<PyInt>() {
+        // A whole number too large for i64 is still a number; the option says what it needs.
+        return Ok(match v.extract::<i64>() {
+            Ok(i) => Value::Integer(i),
+            Err(_) => Value::Number(v.extract()?),
+        });
+    }
+    if let Ok(s) = v.extract::<String>() {
+        return Ok(Value::Text(s));
+    }
+    if let Ok(x) = v.extract::<f64>() {
+        return Ok(Value::Number(x));
+    }
+    if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
+        let items: Vec<Bound<'_, PyAny>> = v.try_iter()?.collect::<PyResult<_>>()?;
+        if items.iter().all(|i| i.is_instance_of::<PyDict>()) && !items.is_empty() {
+            let tables = items
+                .iter()
+                .map(|i| table(i.cast::<PyDict>()?))
+                .collect::<PyResult<_>>()?;
+            return Ok(Value::Tables(tables));
+        }
+        if let Ok(x) = v.extract::<Vec<f64>>() {
+            return Ok(Value::Numbers(x));
+        }
+    }
+    Err(PyValueError::new_err(format!(
+        "option `{key}` has a value of type {} the solver cannot read",
+        v.get_type().name()?
+    )))
 }

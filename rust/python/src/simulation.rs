@@ -7,12 +7,11 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use shallowsph_core::{
-    Checkpoint, Config, CornerRule, Domain, Formulation, InitialState, KernelKind, Layer, Layers,
-    MorrisMonaghan, PressureForm, Profile, Real, Side, Simulation, SmoothingLength, State, Vector,
-    ViscosityKind,
+    Checkpoint, ColumnData, ColumnKind, ColumnRef, Config, Domain, InitialState, Layers, Options,
+    Real, Side, Simulation, State, Vector,
 };
 
-use crate::convert::{scalar_array, scalars, vector_array, vectors};
+use crate::convert::{scalar_array, scalars, table, vector_array, vectors};
 use crate::errors::to_py;
 
 enum Inner {
@@ -44,169 +43,45 @@ pub struct CoreSimulation {
     inner: Inner,
 }
 
-fn side(name: &str, value: &str) -> PyResult<Side> {
-    match value {
-        "wall" => Ok(Side::Wall),
-        "periodic" => Ok(Side::Periodic),
-        other => Err(PyValueError::new_err(format!(
-            "`boundaries['{name}']` must be 'wall' or 'periodic', got {other:?}"
-        ))),
-    }
-}
-
-/// Numerical options as passed from Python.
-#[derive(FromPyObject)]
-#[pyo3(from_item_all)]
-pub struct Options {
-    kernel: String,
-    smoothing: f64,
-    cfl: f64,
-    gravity: f64,
-    formulation: String,
-    smoothing_length: String,
-    pressure: String,
-    viscosity: String,
-    alpha: f64,
-    switch: Option<String>,
-    alpha_min: f64,
-    alpha_max: f64,
-    switch_decay: f64,
-    threads: Option<usize>,
-    rollback: bool,
-}
-
-/// One absorbing layer as passed from Python (`shallowsph.layers` prepares it).
-#[derive(FromPyObject)]
-#[pyo3(from_item_all)]
-pub struct LayerSpec {
-    axis: usize,
-    high: bool,
-    inner: f64,
-    width: f64,
-    profile: String,
-    order: f64,
-    sigma_max: f64,
-    c: f64,
-    depth_out: f64,
-    velocity_out: Vec<f64>,
-    damp: String,
-}
-
-fn layer<R: Real, const D: usize>(spec: &LayerSpec) -> PyResult<Layer<R, D>> {
-    let name = shallowsph_core::boundary::SIDE_NAMES[spec.axis][spec.high as usize];
-    let profile = match spec.profile.as_str() {
-        "constant" => Profile::Constant {
-            sigma_max: R::of(spec.sigma_max),
-        },
-        "polynomial" => Profile::Polynomial {
-            order: R::of(spec.order),
-            sigma_max: R::of(spec.sigma_max),
-        },
-        "hyperbolic" => Profile::Hyperbolic { c: R::of(spec.c) },
-        "shifted_hyperbolic" => Profile::ShiftedHyperbolic { c: R::of(spec.c) },
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "`boundaries['{name}'].profile` must be 'constant', 'polynomial', 'hyperbolic' \
-                 or 'shifted_hyperbolic', got {other:?}"
-            )))
+/// The box and what closes each side; `sides` lists (name, kind) for x-, x+, y-, y+ in order.
+fn domain<R: Real, const D: usize>(
+    lo: &[f64],
+    hi: &[f64],
+    sides: &[(String, String)],
+) -> PyResult<Domain<R, D>> {
+    let mut kinds = [[Side::Wall; 2]; D];
+    for (a, kind) in kinds.iter_mut().enumerate() {
+        for (s, side) in kind.iter_mut().enumerate() {
+            let (name, value) = &sides[2 * a + s];
+            *side = value.parse().map_err(|message: String| {
+                PyValueError::new_err(format!("`boundaries['{name}']` {message}"))
+            })?;
         }
-    };
-    let (damp_depth, damp_velocity) = match spec.damp.as_str() {
-        "both" => (true, true),
-        "depth" => (true, false),
-        "velocity" => (false, true),
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "`boundaries['{name}'].damp` must be 'both', 'depth' or 'velocity', got {other:?}"
-            )))
-        }
-    };
-    if spec.velocity_out.len() != D {
-        return Err(PyValueError::new_err(format!(
-            "`boundaries['{name}'].velocity_out` must have {D} components"
-        )));
     }
-    Ok(Layer {
-        axis: spec.axis,
-        high: spec.high,
-        inner: R::of(spec.inner),
-        width: R::of(spec.width),
-        profile,
-        depth_out: R::of(spec.depth_out),
-        velocity_out: Vector::<R, D>::from_fn(|a, _| R::of(spec.velocity_out[a])),
-        damp_depth,
-        damp_velocity,
+    Ok(Domain {
+        lo: Vector::<R, D>::from_fn(|a, _| R::of(lo[a])),
+        hi: Vector::<R, D>::from_fn(|a, _| R::of(hi[a])),
+        sides: kinds,
     })
 }
 
-fn config<R: Real>(o: &Options) -> PyResult<Config<R>> {
-    let kernel = KernelKind::from_name(&o.kernel).ok_or_else(|| {
-        PyValueError::new_err(format!(
-            "`kernel` must be 'cubic_spline', 'wendland_c2' or 'wendland_c4', got {:?}",
-            o.kernel
-        ))
-    })?;
-    let pressure = match o.pressure.as_str() {
-        "symmetric" => PressureForm::Symmetric,
-        "difference" => PressureForm::Difference,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "`pressure` must be 'symmetric' or 'difference', got {other:?}"
-            )))
-        }
-    };
-    let formulation = match o.formulation.as_str() {
-        "summation" => Formulation::Summation(match o.smoothing_length.as_str() {
-            "variable" => SmoothingLength::Variable,
-            "fixed" => SmoothingLength::Fixed(pressure),
-            other => {
-                return Err(PyValueError::new_err(format!(
-                    "`smoothing_length` must be 'variable' or 'fixed', got {other:?}"
-                )))
-            }
-        }),
-        "continuity" => Formulation::Continuity(pressure),
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "`formulation` must be 'summation' or 'continuity', got {other:?}"
-            )))
-        }
-    };
-    let viscosity = match o.viscosity.as_str() {
-        "none" => ViscosityKind::None,
-        "monaghan" => ViscosityKind::Monaghan,
-        "lax_friedrichs" => ViscosityKind::LaxFriedrichs,
-        other => {
-            return Err(PyValueError::new_err(format!(
-                "`viscosity` must be 'monaghan', 'lax_friedrichs' or 'none', got {other:?}"
-            )))
-        }
-    };
-    let switch = match o.switch.as_deref() {
-        None => None,
-        Some("morris_monaghan") => Some(MorrisMonaghan {
-            alpha_min: R::of(o.alpha_min),
-            alpha_max: R::of(o.alpha_max),
-            decay: R::of(o.switch_decay),
-        }),
-        Some(other) => {
-            return Err(PyValueError::new_err(format!(
-                "`switch` must be 'morris_monaghan' or None, got {other:?}"
-            )))
-        }
-    };
-    Ok(Config {
-        kernel,
-        smoothing: R::of(o.smoothing),
-        cfl: R::of(o.cfl),
-        gravity: R::of(o.gravity),
-        formulation,
-        viscosity,
-        alpha: R::of(o.alpha),
-        switch,
-        threads: o.threads,
-        rollback: o.rollback,
-    })
+/// The box, the options and the layers.
+type Setup<R, const D: usize> = (Domain<R, D>, Config<R>, Option<Layers<R, D>>);
+
+/// The core's view of what Python passed: the box, the options and the layers.
+fn setup<R: Real, const D: usize>(
+    lo: &[f64],
+    hi: &[f64],
+    sides: &[(String, String)],
+    options: &Options,
+    absorbing: Option<&Options>,
+) -> PyResult<Setup<R, D>> {
+    let layers = absorbing
+        .map(Layers::from_options)
+        .transpose()
+        .map_err(to_py)?;
+    let config = Config::from_options(options).map_err(to_py)?;
+    Ok((domain(lo, hi, sides)?, config, layers))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -219,9 +94,9 @@ fn build<R: Real, const D: usize>(
     depth: &PyReadonlyArray1<'_, f64>,
     area: &PyReadonlyArray1<'_, f64>,
     options: &Options,
-    absorbing: &Absorbing,
+    absorbing: Option<&Options>,
 ) -> PyResult<Simulation<R, D>> {
-    let (domain, layers) = domain_and_layers::<R, D>(lo, hi, sides, absorbing)?;
+    let (domain, config, layers) = setup::<R, D>(lo, hi, sides, options, absorbing)?;
     let position = vectors::<R, D>("position", position)?;
     let n = position.len();
     let initial = InitialState {
@@ -230,49 +105,7 @@ fn build<R: Real, const D: usize>(
         area: scalars("area", area, n)?,
         position,
     };
-    Simulation::with_layers(domain, initial, config(options)?, layers).map_err(to_py)
-}
-
-type DomainAndLayers<R, const D: usize> = (Domain<R, D>, Option<Layers<R, D>>);
-
-fn domain_and_layers<R: Real, const D: usize>(
-    lo: &[f64],
-    hi: &[f64],
-    sides: &[(String, String)],
-    absorbing: &Absorbing,
-) -> PyResult<DomainAndLayers<R, D>> {
-    let names = shallowsph_core::boundary::SIDE_NAMES;
-    let mut kinds = [[Side::Wall; 2]; D];
-    for (a, kind) in kinds.iter_mut().enumerate() {
-        for s in 0..2 {
-            kind[s] = side(names[a][s], &sides[2 * a + s].1)?;
-        }
-    }
-    let domain = Domain {
-        lo: Vector::<R, D>::from_fn(|a, _| R::of(lo[a])),
-        hi: Vector::<R, D>::from_fn(|a, _| R::of(hi[a])),
-        sides: kinds,
-    };
-    let layers = match absorbing {
-        None => None,
-        Some((specs, corners, lo, hi, split, tangential)) => Some(Layers {
-            split: *split,
-            tangential: R::of(*tangential),
-            layers: specs.iter().map(layer::<R, D>).collect::<PyResult<_>>()?,
-            corners: match corners.as_str() {
-                "sum" => CornerRule::Sum,
-                "max" => CornerRule::Max,
-                other => {
-                    return Err(PyValueError::new_err(format!(
-                        "`corners` must be 'sum' or 'max', got {other:?}"
-                    )))
-                }
-            },
-            lo: Vector::<R, D>::from_fn(|a, _| R::of(lo[a])),
-            hi: Vector::<R, D>::from_fn(|a, _| R::of(hi[a])),
-        }),
-    };
-    Ok((domain, layers))
+    Simulation::with_layers(domain, initial, config, layers).map_err(to_py)
 }
 
 fn get<'py, T: FromPyObjectOwned<'py>>(data: &Bound<'py, PyDict>, key: &str) -> PyResult<T> {
@@ -285,31 +118,34 @@ fn get<'py, T: FromPyObjectOwned<'py>>(data: &Bound<'py, PyDict>, key: &str) -> 
         })
 }
 
-fn array_vectors<'py, R: Real + numpy::Element, const D: usize>(
+/// One state column of a checkpoint dict, checked against its declared kind.
+fn column<'py, R: Real + numpy::Element, const D: usize>(
     data: &Bound<'py, PyDict>,
     key: &str,
-) -> PyResult<Vec<Vector<R, D>>> {
-    let a: PyReadonlyArray2<'py, R> = get(data, key)?;
-    let view = a.as_array();
-    if view.ncols() != D && view.nrows() > 0 {
-        return Err(PyValueError::new_err(format!(
-            "checkpoint field {key:?} has {} columns, expected {D}",
-            view.ncols()
-        )));
-    }
-    Ok(view
-        .rows()
-        .into_iter()
-        .map(|row| Vector::<R, D>::from_fn(|a, _| row[a]))
-        .collect())
-}
-
-fn array_scalars<'py, R: Real + numpy::Element>(
-    data: &Bound<'py, PyDict>,
-    key: &str,
-) -> PyResult<Vec<R>> {
-    let a: PyReadonlyArray1<'py, R> = get(data, key)?;
-    Ok(a.as_array().to_vec())
+    kind: ColumnKind,
+) -> PyResult<ColumnData<R, D>> {
+    Ok(match kind {
+        ColumnKind::Scalar => {
+            let a: PyReadonlyArray1<'py, R> = get(data, key)?;
+            ColumnData::Scalar(a.as_array().to_vec())
+        }
+        ColumnKind::Vector => {
+            let a: PyReadonlyArray2<'py, R> = get(data, key)?;
+            let view = a.as_array();
+            if view.ncols() != D && view.nrows() > 0 {
+                return Err(PyValueError::new_err(format!(
+                    "checkpoint field {key:?} has {} columns, expected {D}",
+                    view.ncols()
+                )));
+            }
+            ColumnData::Vector(
+                view.rows()
+                    .into_iter()
+                    .map(|row| Vector::<R, D>::from_fn(|a, _| row[a]))
+                    .collect(),
+            )
+        }
+    })
 }
 
 fn restore<'py, R: Real + numpy::Element, const D: usize>(
@@ -317,21 +153,20 @@ fn restore<'py, R: Real + numpy::Element, const D: usize>(
     hi: &[f64],
     sides: &[(String, String)],
     options: &Options,
-    absorbing: &Absorbing,
+    absorbing: Option<&Options>,
     data: &Bound<'py, PyDict>,
 ) -> PyResult<Simulation<R, D>> {
-    let (domain, layers) = domain_and_layers::<R, D>(lo, hi, sides, absorbing)?;
-    let state = State {
-        x: array_vectors(data, "x")?,
-        v: array_vectors(data, "v")?,
-        depth: array_scalars(data, "depth")?,
-        mass: array_scalars(data, "mass")?,
-        h: array_scalars(data, "h")?,
-        alpha: array_scalars(data, "alpha")?,
-        accel: array_vectors(data, "accel")?,
-        ddepth: array_scalars(data, "ddepth")?,
-        div_v: array_scalars(data, "div_v")?,
-        depth_parts: array_vectors(data, "depth_parts")?,
+    let (domain, config, layers) = setup::<R, D>(lo, hi, sides, options, absorbing)?;
+    let mut failure = None;
+    let state = State::from_columns(|name, kind| {
+        column::<R, D>(data, name, kind).map_err(|e| {
+            failure = Some(e);
+            shallowsph_core::Error::invalid("checkpoint", name)
+        })
+    });
+    let state = match (state, failure) {
+        (_, Some(e)) => return Err(e),
+        (state, None) => state.map_err(to_py)?,
     };
     let inside: PyReadonlyArray1<'py, bool> = get(data, "inside")?;
     let dt_next: f64 = get(data, "dt_next")?;
@@ -344,7 +179,7 @@ fn restore<'py, R: Real + numpy::Element, const D: usize>(
         volume_sink: get(data, "volume_sink")?,
         volume_exchanged: get(data, "volume_exchanged")?,
     };
-    Simulation::restore(domain, config(options)?, layers, checkpoint).map_err(to_py)
+    Simulation::restore(domain, config, layers, checkpoint).map_err(to_py)
 }
 
 fn checkpoint_dict<'py, R: Real + numpy::Element, const D: usize>(
@@ -353,27 +188,13 @@ fn checkpoint_dict<'py, R: Real + numpy::Element, const D: usize>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let c = sim.checkpoint();
     let out = PyDict::new(py);
-    let st = &c.state;
-    let vectors2 = |v: &[Vector<R, D>]| -> PyResult<Bound<'py, PyAny>> {
-        if v.is_empty() {
-            Ok(numpy::PyArray2::<R>::zeros(py, [0, D], false).into_any())
-        } else {
-            vector_array(py, v)
-        }
-    };
-    out.set_item("x", vectors2(&st.x)?)?;
-    out.set_item("v", vectors2(&st.v)?)?;
-    out.set_item("accel", vectors2(&st.accel)?)?;
-    out.set_item("depth_parts", vectors2(&st.depth_parts)?)?;
-    for (key, v) in [
-        ("depth", &st.depth),
-        ("mass", &st.mass),
-        ("h", &st.h),
-        ("alpha", &st.alpha),
-        ("ddepth", &st.ddepth),
-        ("div_v", &st.div_v),
-    ] {
-        out.set_item(key, scalar_array(py, v))?;
+    for (name, column) in c.state.columns() {
+        let array = match column {
+            ColumnRef::Scalar(v) => scalar_array(py, v),
+            ColumnRef::Vector([]) => numpy::PyArray2::<R>::zeros(py, [0, D], false).into_any(),
+            ColumnRef::Vector(v) => vector_array(py, v)?,
+        };
+        out.set_item(name, array)?;
     }
     out.set_item("inside", numpy::PyArray1::from_vec(py, c.inside.clone()))?;
     out.set_item("time", c.time)?;
@@ -383,9 +204,6 @@ fn checkpoint_dict<'py, R: Real + numpy::Element, const D: usize>(
     out.set_item("volume_exchanged", c.volume_exchanged)?;
     Ok(out)
 }
-
-/// Layers, corner rule and the physical domain's corners, or `None` without layers.
-type Absorbing = Option<(Vec<LayerSpec>, String, Vec<f64>, Vec<f64>, bool, f64)>;
 
 #[pymethods]
 impl CoreSimulation {
@@ -403,9 +221,12 @@ impl CoreSimulation {
         depth: PyReadonlyArray1<'_, f64>,
         area: PyReadonlyArray1<'_, f64>,
         precision: &str,
-        options: Options,
-        absorbing: Absorbing,
+        options: &Bound<'_, PyDict>,
+        absorbing: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
+        let options = table(options)?;
+        let absorbing = absorbing.map(table).transpose()?;
+        let absorbing = absorbing.as_ref();
         let dim = lo.len();
         if hi.len() != dim || sides.len() != 2 * dim {
             return Err(PyValueError::new_err(format!(
@@ -419,16 +240,16 @@ impl CoreSimulation {
         let args = (&lo[..], &hi[..], &sides[..]);
         let inner = match (precision, dim) {
             ("float64", 1) => Inner::F64D1(build(
-                args.0, args.1, args.2, p, v, d, s, &options, &absorbing,
+                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
             )?),
             ("float64", 2) => Inner::F64D2(build(
-                args.0, args.1, args.2, p, v, d, s, &options, &absorbing,
+                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
             )?),
             ("float32", 1) => Inner::F32D1(build(
-                args.0, args.1, args.2, p, v, d, s, &options, &absorbing,
+                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
             )?),
             ("float32", 2) => Inner::F32D2(build(
-                args.0, args.1, args.2, p, v, d, s, &options, &absorbing,
+                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
             )?),
             ("float64" | "float32", _) => {
                 return Err(PyValueError::new_err(format!(
@@ -453,16 +274,19 @@ impl CoreSimulation {
         hi: Vec<f64>,
         sides: Vec<(String, String)>,
         precision: &str,
-        options: Options,
-        absorbing: Absorbing,
+        options: &Bound<'_, PyDict>,
+        absorbing: Option<&Bound<'_, PyDict>>,
         data: &Bound<'_, PyDict>,
     ) -> PyResult<Self> {
+        let options = table(options)?;
+        let absorbing = absorbing.map(table).transpose()?;
+        let absorbing = absorbing.as_ref();
         let args = (&lo[..], &hi[..], &sides[..]);
         let inner = match (precision, lo.len()) {
-            ("float64", 1) => Inner::F64D1(restore(args.0, args.1, args.2, &options, &absorbing, data)?),
-            ("float64", 2) => Inner::F64D2(restore(args.0, args.1, args.2, &options, &absorbing, data)?),
-            ("float32", 1) => Inner::F32D1(restore(args.0, args.1, args.2, &options, &absorbing, data)?),
-            ("float32", 2) => Inner::F32D2(restore(args.0, args.1, args.2, &options, &absorbing, data)?),
+            ("float64", 1) => Inner::F64D1(restore(args.0, args.1, args.2, &options, absorbing, data)?),
+            ("float64", 2) => Inner::F64D2(restore(args.0, args.1, args.2, &options, absorbing, data)?),
+            ("float32", 1) => Inner::F32D1(restore(args.0, args.1, args.2, &options, absorbing, data)?),
+            ("float32", 2) => Inner::F32D2(restore(args.0, args.1, args.2, &options, absorbing, data)?),
             (p, d) => {
                 return Err(PyValueError::new_err(format!(
                     "checkpoint has precision {p:?} and dimension {d}; expected float64/float32 and 1/2"

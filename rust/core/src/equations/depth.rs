@@ -6,10 +6,9 @@
 //! The pair is solved by Newton-Raphson on f(h) = m_i (eta/h)^D - sum_j m_j W(r_ij, h), and
 //! Omega_i = 1 + h_i/(D A_i) sum_j m_j dW/dh is the grad-h factor of the force and continuity.
 
-use super::Cloud;
-use crate::kernel::{Kernel, SUPPORT};
+use crate::kernels::{Kernel, SUPPORT};
 use crate::math::{pow_dim, Real};
-use crate::neighbors::CellGrid;
+use crate::neighbours::{CellGrid, Cloud};
 
 /// The solution of the depth-smoothing length pair for one particle.
 #[derive(Clone, Copy, Debug, PartialEq)]

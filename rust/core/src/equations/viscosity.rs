@@ -3,7 +3,10 @@
 //! Each form is a type, so a pair loop is compiled once per form and a scene without viscosity
 //! pays nothing for it ([`NoViscosity`] folds away).
 
+use rayon::prelude::*;
+
 use crate::math::Real;
+use crate::particles::State;
 
 /// A pairwise viscous term. `vr` = v_ij . x_ij, `r2` = |x_ij|^2, and the barred quantities are
 /// pair averages: smoothing length, wave speed, depth and coefficient alpha.
@@ -74,6 +77,42 @@ impl<R: Real> MorrisMonaghan<R> {
             / (R::one() + dt * (inv_tau + source))
     }
 }
+
+impl<R: Real> MorrisMonaghan<R> {
+    /// Advances every particle's alpha over `dt` from its div v, h and wave speed
+    /// sqrt(g A).
+    pub fn advance_all<const D: usize>(&self, st: &mut State<R, D>, gravity: R, dt: R) {
+        st.alpha
+            .par_iter_mut()
+            .zip(st.div_v.par_iter())
+            .zip(st.h.par_iter().zip(st.depth.par_iter()))
+            .for_each(|((alpha, div_v), (h, depth))| {
+                *alpha = self.advance(*alpha, *div_v, *h, (gravity * *depth).sqrt(), dt);
+            });
+    }
+}
+
+/// Runs `$body` with `$v` bound to the viscosity type `$kind` names: one monomorphised pair
+/// loop per viscosity, chosen once per evaluation.
+macro_rules! with_viscosity {
+    ($kind:expr, $v:ident => $body:expr) => {
+        match $kind {
+            $crate::config::ViscosityKind::None => {
+                let $v = $crate::equations::viscosity::NoViscosity;
+                $body
+            }
+            $crate::config::ViscosityKind::Monaghan => {
+                let $v = $crate::equations::viscosity::Monaghan;
+                $body
+            }
+            $crate::config::ViscosityKind::LaxFriedrichs => {
+                let $v = $crate::equations::viscosity::LaxFriedrichs;
+                $body
+            }
+        }
+    };
+}
+pub(crate) use with_viscosity;
 
 #[cfg(test)]
 mod tests {

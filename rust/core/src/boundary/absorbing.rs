@@ -7,7 +7,7 @@
 //!
 //! Damping both fields with the same sigma is the matched form: the linear characteristic
 //! variables v +- (g/c) eta decouple and each decays as exp(-int sigma dx / c) without
-//! reflecting (physics spec section 1.3). The sink is integrated exactly over a step,
+//! reflecting (docs/absorbing-layers.md). The sink is integrated exactly over a step,
 //! (A - A_out) <- (A - A_out) exp(-sigma dt), so no sigma, however large, limits dt.
 
 use crate::error::{Error, Result};

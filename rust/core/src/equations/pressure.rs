@@ -1,13 +1,13 @@
-//! Acceleration (pressure gradient plus artificial viscosity) and depth rate of one particle.
+//! The momentum equation: pressure gradient plus artificial viscosity of one particle, in the
+//! forms each formulation uses (and the summation's implied depth rate).
 //!
 //! With the shallow-water "pressure" P = g A^2 / 2 (per unit water density) and the depth A as
 //! the SPH density, P/A^2 = g/2 is constant, which makes every form below short.
 
 use super::viscosity::Viscosity;
-use super::Cloud;
-use crate::kernel::{Kernel, SUPPORT};
+use crate::kernels::{inverse_mean_h, Kernel, SUPPORT};
 use crate::math::{Real, Vector};
-use crate::neighbors::CellGrid;
+use crate::neighbours::{CellGrid, Cloud};
 
 /// Time derivatives of one particle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -123,17 +123,6 @@ pub fn summation_fixed<R: Real, const D: usize, V: Viscosity<R>>(
     }
 }
 
-/// 2 / (h_i + h_j), the inverse of a pair's mean smoothing length. Most pairs of a fixed-h run
-/// share one h, and then it is 1/h_i, known without a division per pair (bitwise the same).
-#[inline(always)]
-fn inverse_mean_h<R: Real>(hi: R, inv_hi: R, hj: R) -> R {
-    if hj == hi {
-        inv_hi
-    } else {
-        R::of(2.0) / (hi + hj)
-    }
-}
-
 /// How the evolved-depth formulation writes the pressure gradient.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum PressureForm {
@@ -143,52 +132,6 @@ pub enum PressureForm {
     /// particle arrangement, which an absorbing layer needs (its sink flattens A under
     /// particles that are not on a lattice). Does not conserve momentum or energy.
     Difference,
-}
-
-/// The continuity equation of the evolved-depth formulation (physics spec section 2.3), with a
-/// fixed smoothing length per particle and the pair-averaged h:
-/// dA_i/dt = (A_i / M1_i) sum_j V_j v_ij . grad W_ij, with V_j = m_j / A_j the particle's area
-/// and M1_i = -(1/D) sum_j V_j r_ij . grad W_ij the kernel's discrete first moment (1 on a
-/// complete support), which removes the gradient's truncation error at first order.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DepthRate<R: Real, const D: usize> {
-    /// dA/dt [m/s].
-    pub ddepth: R,
-    /// The part of dA/dt from each velocity component, -A d(v_a)/d(x_a) [m/s]; they sum to
-    /// `ddepth`. A split-field absorbing layer damps each part with its own axis' sigma.
-    pub ddepth_axis: Vector<R, D>,
-    /// div v [1/s].
-    pub div_v: R,
-    /// The first moment M1_i.
-    pub moment: R,
-}
-
-/// [`DepthRate`] of the cloud entry `k`.
-pub fn continuity_rate<R: Real, const D: usize>(
-    k: usize,
-    cloud: &Cloud<R, D>,
-    grid: &CellGrid<R, D>,
-    kernel: &Kernel<R, D>,
-) -> DepthRate<R, D> {
-    let (xi, vi, hi, ai) = (cloud.x[k], cloud.v[k], cloud.h[k], cloud.depth[k]);
-    let inv_hi = R::one() / hi;
-    let mut vdotgrad = Vector::<R, D>::zeros();
-    let mut moment = R::zero();
-    grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
-        // The particle itself has r = 0 and adds nothing.
-        let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, cloud.h[j]));
-        let area_g = cloud.mass[j] / cloud.depth[j] * g;
-        vdotgrad += (vi - cloud.v[j]).component_mul(&r) * area_g;
-        moment -= area_g * r2;
-    });
-    let moment = moment / R::of(D as f64);
-    let ddepth_axis = vdotgrad * (ai / moment);
-    DepthRate {
-        ddepth: ddepth_axis.sum(),
-        ddepth_axis,
-        div_v: -vdotgrad.sum() / moment,
-        moment,
-    }
 }
 
 /// Acceleration of the cloud entry `k` in the evolved-depth formulation; `cloud.omega` holds

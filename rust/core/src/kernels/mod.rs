@@ -19,25 +19,6 @@ pub enum KernelKind {
 impl KernelKind {
     /// Every kernel, for tests and parameter sweeps.
     pub const ALL: [KernelKind; 3] = [Self::CubicSpline, Self::WendlandC2, Self::WendlandC4];
-
-    /// The Python-facing name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::CubicSpline => "cubic_spline",
-            Self::WendlandC2 => "wendland_c2",
-            Self::WendlandC4 => "wendland_c4",
-        }
-    }
-
-    /// Parses the Python-facing name.
-    pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "cubic_spline" => Some(Self::CubicSpline),
-            "wendland_c2" => Some(Self::WendlandC2),
-            "wendland_c4" => Some(Self::WendlandC4),
-            _ => None,
-        }
-    }
 }
 
 /// A kernel bound to a dimension and a precision.
@@ -199,6 +180,17 @@ impl<R: Real, const D: usize> Kernel<R, D> {
     #[inline(always)]
     pub fn dw_dr_over_r(&self, r: R, h: R) -> R {
         self.gradient_inv(r, R::one() / h)
+    }
+}
+
+/// 2 / (h_i + h_j), the inverse of a pair's mean smoothing length. Most pairs of a fixed-h run
+/// share one h, and then it is 1/h_i, known without a division per pair (bitwise the same).
+#[inline(always)]
+pub(crate) fn inverse_mean_h<R: Real>(hi: R, inv_hi: R, hj: R) -> R {
+    if hj == hi {
+        inv_hi
+    } else {
+        R::of(2.0) / (hi + hj)
     }
 }
 

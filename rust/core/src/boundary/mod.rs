@@ -1,5 +1,9 @@
 //! Boundaries of the computational box: reflecting walls (mirror ghost particles) and periodic
-//! axes (minimum image in the neighbour search, no ghosts).
+//! axes (minimum image in the neighbour search, no ghosts), here; absorbing layers in
+//! [`absorbing`] (their profiles and sink) and [`sink`] (the sink at work and its budget).
+
+pub mod absorbing;
+pub mod sink;
 
 use rayon::prelude::*;
 

@@ -1,0 +1,590 @@
+//! The options a user sets, declared once on the Rust side: [`Config`] and its enums, the
+//! absorbing-layer spec, and how each is read from [`Options`], a table of named values (the
+//! Python binding fills one from a dict; nothing else parses option strings).
+//!
+//! Every enum a user names has one spelling, given by [`names!`]: `name()`, `NAMES` and
+//! `FromStr` come from the same list.
+
+use std::str::FromStr;
+
+use crate::boundary::absorbing::{CornerRule, Layer, Layers, Profile};
+use crate::boundary::{Side, SIDE_NAMES};
+use crate::equations::pressure::PressureForm;
+use crate::equations::viscosity::MorrisMonaghan;
+use crate::error::{Error, Result};
+use crate::kernels::KernelKind;
+use crate::math::{Real, Vector};
+
+/// `name()`, `NAMES` and `FromStr` of a user-facing enum from one list of spellings.
+macro_rules! names {
+    ($ty:ident { $($variant:ident => $name:literal),* $(,)? }) => {
+        impl $ty {
+            /// Every variant with the name the options use for it.
+            pub const NAMES: &'static [(&'static str, $ty)] = &[$(($name, $ty::$variant)),*];
+
+            /// The name the options use.
+            pub fn name(self) -> &'static str {
+                match self { $($ty::$variant => $name),* }
+            }
+        }
+
+        impl FromStr for $ty {
+            type Err = String;
+            fn from_str(s: &str) -> std::result::Result<Self, String> {
+                Self::NAMES
+                    .iter()
+                    .find(|(n, _)| *n == s)
+                    .map(|(_, v)| *v)
+                    .ok_or_else(|| one_of(Self::NAMES.iter().map(|(n, _)| *n), s))
+            }
+        }
+    };
+}
+
+fn one_of<'a>(names: impl Iterator<Item = &'a str>, got: &str) -> String {
+    let names: Vec<String> = names.map(|n| format!("'{n}'")).collect();
+    format!("must be one of {}, got {got:?}", names.join(", "))
+}
+
+/// How the summation formulation chooses each particle's smoothing length.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SmoothingLength {
+    /// h_i = eta (m_i / A_i)^(1/D), solved with the depth by Newton-Raphson each step, with
+    /// grad-h terms: the kernel follows the water as it spreads or piles up (bores, dam breaks).
+    Variable,
+    /// h_i fixed at its initial value: one kernel sum per particle and one kernel gradient per
+    /// pair (at the pair's mean h), with the pressure gradient in the given form (see
+    /// [`crate::equations::pressure::summation_fixed`]). Cheaper; the resolution does not adapt.
+    Fixed(PressureForm),
+}
+
+/// How the water depth is obtained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Formulation {
+    /// Depth by kernel summation. Conserves water volume exactly and momentum to round-off;
+    /// the standard for scenes without layers (with a variable smoothing length).
+    Summation(SmoothingLength),
+    /// Depth evolved by the continuity equation with a fixed smoothing length; the depth is a
+    /// state variable an absorbing layer's sink can act on. Volume is conserved exactly, and
+    /// momentum too with [`PressureForm::Symmetric`].
+    Continuity(PressureForm),
+}
+
+/// Artificial viscosity form.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ViscosityKind {
+    /// None at all (smooth linear waves only).
+    None,
+    /// Monaghan (1992), coefficient alpha.
+    Monaghan,
+    /// Lax-Friedrichs, PySPH's default for shallow water (alpha scales it; 1 is the plain form).
+    LaxFriedrichs,
+}
+
+/// What an absorbing layer's sink acts on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Damp {
+    /// Depth and velocity (the matched layer).
+    Both,
+    /// The depth only.
+    Depth,
+    /// The velocity only.
+    Velocity,
+}
+
+/// The shape of an absorbing layer's sigma, by name (its parameters come separately).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProfileKind {
+    /// [`Profile::Constant`].
+    Constant,
+    /// [`Profile::Polynomial`].
+    Polynomial,
+    /// [`Profile::Hyperbolic`].
+    Hyperbolic,
+    /// [`Profile::ShiftedHyperbolic`].
+    ShiftedHyperbolic,
+}
+
+names!(KernelKind { CubicSpline => "cubic_spline", WendlandC2 => "wendland_c2", WendlandC4 => "wendland_c4" });
+names!(PressureForm { Symmetric => "symmetric", Difference => "difference" });
+names!(ViscosityKind { Monaghan => "monaghan", LaxFriedrichs => "lax_friedrichs", None => "none" });
+names!(Side { Wall => "wall", Periodic => "periodic" });
+names!(CornerRule { Sum => "sum", Max => "max" });
+names!(Damp { Both => "both", Depth => "depth", Velocity => "velocity" });
+names!(ProfileKind {
+    Constant => "constant",
+    Polynomial => "polynomial",
+    Hyperbolic => "hyperbolic",
+    ShiftedHyperbolic => "shifted_hyperbolic",
+});
+
+/// Numerical options; every field has a documented default in [`Config::default`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Config<R: Real> {
+    /// Smoothing kernel.
+    pub kernel: KernelKind,
+    /// Smoothing length over initial particle spacing, h = smoothing * dx.
+    pub smoothing: R,
+    /// Courant number of dt = cfl * min_i h_i / (c_i + |v_i|).
+    pub cfl: R,
+    /// Gravitational acceleration g [m/s^2].
+    pub gravity: R,
+    /// Depth formulation.
+    pub formulation: Formulation,
+    /// Artificial viscosity form.
+    pub viscosity: ViscosityKind,
+    /// Viscosity coefficient alpha (the initial value when a switch is on).
+    pub alpha: R,
+    /// Morris-Monaghan switch for alpha, or `None` for a constant alpha.
+    pub switch: Option<MorrisMonaghan<R>>,
+    /// Worker threads; `None` uses every core.
+    pub threads: Option<usize>,
+    /// Keep a copy of the state before each step, put back if the step diverges (one more
+    /// state's worth of memory, 96 B per particle in 2D at f64). Without it a diverged run
+    /// is left in its diverged state.
+    pub rollback: bool,
+}
+
+impl<R: Real> Default for Config<R> {
+    fn default() -> Self {
+        Self {
+            kernel: KernelKind::WendlandC2,
+            smoothing: R::of(1.3),
+            cfl: R::of(0.3),
+            gravity: R::of(9.81),
+            formulation: Formulation::Summation(SmoothingLength::Variable),
+            viscosity: ViscosityKind::Monaghan,
+            alpha: R::one(),
+            switch: Some(MorrisMonaghan {
+                alpha_min: R::zero(),
+                alpha_max: R::one(),
+                decay: R::of(0.2),
+            }),
+            threads: None,
+            rollback: true,
+        }
+    }
+}
+
+impl<R: Real> Config<R> {
+    /// Reads the options from `o` (keys as the Python API names them; see
+    /// `python/shallowsph/options.py`) and checks them.
+    pub fn from_options(o: &Options) -> Result<Self> {
+        let pressure: PressureForm = o.choice("pressure")?;
+        let formulation = match o.text("formulation")? {
+            "summation" => Formulation::Summation(match o.text("smoothing_length")? {
+                "variable" => SmoothingLength::Variable,
+                "fixed" => SmoothingLength::Fixed(pressure),
+                other => return Err(o.bad("smoothing_length", ["variable", "fixed"], other)),
+            }),
+            "continuity" => Formulation::Continuity(pressure),
+            other => return Err(o.bad("formulation", ["summation", "continuity"], other)),
+        };
+        let switch = match o.optional_text("switch")? {
+            None => None,
+            Some("morris_monaghan") => Some(MorrisMonaghan {
+                alpha_min: o.real("alpha_min")?,
+                alpha_max: o.real("alpha_max")?,
+                decay: o.real("switch_decay")?,
+            }),
+            Some(other) => return Err(o.bad("switch", ["morris_monaghan"], other)),
+        };
+        let config = Self {
+            kernel: o.choice("kernel")?,
+            smoothing: o.real("smoothing")?,
+            cfl: o.real("cfl")?,
+            gravity: o.real("gravity")?,
+            formulation,
+            viscosity: o.choice("viscosity")?,
+            alpha: o.real("alpha")?,
+            switch,
+            threads: o.optional_count("threads")?,
+            rollback: o.flag("rollback")?,
+        };
+        config.validate()?;
+        Ok(config)
+    }
+
+    /// Checks every option is in range.
+    pub fn validate(&self) -> Result<()> {
+        let positive = |name: &str, x: R| {
+            if x.is_finite() && x > R::zero() {
+                Ok(())
+            } else {
+                Err(Error::invalid(
+                    name,
+                    format!("must be a finite number > 0, got {x}"),
+                ))
+            }
+        };
+        positive("smoothing", self.smoothing)?;
+        positive("cfl", self.cfl)?;
+        positive("gravity", self.gravity)?;
+        if self.smoothing < R::of(0.8) || self.smoothing > R::of(4.0) {
+            return Err(Error::invalid(
+                "smoothing",
+                format!(
+                    "h/dx = {} is outside [0.8, 4]: below, a kernel sees too few neighbours to \
+                     be consistent; above, it costs (h/dx)^D times more for nothing",
+                    self.smoothing
+                ),
+            ));
+        }
+        if self.cfl > R::one() {
+            return Err(Error::invalid(
+                "cfl",
+                format!("leapfrog is unstable for cfl > 1, got {}", self.cfl),
+            ));
+        }
+        if !(self.alpha.is_finite() && self.alpha >= R::zero()) {
+            return Err(Error::invalid(
+                "alpha",
+                format!("must be >= 0, got {}", self.alpha),
+            ));
+        }
+        if let Some(s) = self.switch {
+            if !(s.alpha_min >= R::zero() && s.alpha_min <= s.alpha_max && s.alpha_max.is_finite())
+            {
+                return Err(Error::invalid(
+                    "alpha_min, alpha_max",
+                    format!(
+                        "need 0 <= alpha_min <= alpha_max, got {} and {}",
+                        s.alpha_min, s.alpha_max
+                    ),
+                ));
+            }
+            positive("switch decay", s.decay)?;
+        }
+        if self.threads == Some(0) {
+            return Err(Error::invalid(
+                "threads",
+                "must be at least 1 (or None for all cores)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+impl<R: Real, const D: usize> Layer<R, D> {
+    /// One layer from its spec (keys as `python/shallowsph/layers.py` writes them): `axis`,
+    /// `high`, `inner`, `width`, `profile`, `order`, `sigma_max`, `c`, `depth_out`,
+    /// `velocity_out` (D numbers) and `damp`.
+    pub fn from_options(o: &Options) -> Result<Self> {
+        let profile = match o.choice::<ProfileKind>("profile")? {
+            ProfileKind::Constant => Profile::Constant {
+                sigma_max: o.real("sigma_max")?,
+            },
+            ProfileKind::Polynomial => Profile::Polynomial {
+                order: o.real("order")?,
+                sigma_max: o.real("sigma_max")?,
+            },
+            ProfileKind::Hyperbolic => Profile::Hyperbolic { c: o.real("c")? },
+            ProfileKind::ShiftedHyperbolic => Profile::ShiftedHyperbolic { c: o.real("c")? },
+        };
+        let (damp_depth, damp_velocity) = match o.choice::<Damp>("damp")? {
+            Damp::Both => (true, true),
+            Damp::Depth => (true, false),
+            Damp::Velocity => (false, true),
+        };
+        let axis = o.count("axis")?;
+        if axis >= D {
+            return Err(o.invalid(
+                "axis",
+                format!("must be below the dimension {D}, got {axis}"),
+            ));
+        }
+        Ok(Self {
+            axis,
+            high: o.flag("high")?,
+            inner: o.real("inner")?,
+            width: o.real("width")?,
+            profile,
+            depth_out: o.real("depth_out")?,
+            velocity_out: o.vector("velocity_out")?,
+            damp_depth,
+            damp_velocity,
+        })
+    }
+}
+
+impl<R: Real, const D: usize> Layers<R, D> {
+    /// The layers of a scene from their spec: `layers` (a table per layer, see
+    /// [`Layer::from_options`]), `corners`, the physical domain's `lo` and `hi`, `split` and
+    /// `tangential`; checked.
+    pub fn from_options(o: &Options) -> Result<Self> {
+        let layers = o
+            .tables("layers")?
+            .iter()
+            .map(|spec| {
+                let side = match (spec.count("axis"), spec.flag("high")) {
+                    (Ok(a), Ok(high)) if a < D => SIDE_NAMES[a][high as usize].to_string(),
+                    _ => "?".to_string(),
+                };
+                Layer::from_options(&spec.within(&format!("boundaries['{side}']")))
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let layers = Self {
+            layers,
+            corners: o.choice("corners")?,
+            lo: o.vector("lo")?,
+            hi: o.vector("hi")?,
+            split: o.flag("split")?,
+            tangential: o.real("tangential")?,
+        };
+        layers.validate()?;
+        Ok(layers)
+    }
+}
+
+/// One option's value, as a caller hands it over.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Value {
+    /// No value (Python's `None`).
+    Absent,
+    /// `true` or `false`.
+    Flag(bool),
+    /// A whole number.
+    Integer(i64),
+    /// Any other number.
+    Number(f64),
+    /// A name.
+    Text(String),
+    /// A list of numbers.
+    Numbers(Vec<f64>),
+    /// A list of tables.
+    Tables(Vec<Options>),
+}
+
+impl std::fmt::Display for Value {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Value::Absent => write!(f, "None"),
+            Value::Flag(b) => write!(f, "{}", if *b { "True" } else { "False" }),
+            Value::Integer(i) => write!(f, "{i}"),
+            Value::Number(x) => write!(f, "{x}"),
+            Value::Text(s) => write!(f, "{s:?}"),
+            Value::Numbers(x) => write!(f, "{x:?}"),
+            Value::Tables(t) => write!(f, "a list of {} tables", t.len()),
+        }
+    }
+}
+
+/// A table of named option values, read with typed getters whose errors name the key (with
+/// the table's prefix, e.g. `boundaries['x+'].width`) and say what was expected.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Options {
+    entries: Vec<(String, Value)>,
+    prefix: String,
+}
+
+impl Options {
+    /// A table of `entries`.
+    pub fn new(entries: Vec<(String, Value)>) -> Self {
+        Self {
+            entries,
+            prefix: String::new(),
+        }
+    }
+
+    /// Sets `key` (replacing an earlier value).
+    pub fn set(&mut self, key: &str, value: Value) {
+        self.entries.retain(|(k, _)| k != key);
+        self.entries.push((key.to_string(), value));
+    }
+
+    /// The same table, its keys reported as `prefix.key`.
+    pub fn within(&self, prefix: &str) -> Self {
+        Self {
+            entries: self.entries.clone(),
+            prefix: format!("{prefix}."),
+        }
+    }
+
+    fn invalid(&self, key: &str, message: impl Into<String>) -> Error {
+        Error::invalid(format!("{}{key}", self.prefix), message)
+    }
+
+    fn bad<const N: usize>(&self, key: &str, allowed: [&str; N], got: &str) -> Error {
+        self.invalid(key, one_of(allowed.into_iter(), got))
+    }
+
+    fn get(&self, key: &str) -> Result<&Value> {
+        self.entries
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v)
+            .ok_or_else(|| self.invalid(key, "is missing"))
+    }
+
+    fn expected(&self, key: &str, what: &str, got: &Value) -> Error {
+        self.invalid(key, format!("must be {what}, got {got}"))
+    }
+
+    /// A number.
+    pub fn number(&self, key: &str) -> Result<f64> {
+        match self.get(key)? {
+            Value::Number(x) => Ok(*x),
+            Value::Integer(i) => Ok(*i as f64),
+            other => Err(self.expected(key, "a number", other)),
+        }
+    }
+
+    /// A number at precision `R`.
+    pub fn real<R: Real>(&self, key: &str) -> Result<R> {
+        self.number(key).map(R::of)
+    }
+
+    /// `D` numbers as a vector.
+    pub fn vector<R: Real, const D: usize>(&self, key: &str) -> Result<Vector<R, D>> {
+        match self.get(key)? {
+            Value::Numbers(x) if x.len() == D => Ok(Vector::from_fn(|a, _| R::of(x[a]))),
+            other => Err(self.expected(key, &format!("a list of {D} numbers"), other)),
+        }
+    }
+
+    /// `true` or `false`.
+    pub fn flag(&self, key: &str) -> Result<bool> {
+        match self.get(key)? {
+            Value::Flag(b) => Ok(*b),
+            other => Err(self.expected(key, "True or False", other)),
+        }
+    }
+
+    /// A whole number >= 0 that fits the machine's `usize`.
+    pub fn count(&self, key: &str) -> Result<usize> {
+        match self.get(key)? {
+            Value::Integer(i) if *i >= 0 => {
+                usize::try_from(*i).map_err(|_| self.invalid(key, format!("{i} is too large")))
+            }
+            other => Err(self.expected(key, "a whole number >= 0", other)),
+        }
+    }
+
+    /// [`Options::count`], or `None` when absent.
+    pub fn optional_count(&self, key: &str) -> Result<Option<usize>> {
+        match self.get(key)? {
+            Value::Absent => Ok(None),
+            _ => self.count(key).map(Some),
+        }
+    }
+
+    /// A name.
+    pub fn text(&self, key: &str) -> Result<&str> {
+        match self.get(key)? {
+            Value::Text(s) => Ok(s),
+            other => Err(self.expected(key, "a name (a string)", other)),
+        }
+    }
+
+    /// [`Options::text`], or `None` when absent.
+    pub fn optional_text(&self, key: &str) -> Result<Option<&str>> {
+        match self.get(key)? {
+            Value::Absent => Ok(None),
+            _ => self.text(key).map(Some),
+        }
+    }
+
+    /// One of an enum's names (see [`names!`]).
+    pub fn choice<T: FromStr<Err = String>>(&self, key: &str) -> Result<T> {
+        self.text(key)?
+            .parse()
+            .map_err(|message: String| self.invalid(key, message))
+    }
+
+    /// A list of tables.
+    pub fn tables(&self, key: &str) -> Result<&[Options]> {
+        match self.get(key)? {
+            Value::Tables(t) => Ok(t),
+            other => Err(self.expected(key, "a list of tables", other)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn defaults() -> Options {
+        let text = |s: &str| Value::Text(s.to_string());
+        Options::new(vec![
+            ("kernel".into(), text("wendland_c2")),
+            ("smoothing".into(), Value::Number(1.3)),
+            ("cfl".into(), Value::Number(0.3)),
+            ("gravity".into(), Value::Number(9.81)),
+            ("formulation".into(), text("summation")),
+            ("smoothing_length".into(), text("variable")),
+            ("pressure".into(), text("symmetric")),
+            ("viscosity".into(), text("monaghan")),
+            ("alpha".into(), Value::Integer(1)),
+            ("switch".into(), text("morris_monaghan")),
+            ("alpha_min".into(), Value::Number(0.0)),
+            ("alpha_max".into(), Value::Number(1.0)),
+            ("switch_decay".into(), Value::Number(0.2)),
+            ("threads".into(), Value::Absent),
+            ("rollback".into(), Value::Flag(true)),
+        ])
+    }
+
+    #[test]
+    fn the_default_options_read_as_the_default_config() {
+        assert_eq!(
+            Config::<f64>::from_options(&defaults()).unwrap(),
+            Config::default()
+        );
+    }
+
+    #[test]
+    fn names_round_trip_and_errors_name_the_key() {
+        for (name, kind) in KernelKind::NAMES {
+            assert_eq!(name.parse::<KernelKind>().unwrap(), *kind);
+            assert_eq!(kind.name(), *name);
+        }
+        let mut o = defaults();
+        o.set("kernel", Value::Text("gauss".into()));
+        let e = Config::<f64>::from_options(&o).unwrap_err().to_string();
+        assert!(
+            e.contains("`kernel`") && e.contains("'wendland_c2'") && e.contains("gauss"),
+            "{e}"
+        );
+        let mut o = defaults();
+        o.set("threads", Value::Integer(-1));
+        let e = Config::<f64>::from_options(&o).unwrap_err().to_string();
+        assert!(e.contains("`threads`"), "{e}");
+        let mut o = defaults();
+        o.set("cfl", Value::Text("fast".into()));
+        assert!(Config::<f64>::from_options(&o)
+            .unwrap_err()
+            .to_string()
+            .contains("`cfl`"));
+    }
+
+    #[test]
+    fn a_layer_spec_errors_name_its_side() {
+        let layer = Options::new(vec![
+            ("axis".into(), Value::Integer(0)),
+            ("high".into(), Value::Flag(true)),
+            ("inner".into(), Value::Number(10.0)),
+            ("width".into(), Value::Number(2.0)),
+            ("profile".into(), Value::Text("cubic".into())),
+            ("order".into(), Value::Number(2.0)),
+            ("sigma_max".into(), Value::Number(5.0)),
+            ("c".into(), Value::Number(3.0)),
+            ("depth_out".into(), Value::Number(1.0)),
+            ("velocity_out".into(), Value::Numbers(vec![0.0])),
+            ("damp".into(), Value::Text("both".into())),
+        ]);
+        let o = Options::new(vec![
+            ("layers".into(), Value::Tables(vec![layer])),
+            ("corners".into(), Value::Text("sum".into())),
+            ("lo".into(), Value::Numbers(vec![0.0])),
+            ("hi".into(), Value::Numbers(vec![10.0])),
+            ("split".into(), Value::Flag(false)),
+            ("tangential".into(), Value::Number(1.0)),
+        ]);
+        let e = Layers::<f64, 1>::from_options(&o).unwrap_err().to_string();
+        assert!(
+            e.contains("boundaries['x+'].profile") && e.contains("'polynomial'"),
+            "{e}"
+        );
+    }
+}

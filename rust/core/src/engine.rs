@@ -1,0 +1,182 @@
+//! What a step works on: the state, the clock, the neighbour structures and the layers, with
+//! the few operations every scheme shares. The schemes ([`crate::scheme`]) evaluate rates on
+//! it; the integrator ([`crate::integrator`]) moves it through time.
+
+use rayon::prelude::*;
+
+use crate::boundary::sink::Absorber;
+use crate::boundary::Domain;
+use crate::config::Config;
+use crate::error::{Error, Result};
+use crate::integrator;
+use crate::kernels::Kernel;
+use crate::math::{heap_bytes, Real, Vector};
+use crate::neighbours::Neighbours;
+use crate::particles::State;
+
+/// The data of a simulation between and during steps.
+pub struct Engine<R: Real, const D: usize> {
+    /// The computational box.
+    pub domain: Domain<R, D>,
+    /// The numerical options.
+    pub config: Config<R>,
+    /// The smoothing kernel.
+    pub kernel: Kernel<R, D>,
+    /// The particle state.
+    pub state: State<R, D>,
+    /// Simulated time [s].
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// The step the next step will take [s].
+    pub dt_next: R,
+    /// The velocity the rates are evaluated with (the state's, or a predicted one).
+    pub v_eval: Vec<Vector<R, D>>,
+    /// Each particle's grad-h factor (summation) or first moment M1 (continuity), in particle
+    /// order, on its way to the cloud.
+    pub omega: Vec<R>,
+    /// Grid, wall images and the sorted cloud.
+    pub nb: Neighbours<R, D>,
+    /// Absorbing layers and their water budget (absent: no cost).
+    pub absorber: Option<Absorber<R, D>>,
+}
+
+impl<R: Real, const D: usize> Engine<R, D> {
+    /// The step number and time an error during the next step reports.
+    pub fn at(&self) -> (u64, f64) {
+        (self.steps + 1, self.time)
+    }
+
+    /// Heap bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        self.state.memory_bytes()
+            + heap_bytes(&self.v_eval)
+            + heap_bytes(&self.omega)
+            + self.nb.memory_bytes()
+            + self.absorber.as_ref().map_or(0, |a| heap_bytes(&a.inside))
+    }
+
+    /// The predicted v^{n+1} = v^{n+1/2} + dt/2 a^n the forces' viscosity sees, into `v_eval`.
+    pub fn predict_velocity(&mut self, half: R) {
+        let st = &self.state;
+        self.v_eval
+            .par_iter_mut()
+            .zip(st.v.par_iter().zip(st.accel.par_iter()))
+            .for_each(|(ve, (v, a))| *ve = *v + *a * half);
+    }
+
+    /// The wave speed sqrt(g A) of every cloud entry, for the viscosity.
+    pub fn set_sound_speeds(&mut self) {
+        let g = self.config.gravity;
+        let c = &mut self.nb.cloud;
+        c.sound
+            .par_iter_mut()
+            .zip(c.depth.par_iter())
+            .for_each(|(s, a)| *s = (g * *a).sqrt());
+    }
+
+    /// The next step from the CFL and acceleration limits, the smallest over the particles.
+    pub fn set_next_dt(&mut self) {
+        let (g, cfl, st, v) = (
+            self.config.gravity,
+            self.config.cfl,
+            &self.state,
+            &self.v_eval,
+        );
+        self.dt_next = (0..st.x.len())
+            .into_par_iter()
+            .map(|i| {
+                let c = (g * st.depth[i]).sqrt();
+                integrator::stable_dt(cfl, st.h[i], c, &v[i], &st.accel[i])
+            })
+            .reduce(|| R::of(f64::INFINITY), |a, b| a.min(b));
+    }
+
+    /// Refuses a state with a non-finite value or a non-positive depth.
+    pub fn check_state(&self) -> Result<()> {
+        match self.state.first_bad() {
+            None => Ok(()),
+            Some((particle, quantity, value)) => Err(Error::Diverged {
+                step: self.steps + 1,
+                time: self.time,
+                particle,
+                quantity,
+                value,
+            }),
+        }
+    }
+}
+
+/// Everything a run needs to continue bitwise identically: the particle state, the clock and
+/// the water budget. [`crate::Simulation::checkpoint`] takes one,
+/// [`crate::Simulation::restore`] resumes it.
+#[derive(Clone, Debug)]
+pub struct Checkpoint<R: Real, const D: usize> {
+    /// Particle state, rates included.
+    pub state: State<R, D>,
+    /// Simulated time [s].
+    pub time: f64,
+    /// Steps taken.
+    pub steps: u64,
+    /// The step the next step will take [s].
+    pub dt_next: R,
+    /// Which particles are in the physical domain (empty without layers).
+    pub inside: Vec<bool>,
+    /// Volume the layers' sinks added [m^(D+1)].
+    pub volume_sink: f64,
+    /// Volume that entered the physical domain from the layers [m^(D+1)].
+    pub volume_exchanged: f64,
+}
+
+impl<R: Real, const D: usize> Checkpoint<R, D> {
+    /// Heap bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        self.state.memory_bytes() + heap_bytes(&self.inside)
+    }
+}
+
+impl<R: Real, const D: usize> Engine<R, D> {
+    /// The state to resume from.
+    pub fn checkpoint(&self) -> Checkpoint<R, D> {
+        let (inside, sink, exchanged) = match &self.absorber {
+            Some(a) => (a.inside.clone(), a.volume_sink, a.volume_exchanged),
+            None => (Vec::new(), 0.0, 0.0),
+        };
+        Checkpoint {
+            state: self.state.clone(),
+            time: self.time,
+            steps: self.steps,
+            dt_next: self.dt_next,
+            inside,
+            volume_sink: sink,
+            volume_exchanged: exchanged,
+        }
+    }
+
+    /// Overwrites `saved` with the current state, reusing its allocations.
+    pub fn save_into(&self, saved: &mut Checkpoint<R, D>) {
+        saved.state.clone_from(&self.state);
+        saved.time = self.time;
+        saved.steps = self.steps;
+        saved.dt_next = self.dt_next;
+        if let Some(a) = &self.absorber {
+            crate::math::par_copy(&mut saved.inside, &a.inside);
+            saved.volume_sink = a.volume_sink;
+            saved.volume_exchanged = a.volume_exchanged;
+        }
+    }
+
+    /// Puts the state, clock and budget of `checkpoint` in place (the cloud is the scheme's
+    /// to rebuild).
+    pub fn resume(&mut self, checkpoint: Checkpoint<R, D>) {
+        self.state = checkpoint.state;
+        self.time = checkpoint.time;
+        self.steps = checkpoint.steps;
+        self.dt_next = checkpoint.dt_next;
+        if let Some(a) = &mut self.absorber {
+            a.inside = checkpoint.inside;
+            a.volume_sink = checkpoint.volume_sink;
+            a.volume_exchanged = checkpoint.volume_exchanged;
+        }
+    }
+}

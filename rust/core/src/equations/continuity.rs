@@ -1,0 +1,52 @@
+//! The continuity equation of the evolved-depth formulation: dA/dt = -A div v.
+
+use crate::kernels::{inverse_mean_h, Kernel};
+use crate::math::{Real, Vector};
+use crate::neighbours::{CellGrid, Cloud};
+
+/// The continuity equation of the evolved-depth formulation (the Lagrangian continuity equation dA/dt = -A div v written
+/// as an SPH gradient sum), with a
+/// fixed smoothing length per particle and the pair-averaged h:
+/// dA_i/dt = (A_i / M1_i) sum_j V_j v_ij . grad W_ij, with V_j = m_j / A_j the particle's area
+/// and M1_i = -(1/D) sum_j V_j r_ij . grad W_ij the kernel's discrete first moment (1 on a
+/// complete support), which removes the gradient's truncation error at first order.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DepthRate<R: Real, const D: usize> {
+    /// dA/dt [m/s].
+    pub ddepth: R,
+    /// The part of dA/dt from each velocity component, -A d(v_a)/d(x_a) [m/s]; they sum to
+    /// `ddepth`. A split-field absorbing layer damps each part with its own axis' sigma.
+    pub ddepth_axis: Vector<R, D>,
+    /// div v [1/s].
+    pub div_v: R,
+    /// The first moment M1_i.
+    pub moment: R,
+}
+
+/// [`DepthRate`] of the cloud entry `k`.
+pub fn continuity_rate<R: Real, const D: usize>(
+    k: usize,
+    cloud: &Cloud<R, D>,
+    grid: &CellGrid<R, D>,
+    kernel: &Kernel<R, D>,
+) -> DepthRate<R, D> {
+    let (xi, vi, hi, ai) = (cloud.x[k], cloud.v[k], cloud.h[k], cloud.depth[k]);
+    let inv_hi = R::one() / hi;
+    let mut vdotgrad = Vector::<R, D>::zeros();
+    let mut moment = R::zero();
+    grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
+        // The particle itself has r = 0 and adds nothing.
+        let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, cloud.h[j]));
+        let area_g = cloud.mass[j] / cloud.depth[j] * g;
+        vdotgrad += (vi - cloud.v[j]).component_mul(&r) * area_g;
+        moment -= area_g * r2;
+    });
+    let moment = moment / R::of(D as f64);
+    let ddepth_axis = vdotgrad * (ai / moment);
+    DepthRate {
+        ddepth: ddepth_axis.sum(),
+        ddepth_axis,
+        div_v: -vdotgrad.sum() / moment,
+        moment,
+    }
+}

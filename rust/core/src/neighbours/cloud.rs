@@ -1,0 +1,274 @@
+//! The sorted cloud: particles and their wall images gathered in neighbour-grid order, the
+//! layout every pair loop reads, and how it is built from the state.
+
+use rayon::prelude::*;
+
+use super::CellGrid;
+use crate::boundary::{mirrored, Domain, Ghosts, Side};
+use crate::equations::viscosity::Viscosity;
+use crate::error::{Error, Result};
+use crate::math::{heap_bytes, Real, Vector};
+use crate::particles::State;
+
+/// Particles and their wall images, stored in neighbour-grid order for the pair loops.
+#[derive(Clone, Debug, Default)]
+pub struct Cloud<R: Real, const D: usize> {
+    /// Position [m].
+    pub x: Vec<Vector<R, D>>,
+    /// Velocity [m/s] at the time the derivatives are evaluated.
+    pub v: Vec<Vector<R, D>>,
+    /// Water depth A [m].
+    pub depth: Vec<R>,
+    /// Water volume carried by the particle, the SPH "mass" m [m^(D+1)].
+    pub mass: Vec<R>,
+    /// Smoothing length h [m].
+    pub h: Vec<R>,
+    /// Grad-h factor Omega (summation formulation; 1 otherwise).
+    pub omega: Vec<R>,
+    /// Artificial viscosity coefficient alpha.
+    pub alpha: Vec<R>,
+    /// Wave speed c = sqrt(g A) [m/s].
+    pub sound: Vec<R>,
+    /// Index of the real particle this entry is (or mirrors).
+    pub source: Vec<u32>,
+    /// Zero for a real particle; otherwise the ghost's mirror axes (see `boundary::Ghosts`).
+    pub flip: Vec<u8>,
+}
+
+impl<R: Real, const D: usize> Cloud<R, D> {
+    /// Number of entries (particles and ghosts).
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether the cloud is empty.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// The artificial viscosity Pi_ij of entries `k` and `j` (`vr` = v_ij . x_ij, `r2` =
+    /// |x_ij|^2) at smoothing length `h`, with the pair's mean wave speed, depth and alpha.
+    #[inline(always)]
+    pub fn viscosity<V: Viscosity<R>>(
+        &self,
+        viscosity: V,
+        k: usize,
+        j: usize,
+        vr: R,
+        r2: R,
+        h: R,
+    ) -> R {
+        let half = R::of(0.5);
+        viscosity.pi(
+            vr,
+            r2,
+            h,
+            half * (self.sound[k] + self.sound[j]),
+            half * (self.depth[k] + self.depth[j]),
+            half * (self.alpha[k] + self.alpha[j]),
+        )
+    }
+
+    /// Heap bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        heap_bytes(&self.x)
+            + heap_bytes(&self.v)
+            + heap_bytes(&self.depth)
+            + heap_bytes(&self.mass)
+            + heap_bytes(&self.h)
+            + heap_bytes(&self.omega)
+            + heap_bytes(&self.alpha)
+            + heap_bytes(&self.sound)
+            + heap_bytes(&self.source)
+            + heap_bytes(&self.flip)
+    }
+
+    /// Empties every column, keeping the allocations.
+    pub fn clear(&mut self) {
+        self.x.clear();
+        self.v.clear();
+        self.depth.clear();
+        self.mass.clear();
+        self.h.clear();
+        self.omega.clear();
+        self.alpha.clear();
+        self.sound.clear();
+        self.source.clear();
+        self.flip.clear();
+    }
+}
+
+/// Everything a pair loop reads besides the kernel: the cell grid, the wall images, the
+/// sorted cloud and each particle's slot in it. Rebuilt at every evaluation; the allocations
+/// are kept from one step to the next.
+#[derive(Debug)]
+pub struct Neighbours<R: Real, const D: usize> {
+    /// The cell grid the cloud is sorted on.
+    pub grid: CellGrid<R, D>,
+    /// Particles and images in grid order.
+    pub cloud: Cloud<R, D>,
+    /// Wall images of the particles near walls.
+    pub ghosts: Ghosts<R, D>,
+    /// Entry k of the cloud is point order[k]: a particle, or image order[k] - N.
+    pub order: Vec<u32>,
+    /// Particle i's entry in the cloud.
+    pub slot: Vec<u32>,
+}
+
+impl<R: Real, const D: usize> Neighbours<R, D> {
+    /// Empty, for `n` particles in `domain`.
+    pub fn new(domain: &Domain<R, D>, n: usize) -> Self {
+        Self {
+            grid: CellGrid::new(domain.lo, domain.hi, R::one(), domain.periodic()),
+            cloud: Cloud::default(),
+            ghosts: Ghosts::default(),
+            order: Vec::new(),
+            slot: vec![0; n],
+        }
+    }
+
+    /// Heap bytes held.
+    pub fn memory_bytes(&self) -> usize {
+        self.grid.memory_bytes()
+            + self.cloud.memory_bytes()
+            + self.ghosts.memory_bytes()
+            + heap_bytes(&self.order)
+            + heap_bytes(&self.slot)
+    }
+
+    /// Makes the wall images and stores particles and images in grid order, for a search
+    /// `radius` [m], with velocities `v` (the state's, or a predicted one). `step` and `time`
+    /// name the step in the error a collapsed smoothing length gives.
+    pub fn build(
+        &mut self,
+        domain: &Domain<R, D>,
+        st: &State<R, D>,
+        v: &[Vector<R, D>],
+        radius: R,
+        (step, time): (u64, f64),
+    ) -> Result<()> {
+        let n = st.x.len();
+        let extent = domain.extent();
+        let mut lo = domain.lo;
+        let mut hi = domain.hi;
+        for a in 0..D {
+            if domain.sides[a][0] == Side::Periodic {
+                if extent[a] < R::of(2.0) * radius {
+                    return Err(Error::invalid(
+                        "lo, hi",
+                        format!(
+                            "periodic axis {a} is {} m long, shorter than two kernel supports \
+                             ({} m); lengthen it or reduce dx",
+                            extent[a],
+                            R::of(2.0) * radius
+                        ),
+                    ));
+                }
+            } else {
+                lo[a] -= radius;
+                hi[a] += radius;
+            }
+        }
+        // A collapsed smoothing length would ask for more cells than memory holds (an abort,
+        // not an error); a sane grid has a few particles per cell.
+        let cells: f64 = (0..D)
+            .map(|a| ((hi[a] - lo[a]) / radius).to_f64().max(1.0))
+            .product();
+        if cells.is_nan() || cells > 64.0 * n as f64 + 1024.0 {
+            // The radius follows the smallest support that still covers every particle's; the
+            // particle to name is the one whose h set it.
+            let particle = (0..n)
+                .max_by(|&a, &b| {
+                    st.h[a]
+                        .partial_cmp(&st.h[b])
+                        .unwrap_or(std::cmp::Ordering::Equal)
+                })
+                .unwrap_or(0);
+            return Err(Error::Diverged {
+                step,
+                time,
+                particle,
+                quantity: "smoothing length",
+                value: st.h[particle].to_f64(),
+            });
+        }
+        self.grid.reshape(lo, hi, radius, domain.periodic());
+        self.ghosts.build(domain, &st.x, radius);
+        self.grid
+            .sort_chained(&st.x, &self.ghosts.x, &mut self.order);
+        // Gather every column in grid order, in parallel: entry k is point order[k], a real
+        // particle or the ghost of one.
+        let (order, ghosts) = (&self.order, &self.ghosts);
+        let source_of = |p: u32| -> (usize, u8) {
+            let p = p as usize;
+            if p < n {
+                (p, 0)
+            } else {
+                (ghosts.source[p - n] as usize, ghosts.flip[p - n])
+            }
+        };
+        let c = &mut self.cloud;
+        let len = order.len();
+        c.x.resize(len, Vector::zeros());
+        c.v.resize(len, Vector::zeros());
+        for column in [&mut c.depth, &mut c.mass, &mut c.h, &mut c.alpha] {
+            column.resize(len, R::zero());
+        }
+        c.source.resize(len, 0);
+        c.flip.resize(len, 0);
+        // One pass writes every column of an entry (separate passes re-read the order and
+        // the ghost tables once per column).
+        c.x.par_iter_mut()
+            .zip(c.v.par_iter_mut())
+            .zip(c.depth.par_iter_mut().zip(c.mass.par_iter_mut()))
+            .zip(c.h.par_iter_mut().zip(c.alpha.par_iter_mut()))
+            .zip(c.source.par_iter_mut().zip(c.flip.par_iter_mut()))
+            .zip(order.par_iter())
+            .for_each(
+                |(((((x, vk), (depth, mass)), (h, alpha)), (source, flip)), &p)| {
+                    let (i, f) = source_of(p);
+                    *x = if (p as usize) < n {
+                        st.x[i]
+                    } else {
+                        ghosts.x[p as usize - n]
+                    };
+                    *vk = mirrored(&v[i], f);
+                    (*depth, *mass) = (st.depth[i], st.mass[i]);
+                    (*h, *alpha) = (st.h[i], st.alpha[i]);
+                    (*source, *flip) = (i as u32, f);
+                },
+            );
+        c.omega.clear();
+        c.omega.resize(order.len(), R::one());
+        c.sound.resize(order.len(), R::zero());
+        for (k, &p) in order.iter().enumerate() {
+            if (p as usize) < n {
+                self.slot[p as usize] = k as u32;
+            }
+        }
+        Ok(())
+    }
+
+    /// Copies the particles' `depth`, `h` and grad-h factor `omega` (particle order) to their
+    /// entries in the cloud, images included.
+    pub fn refresh(&mut self, depth: &[R], h: Option<&[R]>, omega: Option<&[R]>) {
+        let c = &mut self.cloud;
+        match (h, omega) {
+            (Some(h), Some(omega)) => c
+                .depth
+                .par_iter_mut()
+                .zip(c.h.par_iter_mut())
+                .zip(c.omega.par_iter_mut())
+                .zip(c.source.par_iter())
+                .for_each(|(((d, hk), om), &i)| {
+                    let i = i as usize;
+                    (*d, *hk, *om) = (depth[i], h[i], omega[i]);
+                }),
+            _ => c
+                .depth
+                .par_iter_mut()
+                .zip(c.source.par_iter())
+                .for_each(|(d, &i)| *d = depth[i as usize]),
+        }
+    }
+}

@@ -1,0 +1,8 @@
+//! Neighbour search: a cell grid sorted once per evaluation ([`grid`]), and the particles with
+//! their wall images gathered in its order ([`cloud`]).
+
+pub mod cloud;
+pub mod grid;
+
+pub use cloud::{Cloud, Neighbours};
+pub use grid::CellGrid;

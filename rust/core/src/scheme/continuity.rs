@@ -1,0 +1,139 @@
+//! The evolved-depth scheme: the depth is a state variable advanced by the continuity
+//! equation with a fixed smoothing length, so the layers' sink can act on it directly.
+
+use rayon::prelude::*;
+
+use super::Scheme;
+use crate::boundary::mirrored;
+use crate::engine::Engine;
+use crate::equations::continuity;
+use crate::equations::pressure::{self, PressureForm};
+use crate::equations::viscosity::with_viscosity;
+use crate::error::Result;
+use crate::kernels::SUPPORT;
+use crate::math::{par_copy, Real};
+
+/// Depth by the continuity equation, pressure gradient in the form `form`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Continuity {
+    /// The pressure-gradient form.
+    pub form: PressureForm,
+}
+
+impl<R: Real, const D: usize> Scheme<R, D> for Continuity {
+    fn start(&self, e: &mut Engine<R, D>) -> Result<()> {
+        self.evaluate_at(e, None)
+    }
+
+    /// Half the sink acts on the depth before its drift, half after.
+    fn depth_sink_before_drift(&self, dt: R) -> R {
+        R::of(0.5) * dt
+    }
+
+    fn evaluate(&self, e: &mut Engine<R, D>, dt: R) -> Result<()> {
+        // The continuity equation takes the half-step velocity (see `evaluate_at`).
+        par_copy(&mut e.v_eval, &e.state.v);
+        self.evaluate_at(e, Some(dt))
+    }
+
+    fn rebuild(&self, e: &mut Engine<R, D>) -> Result<()> {
+        e.v_eval.clone_from(&e.state.v);
+        let radius = R::of(SUPPORT) * e.state.h_max();
+        let at = e.at();
+        e.nb.build(&e.domain, &e.state, &e.v_eval, radius, at)
+    }
+}
+
+impl Continuity {
+    /// The depth-velocity pair is integrated like Stormer-Verlet: the continuity equation is
+    /// evaluated with the half-step velocity v^{n+1/2} and drifts the depth,
+    /// A^{n+1} = A^n + dt dA/dt(x^{n+1}, v^{n+1/2}), before the forces are evaluated at
+    /// A^{n+1}. This takes two neighbour passes, but it is neutral for waves; the one-pass
+    /// alternative (forces and continuity both from predicted values, then a trapezoidal
+    /// correction) amplifies a wave of frequency w by (w dt)^4 / 8 per step, which grew
+    /// grid-scale noise 39-fold in 120 s of a 1D box under the difference pressure form.
+    /// With `step = Some(dt)` the depth is advanced (and the layers' depth sink applied);
+    /// with `None` (t = 0) only the rates are computed.
+    fn evaluate_at<R: Real, const D: usize>(
+        &self,
+        e: &mut Engine<R, D>,
+        step: Option<R>,
+    ) -> Result<()> {
+        let radius = R::of(SUPPORT) * e.state.h_max();
+        let at = e.at();
+        e.nb.build(&e.domain, &e.state, &e.v_eval, radius, at)?;
+        let (cloud, grid, kernel) = (&e.nb.cloud, &e.nb.grid, &e.kernel);
+        // The rates read only the cloud, so each particle's state takes its own as it comes.
+        let (advance, dt) = (step.is_some(), step.unwrap_or(R::zero()));
+        let st = &mut e.state;
+        let rates = st
+            .div_v
+            .par_iter_mut()
+            .zip(st.ddepth.par_iter_mut())
+            .zip(st.depth.par_iter_mut())
+            .zip(e.omega.par_iter_mut().zip(e.nb.slot.par_iter()));
+        let rate = |k: u32| continuity::continuity_rate(k as usize, cloud, grid, kernel);
+        if st.depth_parts.is_empty() {
+            rates.for_each(|(((div_v, ddepth), depth), (omega, &k))| {
+                let r = rate(k);
+                (*div_v, *ddepth, *omega) = (r.div_v, r.ddepth, r.moment);
+                if advance {
+                    *depth += dt * r.ddepth;
+                }
+            });
+        } else {
+            rates.zip(st.depth_parts.par_iter_mut()).for_each(
+                |((((div_v, ddepth), depth), (omega, &k)), parts)| {
+                    let r = rate(k);
+                    (*div_v, *ddepth, *omega) = (r.div_v, r.ddepth, r.moment);
+                    if advance {
+                        *depth += dt * r.ddepth;
+                        *parts += r.ddepth_axis * dt;
+                    }
+                },
+            );
+        }
+        if step.is_some() {
+            let half = R::of(0.5) * dt;
+            if let Some(a) = &mut e.absorber {
+                a.absorb_depth(&mut e.state, half);
+                a.absorb_velocity(&mut e.state, half);
+            }
+            e.predict_velocity(half);
+        }
+        // Pass 2 sees the new depths, masses and velocities, and each particle's moment M1.
+        let (st, v_eval, moment) = (&e.state, &e.v_eval, &e.omega);
+        let c = &mut e.nb.cloud;
+        c.depth
+            .par_iter_mut()
+            .zip(c.mass.par_iter_mut())
+            .zip(c.omega.par_iter_mut())
+            .zip(c.v.par_iter_mut())
+            .zip(c.source.par_iter().zip(c.flip.par_iter()))
+            .for_each(|((((depth, mass), omega), v), (&i, &flip))| {
+                let i = i as usize;
+                *depth = st.depth[i];
+                *mass = st.mass[i];
+                *omega = moment[i];
+                *v = mirrored(&v_eval[i], flip);
+            });
+        self.forces(e);
+        Ok(())
+    }
+
+    /// Accelerations of every particle, then the next dt.
+    fn forces<R: Real, const D: usize>(&self, e: &mut Engine<R, D>) {
+        e.set_sound_speeds();
+        let (cloud, grid, kernel) = (&e.nb.cloud, &e.nb.grid, &e.kernel);
+        let (g, form) = (e.config.gravity, self.form);
+        with_viscosity!(e.config.viscosity, viscosity => e
+        .state
+        .accel
+        .par_iter_mut()
+        .zip(e.nb.slot.par_iter())
+        .for_each(|(a, &k)| {
+            *a = pressure::continuity_force(k as usize, cloud, grid, kernel, g, viscosity, form);
+        }));
+        e.set_next_dt();
+    }
+}

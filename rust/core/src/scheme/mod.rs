@@ -1,0 +1,78 @@
+//! Schemes: how the rates of the shallow-water equations are evaluated on the particles.
+//!
+//! A scheme assembles the terms of [`crate::equations`] it needs and says where the layers'
+//! depth sink falls in its step; the leapfrog in [`crate::integrator`] is the same for all.
+//! To add one: a type implementing [`Scheme`] in a file of its own, a variant of [`AnyScheme`]
+//! and of [`crate::config::Formulation`] that selects it.
+
+pub mod continuity;
+pub mod summation;
+
+pub use continuity::Continuity;
+pub use summation::Summation;
+
+use crate::config::Formulation;
+use crate::engine::Engine;
+use crate::error::Result;
+use crate::math::Real;
+
+/// A way of evaluating the rates (dv/dt, and dA/dt where the depth evolves) and the next dt.
+pub trait Scheme<R: Real, const D: usize> {
+    /// Prepares t = 0 (e.g. calibrates the water volumes) and evaluates the rates there.
+    fn start(&self, e: &mut Engine<R, D>) -> Result<()>;
+
+    /// The share of a step `dt` of the layers' depth sink applied before the drift; the
+    /// scheme applies the rest itself in [`Scheme::evaluate`].
+    fn depth_sink_before_drift(&self, dt: R) -> R;
+
+    /// After the drift of a step `dt`: the rates at the new positions and the next dt (and,
+    /// for an evolved depth, the depth's own drift and the rest of the sink).
+    fn evaluate(&self, e: &mut Engine<R, D>, dt: R) -> Result<()>;
+
+    /// Builds the neighbour cloud at the current state without changing it (after a restore,
+    /// so that interpolation has a cloud to read).
+    fn rebuild(&self, e: &mut Engine<R, D>) -> Result<()>;
+}
+
+/// The scheme a [`Formulation`] selects.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum AnyScheme {
+    /// Depth by kernel summation.
+    Summation(Summation),
+    /// Depth by the continuity equation.
+    Continuity(Continuity),
+}
+
+impl AnyScheme {
+    /// The scheme of `formulation`.
+    pub fn new(formulation: Formulation) -> Self {
+        match formulation {
+            Formulation::Summation(h) => Self::Summation(Summation { h }),
+            Formulation::Continuity(form) => Self::Continuity(Continuity { form }),
+        }
+    }
+}
+
+macro_rules! each {
+    ($self:expr, $s:ident => $body:expr) => {
+        match $self {
+            AnyScheme::Summation($s) => $body,
+            AnyScheme::Continuity($s) => $body,
+        }
+    };
+}
+
+impl<R: Real, const D: usize> Scheme<R, D> for AnyScheme {
+    fn start(&self, e: &mut Engine<R, D>) -> Result<()> {
+        each!(self, s => s.start(e))
+    }
+    fn depth_sink_before_drift(&self, dt: R) -> R {
+        each!(self, s => Scheme::<R, D>::depth_sink_before_drift(s, dt))
+    }
+    fn evaluate(&self, e: &mut Engine<R, D>, dt: R) -> Result<()> {
+        each!(self, s => s.evaluate(e, dt))
+    }
+    fn rebuild(&self, e: &mut Engine<R, D>) -> Result<()> {
+        each!(self, s => s.rebuild(e))
+    }
+}
