@@ -11,14 +11,14 @@ The main objects:
   files, NetCDF run files, figures.
 """
 
-from ._core import ShallowSphError, SimulationDiverged, __version__
-from .checkpoint import CheckpointError
+from ._core import __version__
+from .errors import CheckpointError, SceneFileError, ShallowSphError, SimulationDiverged
 from .layers import AbsorbingLayer
 from .scene import Scene
 from .simulation import Simulation
 from .reflection import Reflection, reflection, infinity_scene
 from .gauges import Gauges
-from .scenefile import SceneFileError, shape
+from .shapes import shape
 from .sweep import sweep
 from . import analysis
 

@@ -11,42 +11,39 @@ import zipfile
 
 import numpy as np
 
-from ._core import CoreSimulation, ShallowSphError
+from ._core import CoreSimulation, __version__
+from .errors import CheckpointError, ShallowSphError
+from .layers import AbsorbingLayer
+from .options import core_arguments, core_layout, core_options
+from .scene import Scene
 
-__all__ = ["CheckpointError", "save", "load", "FORMAT", "VERSION"]
+__all__ = ["CheckpointError", "save", "load", "read", "FORMAT", "VERSION"]
 
 FORMAT = "shallowsph-checkpoint"
-VERSION = 1
-
-
-class CheckpointError(ShallowSphError):
-    """A checkpoint file is missing, truncated, corrupt, or of an unknown format or version."""
-
-
-def _layer_dict(layer) -> dict:
-    return dict(vars(layer))
+#: 2 stores the scene's core layout (options.core_layout) and the preset; 1 stored the core's
+#: positional arguments, and is still read.
+VERSION = 2
+READS = (1, 2)
 
 
 def save(sim, path) -> pathlib.Path:
     """Writes ``sim`` to ``path`` atomically (a temporary file in the same folder, then a
     rename), so a crash mid-write never leaves a half-written checkpoint under ``path``."""
-    from .layers import AbsorbingLayer
-
     path = pathlib.Path(path)
     scene = sim.scene
     data = sim._sim.checkpoint()
     boundaries = {
-        side: ({"absorbing_layer": _layer_dict(kind)} if isinstance(kind, AbsorbingLayer) else kind)
+        side: ({"absorbing_layer": dict(vars(kind))} if isinstance(kind, AbsorbingLayer) else kind)
         for side, kind in scene.boundaries.items()
     }
     meta = dict(
         format=FORMAT,
         version=VERSION,
-        package=_version(),
+        package=__version__,
         precision=sim.precision,
         dim=sim.dim,
-        core=sim._core_args,
-        options=sim.options,
+        layout=sim._layout,
+        preset=sim.preset,
         user_options=sim.user_options,
         scene=dict(lo=scene.lo, hi=scene.hi, dx=scene.dx, gravity=scene.gravity,
                    corners=scene.corners, boundaries=boundaries,
@@ -56,8 +53,7 @@ def save(sim, path) -> pathlib.Path:
         initial_diagnostics=_plain(sim.initial_diagnostics),
     )
     arrays = {k: v for k, v in data.items() if isinstance(v, np.ndarray)}
-    scalars = {k: v for k, v in data.items() if not isinstance(v, np.ndarray)}
-    meta["scalars"] = scalars
+    meta["scalars"] = {k: v for k, v in data.items() if not isinstance(v, np.ndarray)}
     arrays["still_depth"] = sim._still_depth
     buffer = io.BytesIO()
     np.savez(buffer, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays)
@@ -82,12 +78,6 @@ def _plain(d):
     return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in d.items()}
 
 
-def _version() -> str:
-    from . import __version__
-
-    return __version__
-
-
 def read(path):
     """The metadata and arrays of a checkpoint file, checked."""
     path = pathlib.Path(path)
@@ -108,55 +98,67 @@ def read(path):
         raise CheckpointError(f"{str(path)!r} has corrupt metadata: {exc}") from exc
     if meta.get("format") != FORMAT:
         raise CheckpointError(f"{str(path)!r} is not a shallowsph checkpoint")
-    if meta.get("version") != VERSION:
+    if meta.get("version") not in READS:
         raise CheckpointError(
             f"{str(path)!r} is checkpoint format version {meta.get('version')}; this shallowsph "
-            f"({_version()}) reads version {VERSION}"
+            f"({__version__}) reads versions {', '.join(map(str, READS))}"
         )
+    if meta["version"] == 1:
+        meta = _from_version_1(meta)
     return meta, arrays
 
 
-def load(cls, path, scene=None):
-    """Resumes the simulation saved at ``path`` (see :meth:`Simulation.load`)."""
-    from .layers import AbsorbingLayer
-    from .scene import Scene
+def _from_version_1(meta: dict) -> dict:
+    """Version 1 stored the core's arguments: (lo, hi, sides, absorbing tuple)."""
+    core = meta.pop("core")
+    absorbing = core["absorbing"] or [None, meta["scene"]["corners"], None, None, None, None]
+    layers, corners, lo, hi, split, tangential = absorbing
+    meta["layout"] = dict(box_lo=core["lo"], box_hi=core["hi"], sides=core["sides"],
+                          layers=layers, corners=corners, lo=lo, hi=hi, split=split,
+                          tangential=tangential)
+    meta.setdefault("preset", None)
+    return meta
 
+
+def _scene(s: dict) -> Scene:
+    """The scene stored in a checkpoint's metadata (its depth only if it was a number)."""
+    boundaries = {
+        side: (AbsorbingLayer(**kind["absorbing_layer"]) if isinstance(kind, dict) else kind)
+        for side, kind in s["boundaries"].items()
+    }
+    depth = s["depth"] if s["depth"] is not None else 1.0
+    scene = Scene(lo=tuple(s["lo"]), hi=tuple(s["hi"]), dx=s["dx"], depth=depth,
+                  boundaries=boundaries, gravity=s["gravity"], corners=s["corners"])
+    if s["depth"] is None:
+        scene.depth = _unknown_depth
+    return scene
+
+
+def load(cls, path, scene=None):
+    """Resumes the simulation saved at ``path`` as a ``cls`` (see :meth:`Simulation.load`)."""
     meta, arrays = read(path)
-    s = meta["scene"]
+    layout = meta["layout"]
     if scene is None:
-        boundaries = {
-            side: (AbsorbingLayer(**kind["absorbing_layer"]) if isinstance(kind, dict) else kind)
-            for side, kind in s["boundaries"].items()
-        }
-        depth = s["depth"] if s["depth"] is not None else 1.0
-        scene = Scene(lo=tuple(s["lo"]), hi=tuple(s["hi"]), dx=s["dx"], depth=depth,
-                      boundaries=boundaries, gravity=s["gravity"], corners=s["corners"])
-        if s["depth"] is None:
-            scene.depth = _unknown_depth
+        scene = _scene(meta["scene"])
+    elif (json.loads(json.dumps(core_layout(scene))) != layout
+          or scene.gravity != meta["scene"]["gravity"]):
+        raise CheckpointError(
+            f"the scene given is not the one {str(path)!r} was made with (its box, sides, "
+            "layers or gravity differ)"
+        )
     still = arrays.pop("still_depth")
     data = dict(arrays, **meta["scalars"])
-    core = meta["core"]
-    absorbing = core["absorbing"]
-    if absorbing is not None:
-        absorbing = tuple(absorbing)
+    resolved = meta["user_options"]
+    options = core_options(resolved, meta["scene"]["gravity"])
     try:
-        inner = CoreSimulation.restore(core["lo"], core["hi"], [tuple(x) for x in core["sides"]],
-                                       meta["precision"], meta["options"], absorbing, data)
+        core = CoreSimulation.restore(data=data,
+                                      **core_arguments(layout, options, meta["precision"]))
     except (ValueError, TypeError) as exc:
         raise CheckpointError(f"{str(path)!r} does not hold a consistent state: {exc}") from exc
-    sim = cls.__new__(cls)
-    sim.scene = scene
-    sim.options = meta["options"]
-    sim.user_options = meta["user_options"]
-    sim.precision = meta["precision"]
-    sim._core_args = core
-    sim._still_depth = still
-    sim._sim = inner
     initial = meta.get("initial_diagnostics")
     if initial is not None and "momentum" in initial:
         initial["momentum"] = np.asarray(initial["momentum"])
-    sim.initial_diagnostics = initial
-    return sim
+    return cls._from_core(scene, resolved, meta["preset"], layout, core, still, initial)
 
 
 def _unknown_depth(points):

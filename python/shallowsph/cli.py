@@ -14,7 +14,8 @@ import pathlib
 import sys
 import time
 
-from . import __version__
+from ._core import __version__
+from .errors import SceneFileError, SimulationDiverged
 
 DEFAULT_UNTIL = 37.0  # five of the paper's 7.4 s frames
 DEFAULT_EVERY = 7.4
@@ -251,9 +252,6 @@ def main(argv=None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
-    from .scenefile import SceneFileError
-    from ._core import SimulationDiverged
-
     try:
         if args.command == "check":
             return _check(args)

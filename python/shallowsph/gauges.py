@@ -3,23 +3,20 @@
 from __future__ import annotations
 
 import math
-from typing import Optional, Sequence
+from typing import Iterator, Optional, Sequence
 
 import numpy as np
 
-__all__ = ["Gauges"]
+from ._checks import number
+from ._datasets import gauges_dataset
+from .plot import gauge_series
+
+__all__ = ["Gauges", "grid_times", "interval"]
 
 
 def interval(name: str, value) -> Optional[float]:
     """A recording interval [s]: None, or a finite number > 0."""
-    if value is None:
-        return None
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"`{name}` must be a number or None, got {type(value).__name__}")
-    value = float(value)
-    if not math.isfinite(value) or value <= 0:
-        raise ValueError(f"`{name}` must be a finite number > 0, got {value}")
-    return value
+    return number(name, value, low=0.0, low_open=True, optional=True)
 
 
 class Gauges:
@@ -128,7 +125,9 @@ class Gauges:
 
     def due(self, t0: float, t1: float) -> np.ndarray:
         """Sample times in ``(t0, t1]`` on the ``every`` grid (empty without ``every``)."""
-        return _grid(self.every, t0, t1) if self.every is not None else np.empty(0)
+        if self.every is None:
+            return np.empty(0)
+        return np.array(list(grid_times(self.every, t0, t1)), dtype=np.float64)
 
     # -- results --------------------------------------------------------------------------
     def _arrays(self):
@@ -176,14 +175,10 @@ class Gauges:
         ``gauge_u`` (and ``gauge_v`` in 2D); coordinates ``gauge_x`` (``gauge_y``) and
         ``gauge_name``.
         """
-        from .io import gauges_dataset
-
         return gauges_dataset(self)
 
     def plot(self, ax=None, variable: str = "eta"):
         """The series against time; see :func:`shallowsph.plot.gauge_series`."""
-        from .plot import gauge_series
-
         return gauge_series(self, ax=ax, variable=variable)
 
     def __repr__(self) -> str:
@@ -191,17 +186,18 @@ class Gauges:
         return f"Gauges({len(self)} points, {every}, {len(self._t)} samples)"
 
 
-def _grid(every: float, t0: float, t1: float) -> np.ndarray:
-    """Times ``k * every`` in ``(t0, t1]``, to a relative 1e-9 of ``every``."""
+def grid_times(every: float, t0: float, t1: float = math.inf) -> Iterator[float]:
+    """Times ``k * every`` in ``(t0, t1]``, to a relative 1e-9 of ``every``, in order: a time
+    within that tolerance of ``t1`` is ``t1``. ``t1`` may be infinite (the times never end)."""
     if not t1 > t0:
-        return np.empty(0)
+        return
     tol = 1e-9 * every
-    k0 = math.floor((t0 + tol) / every) + 1
-    k1 = math.floor((t1 + tol) / every)
-    if k1 < k0:
-        return np.empty(0)
-    times = every * np.arange(k0, k1 + 1, dtype=np.float64)
-    times = times[times > t0 + tol]
-    if len(times) and times[-1] > t1 - tol:
-        times[-1] = t1
-    return np.minimum(times, t1)
+    k = math.floor((t0 + tol) / every) + 1
+    last = math.floor((t1 + tol) / every) if math.isfinite(t1) else None
+    while last is None or k <= last:
+        t = every * float(k)
+        if t > t0 + tol:
+            if k == last and t > t1 - tol:
+                t = t1
+            yield min(t, t1)
+        k += 1

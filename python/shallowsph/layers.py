@@ -1,12 +1,20 @@
-"""Absorbing layers: a sink -sigma (A - A_out), -sigma (v - v_out) in a strip added outside the
-physical domain (Molteni, Grammauta & Vitanza 2013, after Modave et al. 2010)."""
+"""What closes each side of a scene: the side names, the boundary kinds, and absorbing layers,
+a sink -sigma (A - A_out), -sigma (v - v_out) in a strip added outside the physical domain
+(Molteni, Grammauta & Vitanza 2013, after Modave et al. 2010)."""
 
 from __future__ import annotations
 
 import math
 from typing import Optional, Sequence
 
-__all__ = ["AbsorbingLayer", "PROFILES", "DAMPED"]
+from ._checks import boolean, choice, number
+
+__all__ = ["AbsorbingLayer", "PROFILES", "DAMPED", "SIDES", "BOUNDARY_KINDS"]
+
+#: Side names per axis, low side first.
+SIDES = (("x-", "x+"), ("y-", "y+"))
+#: The kinds of side besides an AbsorbingLayer.
+BOUNDARY_KINDS = ("wall", "periodic")
 
 PROFILES = ("shifted_hyperbolic", "hyperbolic", "polynomial", "constant")
 DAMPED = ("both", "depth", "velocity")
@@ -81,27 +89,19 @@ class AbsorbingLayer:
         split: bool = True,
         tangential: float = 0.05,
     ):
-        self.width = _positive("width", width)
-        if profile not in PROFILES:
-            raise ValueError(f"`profile` must be one of {PROFILES}, got {profile!r}")
-        if damp not in DAMPED:
-            raise ValueError(f"`damp` must be one of {DAMPED}, got {damp!r}")
-        self.profile = profile
-        self.order = _non_negative("order", order)
-        self.sigma_max = None if sigma_max is None else _non_negative("sigma_max", sigma_max)
-        self.damp = damp
-        self.depth_out = None if depth_out is None else _positive("depth_out", depth_out)
+        self.width = number("width", width, low=0.0, low_open=True)
+        self.profile = choice("profile", profile, PROFILES)
+        self.damp = choice("damp", damp, DAMPED)
+        self.order = number("order", order, low=0.0)
+        self.sigma_max = number("sigma_max", sigma_max, low=0.0, optional=True)
+        self.depth_out = number("depth_out", depth_out, low=0.0, low_open=True, optional=True)
         if velocity_out is not None:
             velocity_out = tuple(float(v) for v in velocity_out)
             if not all(math.isfinite(v) for v in velocity_out):
                 raise ValueError(f"`velocity_out` must be finite, got {velocity_out}")
         self.velocity_out = velocity_out
-        if not isinstance(split, bool):
-            raise TypeError(f"`split` must be True or False, got {split!r}")
-        self.split = split
-        self.tangential = _non_negative("tangential", tangential)
-        if self.tangential > 1.0:
-            raise ValueError(f"`tangential` must be in [0, 1], got {tangential}")
+        self.split = boolean("split", split)
+        self.tangential = number("tangential", tangential, low=0.0, high=1.0)
 
     def sigma(self, xi, gravity: float = 9.81, depth_out: float = 1.0):
         """sigma(xi) [1/s] at distances ``xi`` into the layer [m] (array or float)."""
@@ -145,23 +145,3 @@ class AbsorbingLayer:
     def __eq__(self, other) -> bool:
         return isinstance(other, AbsorbingLayer) and vars(self) == vars(other)
 
-
-def _positive(name, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        try:
-            value = float(value)
-        except (TypeError, ValueError):
-            raise TypeError(f"`{name}` must be a number, got {type(value).__name__}") from None
-    value = float(value)
-    if not math.isfinite(value) or value <= 0:
-        raise ValueError(f"`{name}` must be a finite number > 0, got {value}")
-    return value
-
-
-def _non_negative(name, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise TypeError(f"`{name}` must be a number, got {type(value).__name__}")
-    value = float(value)
-    if not math.isfinite(value) or value < 0:
-        raise ValueError(f"`{name}` must be a finite number >= 0, got {value}")
-    return value

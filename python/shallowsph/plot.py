@@ -167,9 +167,7 @@ def surface(data, time: Optional[float] = None, *, ax=None, layers: bool = True,
     -------
     matplotlib.axes.Axes
     """
-    from .simulation import Simulation
-
-    if isinstance(data, Simulation):
+    if callable(getattr(data, "particles", None)):  # a Simulation (a Dataset's are arrays)
         sim = data
         if sim.dim != 2:
             raise ValueError("surface() draws 2D runs; use profiles() for 1D")
@@ -224,13 +222,11 @@ def gauge_series(gauges, *, ax=None, variable: str = "eta", names: Optional[Sequ
     -------
     matplotlib.axes.Axes
     """
-    from .gauges import Gauges
-
     labels = {"eta": "surface elevation [m]", "depth": "water depth [m]",
               "u": "x velocity [m/s]", "v": "y velocity [m/s]"}
     if variable not in labels:
         raise ValueError(f"`variable` must be one of {tuple(labels)}, got {variable!r}")
-    if isinstance(gauges, Gauges):
+    if callable(getattr(gauges, "record", None)):  # Gauges (a Dataset's are arrays)
         t = gauges.t
         if variable in ("u", "v"):
             comp = "uv".index(variable)

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import math
 import os
 import sys
 import time
 from typing import Optional
+
+from ._checks import boolean
 
 __all__ = ["enabled", "RunProgress", "DELAY"]
 
@@ -26,9 +29,7 @@ def enabled(progress: Optional[bool] = None, stream=None) -> bool:
     logs and CI output never get one. ``SHALLOWSPH_PROGRESS=0`` or ``1`` overrides ``None``.
     """
     if progress is not None:
-        if not isinstance(progress, bool):
-            raise TypeError(f"`progress` must be True, False or None, got {progress!r}")
-        return progress
+        return boolean("progress", progress)
     env = os.environ.get("SHALLOWSPH_PROGRESS", "").strip().lower()
     if env in ("0", "false", "no", "off"):
         return False
@@ -50,21 +51,29 @@ class RunProgress:
     ----------
     sim : Simulation
         The run to follow.
-    until : float
-        End time [s].
+    until : float or None
+        End time [s]; None for a run of ``steps`` steps, which the bar then counts.
     progress : bool or None
         See :func:`enabled`.
     delay : float, optional
         Wall seconds before the bar appears; default :data:`DELAY`.
+    steps : int, optional
+        The run's step limit.
     """
 
-    def __init__(self, sim, until: float, progress: Optional[bool] = None,
-                 delay: Optional[float] = None, desc: str = "shallowsph"):
+    #: Wall seconds between the bar's updates (the driver stops the core that often).
+    interval = MININTERVAL
+
+    def __init__(self, sim, until: Optional[float], progress: Optional[bool] = None,
+                 delay: Optional[float] = None, desc: str = "shallowsph",
+                 steps: Optional[int] = None):
         self.active = enabled(progress)
         self._bar = None
         if self.active and progress is None:
-            steps = (until - sim.time) / max(sim._sim.next_dt, 1e-300)
-            self.active = len(sim) * steps >= AUTO_MIN_WORK
+            work = math.inf if until is None else (until - sim.time) / max(sim.next_dt, 1e-300)
+            if steps is not None:
+                work = min(work, steps)
+            self.active = len(sim) * work >= AUTO_MIN_WORK
         if not self.active:
             return
         try:
@@ -80,11 +89,12 @@ class RunProgress:
         self._steps0 = sim.steps
         self._start = time.perf_counter()
         self._shown = 0.0
-        total = max(until - self._t0, 0.0)
+        self._by_steps = until is None
+        total = steps if self._by_steps else max(until - self._t0, 0.0)
         self._bar = tqdm(
             total=total,
             desc=desc,
-            unit="s",
+            unit="step" if self._by_steps else "s",
             delay=DELAY if delay is None else delay,
             leave=False,
             mininterval=MININTERVAL,
@@ -92,19 +102,19 @@ class RunProgress:
             bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}{postfix}]",
             dynamic_ncols=True,
         )
-        self._until = until
+        self._end = f"step {self._steps0 + steps}" if self._by_steps else f"{until:.4g} s"
         self._last_postfix = -float("inf")
 
     def update(self, sim) -> None:
         """Moves the bar to ``sim.time``."""
         if self._bar is None:
             return
-        done = sim.time - self._t0
+        done = sim.steps - self._steps0 if self._by_steps else sim.time - self._t0
         now = time.perf_counter()
         if now - self._last_postfix >= MININTERVAL:
             rate = (sim.steps - self._steps0) / max(now - self._start, 1e-9)
             # Set without refreshing: update() below redraws at tqdm's own pace.
-            self._bar.postfix = f"t = {sim.time:.4g}/{self._until:.4g} s, {rate:,.0f} steps/s"
+            self._bar.postfix = f"t = {sim.time:.4g} s (to {self._end}), {rate:,.0f} steps/s"
             self._last_postfix = now
         self._bar.update(done - self._shown)
         self._shown = done

@@ -8,7 +8,9 @@ from typing import Callable, Mapping, Optional, Sequence
 
 import numpy as np
 
-from .layers import AbsorbingLayer
+from . import _toml
+from ._checks import number
+from .layers import BOUNDARY_KINDS, SIDES, AbsorbingLayer
 
 __all__ = ["Scene"]
 
@@ -28,18 +30,9 @@ def _physical_memory() -> int:
 #: 5 s, two ran; three leaves a margin).
 MIN_LAYER_PARTICLES = 3
 
-#: Side names per axis, low side first.
-SIDES = (("x-", "x+"), ("y-", "y+"))
-BOUNDARY_KINDS = ("wall", "periodic")
-
 
 def _positive(name: str, value) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"`{name}` must be a number, got {type(value).__name__}")
-    value = float(value)
-    if not math.isfinite(value) or value <= 0.0:
-        raise ValueError(f"`{name}` must be a finite number > 0, got {value}")
-    return value
+    return number(name, value, low=0.0, low_open=True)
 
 
 def _field(name: str, f, points: np.ndarray, shape: tuple) -> np.ndarray:
@@ -241,9 +234,8 @@ class Scene:
         shallowsph.scenefile.SceneFileError
             If the text is not TOML or breaks the schema; the message names the key.
         """
-        from .scenefile import scene_from_toml
-
-        return scene_from_toml(source)
+        text, path = _toml.read_source(source)
+        return _toml.read(text, cls, path=path)[0]
 
     def to_toml(self, path=None) -> str:
         """The scene as scene-file TOML text, also written to ``path`` if given.
@@ -252,9 +244,7 @@ class Scene:
         written; a Python function (a lambda) raises
         :class:`~shallowsph.scenefile.SceneFileError`.
         """
-        from .scenefile import dumps
-
-        text = dumps(self)
+        text = _toml.dumps(self)
         if path is not None:
             with open(path, "w", encoding="utf-8") as f:
                 f.write(text)

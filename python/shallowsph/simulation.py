@@ -2,49 +2,18 @@
 
 from __future__ import annotations
 
-import math
-import os
+import inspect
 from typing import Optional
 
 import numpy as np
 
-from . import _core
-from .scene import SIDES, Scene
+from . import checkpoint as _checkpoint
+from . import options as _options
+from . import run as _run
+from ._core import CoreSimulation
+from .scene import Scene
 
 __all__ = ["Simulation"]
-
-KERNELS = ("cubic_spline", "wendland_c2", "wendland_c4")
-FORMULATIONS = ("auto", "summation", "continuity")
-PRESSURES = ("auto", "symmetric", "difference")
-SMOOTHING_LENGTHS = ("auto", "variable", "fixed")
-VISCOSITIES = ("monaghan", "lax_friedrichs", "none")
-SWITCHES = ("morris_monaghan", None)
-PRECISIONS = ("float64", "float32")
-#: Presets: what each sets (measured in docs/tradeoffs.md).
-PRESETS = {
-    "fast": dict(kernel="cubic_spline", cfl=0.6),
-    "balanced": dict(),
-    "accurate": dict(kernel="wendland_c2", smoothing=1.5, cfl=0.2),
-}
-
-
-
-def _choice(name: str, value, allowed) -> object:
-    if value not in allowed:
-        raise ValueError(f"`{name}` must be one of {allowed}, got {value!r}")
-    return value
-
-
-def _number(name: str, value, *, low: float, high: float = math.inf, low_open=True) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise TypeError(f"`{name}` must be a number, got {type(value).__name__}")
-    value = float(value)
-    ok = math.isfinite(value) and (value > low if low_open else value >= low) and value <= high
-    if not ok:
-        bound = f"> {low}" if low_open else f">= {low}"
-        upper = "" if high == math.inf else f" and <= {high}"
-        raise ValueError(f"`{name}` must be a finite number {bound}{upper}, got {value}")
-    return value
 
 
 class Simulation:
@@ -53,7 +22,8 @@ class Simulation:
     Parameters
     ----------
     scene : Scene
-        What to simulate.
+        What to simulate. The options below are keyword-only; :mod:`shallowsph.options`
+        declares them (names, defaults, allowed values, presets, the ``"auto"`` rules).
     kernel : {"wendland_c2", "cubic_spline", "wendland_c4"}
         Smoothing kernel (all with support 2h).
     smoothing : float, default 1.3
@@ -125,142 +95,59 @@ class Simulation:
     1.0
     """
 
-    def __init__(
-        self,
-        scene: Scene,
-        kernel: str = "wendland_c2",
-        smoothing: float = 1.3,
-        threads: Optional[int] = None,
-        *,
-        cfl: float = 0.3,
-        formulation: str = "auto",
-        smoothing_length: str = "auto",
-        pressure: str = "auto",
-        viscosity: str = "monaghan",
-        alpha: float = 1.0,
-        switch: Optional[str] = "morris_monaghan",
-        alpha_min: Optional[float] = None,
-        alpha_max: float = 1.0,
-        switch_decay: float = 0.2,
-        precision: str = "float64",
-        preset: Optional[str] = None,
-        rollback: bool = True,
-    ):
+    def __init__(self, scene: Scene, **options):
         if not isinstance(scene, Scene):
             raise TypeError(f"`scene` must be a shallowsph.Scene, got {type(scene).__name__}")
-        if preset is not None:
-            if preset not in PRESETS:
-                raise ValueError(f"`preset` must be one of {tuple(PRESETS)} or None, got {preset!r}")
-            # A preset sets the knobs left at their defaults; explicit values win.
-            given = dict(kernel=kernel, smoothing=smoothing, cfl=cfl, precision=precision)
-            defaults = dict(kernel="wendland_c2", smoothing=1.3, cfl=0.3, precision="float64")
-            chosen = {k: v for k, v in PRESETS[preset].items() if given[k] == defaults[k]}
-            kernel = chosen.get("kernel", kernel)
-            smoothing = chosen.get("smoothing", smoothing)
-            cfl = chosen.get("cfl", cfl)
-            precision = chosen.get("precision", precision)
-        self.preset = preset
-        if not isinstance(rollback, (bool, np.bool_)):
-            raise TypeError(f"`rollback` must be True or False, got {rollback!r}")
-        rollback = bool(rollback)
-        _choice("kernel", kernel, KERNELS)
-        _choice("formulation", formulation, FORMULATIONS)
-        _choice("pressure", pressure, PRESSURES)
-        _choice("smoothing_length", smoothing_length, SMOOTHING_LENGTHS)
-        _choice("viscosity", viscosity, VISCOSITIES)
-        _choice("switch", switch, SWITCHES)
-        _choice("precision", precision, PRECISIONS)
-        smoothing = _number("smoothing", smoothing, low=0.8, high=4.0, low_open=False)
-        cfl = _number("cfl", cfl, low=0.0, high=1.0)
-        alpha = _number("alpha", alpha, low=0.0, low_open=False)
-        if alpha_min is not None:
-            alpha_min = _number("alpha_min", alpha_min, low=0.0, low_open=False)
-        alpha_max = _number("alpha_max", alpha_max, low=0.0, low_open=False)
-        if alpha_min is not None and alpha_min > alpha_max:
-            raise ValueError(f"`alpha_min` ({alpha_min}) must not exceed `alpha_max` ({alpha_max})")
-        switch_decay = _number("switch_decay", switch_decay, low=0.0)
-        if threads is not None:
-            if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)):
-                raise TypeError(f"`threads` must be an int or None, got {type(threads).__name__}")
-            if threads < 1:
-                raise ValueError(f"`threads` must be >= 1, got {threads}")
-            threads = int(threads)
-        layered = bool(scene.layers)
-        # The layer's sink needs the depth as a state variable it can relax, and a pressure
-        # gradient that vanishes for the uniform depth it leaves (docs/absorbing-layers.md).
-        if formulation == "auto":
-            formulation = "continuity" if layered else "summation"
-        if smoothing_length == "auto":
-            smoothing_length = "variable" if formulation == "summation" else "fixed"
-        elif smoothing_length == "variable" and formulation == "continuity":
-            raise ValueError(
-                "`smoothing_length='variable'` needs formulation='summation': the continuity "
-                "formulation evolves the depth with each particle's h fixed"
-            )
-        if pressure == "auto":
-            pressure = "difference" if layered else "symmetric"
-        if alpha_min is None:
-            alpha_min = 0.0
-        self.scene = scene
-        #: The keyword arguments as given, for re-creating the run (checkpoints, sweeps).
-        self.user_options = dict(
-            kernel=kernel, smoothing=smoothing, threads=threads, cfl=cfl,
-            formulation=formulation, smoothing_length=smoothing_length, pressure=pressure,
-            viscosity=viscosity, alpha=alpha, switch=switch, alpha_min=alpha_min,
-            alpha_max=alpha_max, switch_decay=switch_decay, precision=precision, rollback=rollback,
-        )
-        self.options = dict(
-            kernel=kernel,
-            smoothing=smoothing,
-            cfl=cfl,
-            gravity=scene.gravity,
-            formulation=formulation,
-            smoothing_length=smoothing_length,
-            pressure=pressure,
-            viscosity=viscosity,
-            alpha=alpha,
-            switch=switch,
-            alpha_min=alpha_min,
-            alpha_max=alpha_max,
-            switch_decay=switch_decay,
-            threads=threads,
-            rollback=rollback,
-        )
-        self.precision = precision
+        resolved = _options.resolve(options, layered=bool(scene.layers))
         state = scene.initial_state()
-        sides = [
-            (s, "wall" if s in scene.layers else scene.boundaries[s])
-            for axis in SIDES[: scene.dim]
-            for s in axis
-        ]
-        absorbing = None
-        if layered:
-            first = next(iter(scene.layers.values()))
-            absorbing = (scene.layer_specs(), scene.corners, list(scene.lo), list(scene.hi),
-                         first.split, first.tangential)
-        self._still_depth = scene.still_depth(state["position"])
-        self._core_args = dict(lo=list(scene.box_lo), hi=list(scene.box_hi), sides=sides,
-                               absorbing=absorbing)
-        self._sim = _core.CoreSimulation(
-            list(scene.box_lo),
-            list(scene.box_hi),
-            sides,
-            state["position"],
-            state["velocity"],
-            state["depth"],
-            state["area"],
-            precision,
-            self.options,
-            absorbing,
+        layout = _options.core_layout(scene)
+        core = CoreSimulation(
+            position=state["position"],
+            velocity=state["velocity"],
+            depth=state["depth"],
+            area=state["area"],
+            **_options.core_arguments(layout, _options.core_options(resolved, scene.gravity),
+                                      resolved["precision"]),
         )
+        self._attach(scene, resolved, options.get("preset"), layout, core,
+                     scene.still_depth(state["position"]))
+
+    # The one place that sets up the wrapper: __init__ and load (checkpoint.load) both end here.
+    def _attach(self, scene: Scene, resolved: dict, preset: Optional[str], layout: dict,
+                core: CoreSimulation, still_depth: np.ndarray,
+                initial_diagnostics: Optional[dict] = None) -> None:
+        self.scene = scene
+        #: The preset asked for (None if none); its settings are in :attr:`user_options`.
+        self.preset = preset
+        #: Every option, checked and with no "auto" left, for re-creating the run
+        #: (checkpoints, scene files, sweeps).
+        self.user_options = dict(resolved)
+        #: The options the core runs with (:attr:`user_options` and the gravity).
+        self.options = _options.core_options(resolved, scene.gravity)
+        self.precision = resolved["precision"]
+        self._layout = layout
+        self._still_depth = still_depth
+        self._sim = core
         #: Diagnostics at t = 0, for water budgets.
-        self.initial_diagnostics = self.diagnostics()
+        self.initial_diagnostics = (
+            self.diagnostics() if initial_diagnostics is None else initial_diagnostics
+        )
+
+    @classmethod
+    def _from_core(cls, scene: Scene, resolved: dict, preset: Optional[str], layout: dict,
+                   core: CoreSimulation, still_depth: np.ndarray,
+                   initial_diagnostics: Optional[dict]) -> "Simulation":
+        """A Simulation around an already-built core (a restored checkpoint)."""
+        sim = cls.__new__(cls)
+        sim._attach(scene, resolved, preset, layout, core, still_depth, initial_diagnostics)
+        return sim
 
     # -- running ---------------------------------------------------------------------------
     def run(
         self,
-        until: float,
+        until: Optional[float] = None,
         *,
+        steps: Optional[int] = None,
         every: Optional[float] = None,
         output=None,
         callback=None,
@@ -270,15 +157,20 @@ class Simulation:
         checkpoint_steps: Optional[int] = None,
         checkpoint_seconds: Optional[float] = None,
     ) -> None:
-        """Advances to exactly ``t = until`` [s], optionally recording the run.
+        """Advances to exactly ``t = until`` [s], or by ``steps`` time steps, optionally
+        recording the run and checkpointing it.
 
         The GIL is released while computing; Ctrl-C raises KeyboardInterrupt between chunks of
         about 0.1 s and leaves the simulation at a consistent earlier time.
 
         Parameters
         ----------
-        until : float
-            End time [s], >= :attr:`time`.
+        until : float, optional
+            End time [s], >= :attr:`time`. Needed unless ``steps`` is given.
+        steps : int, optional
+            Stop after this many time steps (or at ``until``, if that comes first). The steps
+            are the ones a run to ``until`` takes; without ``until`` they are never shortened
+            to land on an end time (see :attr:`next_dt`).
         every : float, optional
             Snapshot interval [s]: the run stops on the times ``k * every`` to write a
             snapshot to ``output`` and call ``callback``. Without it, snapshots are taken at
@@ -300,9 +192,10 @@ class Simulation:
             Saves the run there (:meth:`save`, atomically) every ``checkpoint_steps`` steps
             or ``checkpoint_seconds`` seconds of wall time, and at the end. Checkpoints are
             taken between steps without changing them, so the run is bitwise the same with or
-            without. Not combined with ``every``/``output``/``callback``/``gauges``.
+            without; they combine with every other keyword.
         checkpoint_steps : int, optional
         checkpoint_seconds : float, optional
+            How often ``checkpoint`` is written; without either, only at the end.
 
         Examples
         --------
@@ -316,40 +209,9 @@ class Simulation:
         >>> frames, g.eta.shape
         ([0.0, 0.5, 1.0], (11, 2))
         """
-        if isinstance(until, bool) or not isinstance(until, (int, float, np.integer, np.floating)):
-            raise TypeError(f"`until` must be a number, got {type(until).__name__}")
-        until = float(until)
-        if not math.isfinite(until) or until < self.time:
-            raise ValueError(
-                f"`until` must be a finite time >= the current time {self.time} s, got {until}"
-            )
-        if checkpoint is not None:
-            if any(x is not None for x in (every, output, callback, gauges)):
-                raise ValueError(
-                    "`checkpoint` is not combined with `every`, `output`, `callback` or "
-                    "`gauges` yet; checkpoint in a loop of run() calls instead"
-                )
-            if checkpoint_steps is not None and (isinstance(checkpoint_steps, bool) or int(checkpoint_steps) < 1):
-                raise ValueError(f"`checkpoint_steps` must be >= 1, got {checkpoint_steps}")
-            if checkpoint_seconds is not None and not (float(checkpoint_seconds) > 0):
-                raise ValueError(f"`checkpoint_seconds` must be > 0, got {checkpoint_seconds}")
-            while True:
-                done = self._sim.advance(
-                    until,
-                    None if checkpoint_seconds is None else float(checkpoint_seconds),
-                    None if checkpoint_steps is None else int(checkpoint_steps),
-                )
-                self.save(checkpoint)
-                if done:
-                    return
-        if (every is None and output is None and callback is None and gauges is None
-                and progress is False):
-            self._sim.advance(until)
-            return
-        from .io import drive
-
-        drive(self, until, every=every, output=output, callback=callback, gauges=gauges,
-              progress=progress)
+        _run.drive(self, self._sim, until, steps=steps, every=every, output=output,
+                   callback=callback, gauges=gauges, progress=progress, checkpoint=checkpoint,
+                   checkpoint_steps=checkpoint_steps, checkpoint_seconds=checkpoint_seconds)
 
     @property
     def time(self) -> float:
@@ -360,6 +222,12 @@ class Simulation:
     def steps(self) -> int:
         """Time steps taken."""
         return self._sim.steps
+
+    @property
+    def next_dt(self) -> float:
+        """The next time step [s] the core will take (before any shortening to land on an
+        end time): ``cfl min h / (c + |v|)`` of the current state."""
+        return self._sim.next_dt
 
     @property
     def dim(self) -> int:
@@ -383,9 +251,7 @@ class Simulation:
         The file (NumPy ``.npz`` with versioned JSON metadata) holds the whole state, rates
         included, so :meth:`load` continues bitwise identically to a run that never stopped.
         """
-        from . import checkpoint
-
-        checkpoint.save(self, path)
+        _checkpoint.save(self, path)
 
     @classmethod
     def load(cls, path, scene: Optional[Scene] = None) -> "Simulation":
@@ -401,11 +267,10 @@ class Simulation:
         Raises
         ------
         shallowsph.CheckpointError
-            If the file is missing, truncated, corrupt, or of another format version.
+            If the file is missing, truncated, corrupt, or of another format version, or
+            ``scene`` is not the one the run was made with.
         """
-        from . import checkpoint
-
-        return checkpoint.load(cls, path, scene)
+        return _checkpoint.load(cls, path, scene)
 
     # -- results ---------------------------------------------------------------------------
     def particles(self) -> dict:
@@ -516,3 +381,17 @@ class Simulation:
             f"Simulation(t={self.time:.6g} s, steps={self.steps}, n={len(self)}, "
             f"dim={self.dim}, {self.options['formulation']}, {self.options['kernel']})"
         )
+
+
+def _signature() -> inspect.Signature:
+    """``(self, scene, *, kernel="wendland_c2", ...)``: the options of the schema, keyword-only,
+    for help(), inspect and the scene files' key list."""
+    kind = inspect.Parameter.KEYWORD_ONLY
+    return inspect.Signature(
+        [inspect.Parameter("self", inspect.Parameter.POSITIONAL_OR_KEYWORD),
+         inspect.Parameter("scene", inspect.Parameter.POSITIONAL_OR_KEYWORD, annotation=Scene)]
+        + [inspect.Parameter(o.name, kind, default=o.default) for o in _options.OPTIONS]
+    )
+
+
+Simulation.__init__.__signature__ = _signature()

@@ -114,9 +114,9 @@ def sweep(
     >>> ds["square"].sel(a=2, b=10).item()
     14
     """
-    from .io import _xarray
+    from ._datasets import require_xarray
 
-    xr = _xarray()
+    xr = require_xarray()
     if not callable(fn):
         raise TypeError(f"`fn` must be callable, got {type(fn).__name__}")
     name = name or getattr(fn, "__name__", None) or "result"

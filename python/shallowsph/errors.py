@@ -1,0 +1,24 @@
+"""Every exception shallowsph raises of its own, rooted in :class:`ShallowSphError`.
+
+The first two come from the compiled core (``shallowsph._core``), which raises them; the others
+are raised in Python. Each stays importable from the module that used to define it
+(``shallowsph.checkpoint.CheckpointError``, ``shallowsph.scenefile.SceneFileError``).
+"""
+
+from __future__ import annotations
+
+from ._core import ShallowSphError, SimulationDiverged
+
+__all__ = ["ShallowSphError", "SimulationDiverged", "CheckpointError", "SceneFileError"]
+
+
+class CheckpointError(ShallowSphError):
+    """A checkpoint file is missing, truncated, corrupt, or of an unknown format or version."""
+
+
+class SceneFileError(ShallowSphError, ValueError):
+    """A scene file that is not valid TOML or does not follow the schema.
+
+    The message names the offending key (``[scene] dx``, ``scene.eta[1].center``, ...) and says
+    what is allowed there.
+    """

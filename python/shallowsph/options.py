@@ -1,0 +1,191 @@
+"""The options of a :class:`~shallowsph.Simulation`, declared once, and what reaches the core.
+
+:data:`OPTIONS` lists every keyword of ``Simulation(scene, **options)`` with its default and
+what it allows; :data:`PRESETS` what each preset sets; :func:`resolve` checks a set of
+keywords, applies the preset and the ``"auto"`` rules. ``Simulation``'s signature, the scene
+files' ``[simulation]`` table and checkpoints all read the options from here.
+
+:func:`core_layout` and :func:`core_arguments` build the compiled core's constructor arguments
+(``CoreSimulation`` and ``CoreSimulation.restore``, rust/python/src/simulation.rs): the one
+place that knows how the Python side passes a scene and its options to Rust.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, Mapping, Optional
+
+from . import _checks
+
+__all__ = ["Option", "OPTIONS", "NAMES", "DEFAULTS", "PRESETS", "resolve", "core_options",
+           "core_layout", "core_arguments"]
+
+
+@dataclasses.dataclass(frozen=True)
+class Option:
+    """One keyword of :class:`~shallowsph.Simulation`.
+
+    ``choices`` lists the allowed values of a choice; a number has bounds ``low``/``high``
+    (``low_open``: strictly above ``low``); ``kind`` is "choice", "number", "int" or "bool";
+    ``optional`` lets None through; ``core`` says whether the compiled core takes it in its
+    options (``precision`` and ``preset`` are handled in Python).
+    """
+
+    name: str
+    default: Any
+    kind: str = "choice"
+    choices: tuple = ()
+    low: Optional[float] = None
+    high: Optional[float] = None
+    low_open: bool = False
+    optional: bool = False
+    core: bool = True
+
+    def check(self, value):
+        """``value`` checked and converted, or TypeError/ValueError naming the option."""
+        if self.kind == "choice":
+            return _checks.choice(self.name, value, self.choices)
+        if self.kind == "number":
+            return _checks.number(self.name, value, low=self.low, high=self.high,
+                                  low_open=self.low_open, optional=self.optional)
+        if self.kind == "int":
+            return _checks.integer(self.name, value, low=self.low, optional=self.optional)
+        return _checks.boolean(self.name, value, optional=self.optional)
+
+
+#: Presets: what each sets (measured in docs/tradeoffs.md), where left at the defaults.
+PRESETS = {
+    "fast": dict(kernel="cubic_spline", cfl=0.6),
+    "balanced": dict(),
+    "accurate": dict(kernel="wendland_c2", smoothing=1.5, cfl=0.2),
+}
+
+#: Every keyword of ``Simulation(scene, **options)``, in the order of its signature; their
+#: meaning is documented on :class:`~shallowsph.Simulation`.
+OPTIONS = (
+    Option("kernel", "wendland_c2", choices=("wendland_c2", "cubic_spline", "wendland_c4")),
+    Option("smoothing", 1.3, "number", low=0.8, high=4.0),
+    Option("threads", None, "int", low=1, optional=True),
+    Option("cfl", 0.3, "number", low=0.0, high=1.0, low_open=True),
+    Option("formulation", "auto", choices=("auto", "summation", "continuity")),
+    Option("smoothing_length", "auto", choices=("auto", "variable", "fixed")),
+    Option("pressure", "auto", choices=("auto", "symmetric", "difference")),
+    Option("viscosity", "monaghan", choices=("monaghan", "lax_friedrichs", "none")),
+    Option("alpha", 1.0, "number", low=0.0),
+    Option("switch", "morris_monaghan", choices=("morris_monaghan", None)),
+    Option("alpha_min", None, "number", low=0.0, optional=True),
+    Option("alpha_max", 1.0, "number", low=0.0),
+    Option("switch_decay", 0.2, "number", low=0.0, low_open=True),
+    Option("precision", "float64", choices=("float64", "float32"), core=False),
+    Option("preset", None, choices=(None, *PRESETS), core=False),
+    Option("rollback", True, "bool"),
+)
+#: Option name -> Option.
+BY_NAME = {o.name: o for o in OPTIONS}
+NAMES = tuple(BY_NAME)
+DEFAULTS = {o.name: o.default for o in OPTIONS}
+#: Options whose None a scene file spells as the string "none".
+NONE_STRING = tuple(o.name for o in OPTIONS if o.kind == "choice" and None in o.choices
+                    and o.default is not None)
+
+
+def resolve(given: Mapping[str, Any], *, layered: bool) -> dict:
+    """Checks the keyword options ``given`` and fills in the rest.
+
+    The preset sets the knobs whose value equals their default; then the ``"auto"`` rules
+    choose the formulation (continuity with absorbing layers, whose sink acts on an evolved
+    depth, else summation), the smoothing length (variable for summation, else fixed) and the
+    pressure gradient (difference with layers: it vanishes for the uniform depth the sink
+    leaves; else symmetric, which conserves momentum); docs/absorbing-layers.md and
+    docs/tradeoffs.md measure each choice.
+
+    Returns
+    -------
+    dict
+        Every option but ``preset``, checked, with no "auto" left and ``alpha_min`` a number:
+        the arguments that re-create the run (checkpoints, sweeps).
+    """
+    unknown = [k for k in given if k not in BY_NAME]
+    if unknown:
+        raise TypeError(
+            f"Simulation() got an unexpected keyword argument {unknown[0]!r}; the options are "
+            f"{', '.join(NAMES)}"
+        )
+    values = dict(DEFAULTS, **given)
+    preset = BY_NAME["preset"].check(values.pop("preset"))
+    if preset is not None:
+        for key, value in PRESETS[preset].items():
+            if values[key] == DEFAULTS[key]:
+                values[key] = value
+    out = {name: BY_NAME[name].check(value) for name, value in values.items()}
+    if out["alpha_min"] is not None and out["alpha_min"] > out["alpha_max"]:
+        raise ValueError(
+            f"`alpha_min` ({out['alpha_min']}) must not exceed `alpha_max` ({out['alpha_max']})"
+        )
+    if out["formulation"] == "auto":
+        out["formulation"] = "continuity" if layered else "summation"
+    if out["smoothing_length"] == "auto":
+        out["smoothing_length"] = "variable" if out["formulation"] == "summation" else "fixed"
+    elif out["smoothing_length"] == "variable" and out["formulation"] == "continuity":
+        raise ValueError(
+            "`smoothing_length='variable'` needs formulation='summation': the continuity "
+            "formulation evolves the depth with each particle's h fixed"
+        )
+    if out["pressure"] == "auto":
+        out["pressure"] = "difference" if layered else "symmetric"
+    if out["alpha_min"] is None:
+        out["alpha_min"] = 0.0
+    return out
+
+
+def core_options(resolved: Mapping[str, Any], gravity: float) -> dict:
+    """The options dict the compiled core takes: the core's options of ``resolved`` (see
+    :func:`resolve`) and the scene's gravity."""
+    out = {o.name: resolved[o.name] for o in OPTIONS if o.core}
+    out["gravity"] = gravity
+    return out
+
+
+def core_layout(scene) -> dict:
+    """What the core needs of ``scene`` besides the particles, as plain (JSON) data: the box,
+    each side's kind (a side with a layer is a wall at the layer's outer edge) and the
+    absorbing layers. Checkpoints store it, so a run resumes without the scene's functions."""
+    layered = scene.layers
+    first = next(iter(layered.values()), None)
+    return dict(
+        box_lo=list(scene.box_lo),
+        box_hi=list(scene.box_hi),
+        sides=[[s, "wall" if s in layered else scene.boundaries[s]] for s in scene.boundaries],
+        layers=scene.layer_specs() if layered else None,
+        corners=scene.corners,
+        lo=list(scene.lo),
+        hi=list(scene.hi),
+        split=None if first is None else first.split,
+        tangential=None if first is None else first.tangential,
+    )
+
+
+def core_arguments(layout: Mapping[str, Any], options: Mapping[str, Any], precision: str) -> dict:
+    """Keyword arguments of ``CoreSimulation(...)`` and ``CoreSimulation.restore(...)``
+    besides the particle state (``position``, ... or ``data``).
+
+    Parameters
+    ----------
+    layout : dict
+        :func:`core_layout` of the scene.
+    options : dict
+        :func:`core_options`.
+    precision : {"float64", "float32"}
+    """
+    absorbing = None
+    if layout["layers"] is not None:
+        absorbing = (layout["layers"], layout["corners"], list(layout["lo"]), list(layout["hi"]),
+                     layout["split"], layout["tangential"])
+    return dict(
+        lo=list(layout["box_lo"]),
+        hi=list(layout["box_hi"]),
+        sides=[tuple(s) for s in layout["sides"]],
+        precision=precision,
+        options=dict(options),
+        absorbing=absorbing,
+    )
