@@ -163,12 +163,7 @@ options = dict(kernel="cubic_spline", smoothing=1.5, viscosity="lax_friedrichs",
 sim = ss.Simulation(scene, threads=cfg["threads"], **options)
 
 def advance(steps):
-    # run() ends on a time; dt shrinks as the flow speeds up, so ask for half the remaining
-    # steps at a time (a dozen calls) to land on the step count.
-    target = sim.steps + steps
-    while sim.steps < target:
-        ahead = max(1, (target - sim.steps) // 2)
-        sim.run(until=sim.time + ahead * sim._sim.next_dt * 0.999, progress=False)
+    sim.run(steps=steps, progress=False)
 
 advance(cfg["warm"])
 s0, t0 = sim.steps, time.perf_counter()

@@ -53,12 +53,11 @@ else:
     options.update(formulation=formulation)
 options.update(cfg.get("options", {}))
 sim = ss.Simulation(scene, **options)
-dt = sim._sim.next_dt
-sim.run(until=sim.time + 2 * dt)          # warm-up: caches, thread pool, page faults
+sim.run(steps=2)                          # warm-up: caches, thread pool, page faults
 times = []
 for _ in range(cfg["repeat"]):
     s0, t0 = sim.steps, time.perf_counter()
-    sim.run(until=sim.time + cfg["steps"] * sim._sim.next_dt * 0.999)
+    sim.run(steps=cfg["steps"])
     times.append((time.perf_counter() - t0) / ((sim.steps - s0) * len(sim)))
 peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - base
 # Pairs per particle on the initial lattice within the support 2h, h = 1.3 dx.

@@ -68,7 +68,7 @@ def test_huge_sigma_stays_finite_and_positive(sigma, profile, order, dim):
     scene = ss.Scene(lo=(0.0,) * dim, hi=(4.0,) * dim, dx=0.1, depth=1.0,
                      eta=gaussian((2.0,) * dim, 0.5, 0.1), boundaries={s: layer for s in sides})
     sim = ss.Simulation(scene)
-    dt0 = sim._sim.next_dt
+    dt0 = sim.next_dt
     sim.run(until=2.0)
     p = sim.particles()
     assert np.all(np.isfinite(p["depth"])) and np.all(p["depth"] > 0)

@@ -181,7 +181,7 @@ def test_engine_memory_per_particle():
     per_particle = {}
     for rollback in (True, False):
         sim = ss.Simulation(scene, rollback=rollback)
-        sim.run(until=3 * sim._sim.next_dt)
+        sim.run(until=3 * sim.next_dt)
         per_particle[rollback] = sim.memory_bytes / len(sim)
     assert per_particle[False] <= 250
     assert per_particle[True] - per_particle[False] >= 96

@@ -21,11 +21,10 @@ def test_a_million_steps():
                      boundaries={"x-": "periodic", "x+": "periodic"})
     sim = ss.Simulation(scene, threads=1)
     volume = sim.diagnostics()["volume"]
-    # Warm up allocations, then measure memory over the remaining steps (the core stops after a
-    # number of steps without changing them).
-    sim._sim.advance(1e12, None, 100_000)
+    # Warm up allocations, then measure memory over the remaining steps.
+    sim.run(steps=100_000)
     before = resident_bytes()
-    sim._sim.advance(1e12, None, 900_000)
+    sim.run(steps=900_000)
     after = resident_bytes()
     assert sim.steps >= 1_000_000
     p = sim.particles()
