@@ -13,6 +13,7 @@ import numpy as np
 from .layers import AbsorbingLayer
 from .reflection import infinity_scene
 from .scene import Scene
+from .shapes import shape
 from .simulation import Simulation
 
 __all__ = ["PaperPulse", "paper_pulse_1d"]
@@ -93,9 +94,9 @@ def paper_pulse_1d(
     layer = AbsorbingLayer(2 * width) if layer is None else layer
     center = 0.75 * length
 
-    def eta(p):
-        return amplitude * np.exp(-(((p[:, 0] - center) / width) ** 2))
-
+    # A shape, not a function, so that the scene can be written to TOML (the run file's
+    # `scene` attribute): amplitude exp(-((x - center) / width)^2).
+    eta = shape("gaussian", center=[center], width=width, amplitude=amplitude)
     common = dict(lo=(0.0,), hi=(length,), dx=dx, depth=depth, eta=eta)
     until = frame_interval * frames
     layered = Scene(**common, boundaries={"x-": layer, "x+": layer})
