@@ -84,7 +84,8 @@ def test_stoker_dam_break():
 
 def test_stoker_exact_solution_is_consistent():
     h_star, u_star = ss.analysis.stoker_star_state(10.0, 5.0)
-    # Reference values for Vacondio's 10 m | 5 m case (physics spec section 3.3).
+    # Reference values for the 10 m | 5 m dam break of Vacondio et al. (2012), from Stoker's
+    # solution: h* = 7.2692 m, u* = 2.920 m/s.
     assert abs(h_star - 7.2692) < 1e-3 and abs(u_star - 2.920) < 1e-3
 
 

@@ -121,7 +121,8 @@ def test_continuum_law_holds_for_weak_layers():
 
 @pytest.mark.parametrize("damp", ["velocity", "depth"])
 def test_one_sided_damping_reflects(damp):
-    """Physics spec 1.3: damping only one field is not matched and reflects tens of percent."""
+    """Damping only one field is not matched (the sink couples the characteristic variables
+    v +- (g/c) eta) and reflects tens of percent; docs/absorbing-layers.md measures 73-74 %."""
     layer = ss.AbsorbingLayer(width=3.0, damp=damp)
     r = ss.reflection(pulse_scene(layer), until=25.0, every=0.2)
     assert r.amplitude >= 0.2

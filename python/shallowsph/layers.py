@@ -126,7 +126,8 @@ class AbsorbingLayer:
 
     def continuum_reflection(self, gravity: float = 9.81, depth_out: float = 1.0) -> float:
         """R = exp(-2/c int_0^L sigma dxi): reflection of the continuum layer with a wall behind
-        it, for a normally incident linear wave (physics spec section 1.3). 0 for the
+        it, for a normally incident linear wave: the wave decays as exp(-1/c int sigma) each way
+        (docs/absorbing-layers.md, "Profile and sigma_max"). 0 for the
         hyperbolas, whose integral diverges."""
         if self.profile in ("hyperbolic", "shifted_hyperbolic"):
             return 0.0
