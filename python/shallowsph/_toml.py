@@ -16,7 +16,7 @@ from typing import Mapping, Optional
 
 import numpy as np
 
-from ._checks import is_number, number
+from ._checks import is_number
 from .errors import SceneFileError
 from .layers import BOUNDARY_KINDS, SIDES, AbsorbingLayer
 from .options import NAMES, NONE_STRING, DEFAULTS

@@ -24,18 +24,12 @@ from __future__ import annotations
 
 import os
 
+from . import _datasets
 from ._datasets import (Recorder, gauges_dataset, paper_pulse_dataset, require_xarray,
                         scene_attributes, write_netcdf)
 from .scenefile import SceneFile, loads
 
-__all__ = [
-    "Recorder",
-    "gauges_dataset",
-    "paper_pulse_dataset",
-    "write_netcdf",
-    "scene_attributes",
-    "scene_file",
-]
+__all__ = [*(name for name in _datasets.__all__ if name != "require_xarray"), "scene_file"]
 
 
 def scene_file(ds) -> SceneFile:

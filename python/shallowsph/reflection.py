@@ -9,7 +9,7 @@ from typing import Optional, Sequence
 import numpy as np
 
 from .layers import AbsorbingLayer
-from .scene import SIDES, Scene
+from .scene import Scene
 from .simulation import Simulation
 
 __all__ = ["reflection", "infinity_scene", "Reflection"]

@@ -42,7 +42,7 @@ import dataclasses
 import pathlib
 from typing import Any, Optional
 
-from . import _toml
+from . import _toml, shapes
 from ._toml import dumps, scene_table, simulation_table
 from .errors import SceneFileError
 from .gauges import Gauges
@@ -51,20 +51,11 @@ from .shapes import (SHAPES, Box, Cosine, DamBreak, Gaussian, Linear, Pulses, Se
                      Uniform, shape)
 from .simulation import Simulation
 
+# The shapes of shallowsph.shapes stay importable from here, where they used to live.
 __all__ = [
     "SceneFileError",
     "SceneFile",
-    "Shape",
-    "Uniform",
-    "Gaussian",
-    "Sech2",
-    "DamBreak",
-    "Box",
-    "Linear",
-    "Cosine",
-    "Pulses",
-    "SHAPES",
-    "shape",
+    *(name for name in shapes.__all__ if name != "from_table"),
     "load",
     "loads",
     "scene_from_toml",
