@@ -68,6 +68,10 @@ pub enum Formulation {
     /// state variable an absorbing layer's sink can act on. Volume is conserved exactly, and
     /// momentum too with [`PressureForm::Symmetric`].
     Continuity(PressureForm),
+    /// Depth evolved by the continuity equation with Riemann-solver fluxes between particle
+    /// pairs (MUSCL depth reconstruction, limited compression dissipation, kernel-corrected
+    /// gradients); see [`crate::scheme::Riemann`].
+    Riemann(PressureForm),
 }
 
 /// Artificial viscosity form.
@@ -178,7 +182,10 @@ impl<R: Real> Config<R> {
                 other => return Err(o.bad("smoothing_length", ["variable", "fixed"], other)),
             }),
             "continuity" => Formulation::Continuity(pressure),
-            other => return Err(o.bad("formulation", ["summation", "continuity"], other)),
+            "riemann" => Formulation::Riemann(pressure),
+            other => {
+                return Err(o.bad("formulation", ["summation", "continuity", "riemann"], other))
+            }
         };
         let switch = match o.optional_text("switch")? {
             None => None,

@@ -35,6 +35,10 @@ pub struct Engine<R: Real, const D: usize> {
     /// Each particle's grad-h factor (summation) or first moment M1 (continuity), in particle
     /// order, on its way to the cloud.
     pub omega: Vec<R>,
+    /// Kernel corrections B_i (schemes that correct gradients; empty otherwise).
+    pub correction: Vec<crate::equations::riemann::Matrix<R, D>>,
+    /// Corrected depth gradients (schemes that reconstruct; empty otherwise).
+    pub grad_depth: Vec<Vector<R, D>>,
     /// Grid, wall images and the sorted cloud.
     pub nb: Neighbours<R, D>,
     /// Absorbing layers and their water budget (absent: no cost).
@@ -52,6 +56,8 @@ impl<R: Real, const D: usize> Engine<R, D> {
         self.state.memory_bytes()
             + heap_bytes(&self.v_eval)
             + heap_bytes(&self.omega)
+            + heap_bytes(&self.correction)
+            + heap_bytes(&self.grad_depth)
             + self.nb.memory_bytes()
             + self.absorber.as_ref().map_or(0, |a| heap_bytes(&a.inside))
     }

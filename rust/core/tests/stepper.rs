@@ -62,6 +62,8 @@ fn config(formulation: Formulation, threads: usize) -> Config<f64> {
 const SUMMATION: Formulation = Formulation::Summation(SmoothingLength::Variable);
 const CONTINUITY: Formulation = Formulation::Continuity(PressureForm::Difference);
 const CONSERVATIVE: Formulation = Formulation::Continuity(PressureForm::Symmetric);
+const RIEMANN: Formulation = Formulation::Riemann(PressureForm::Symmetric);
+const RIEMANN_CONSISTENT: Formulation = Formulation::Riemann(PressureForm::Difference);
 
 fn run<const D: usize>(
     initial: InitialState<f64, D>,
@@ -93,7 +95,7 @@ fn assert_same<const D: usize>(a: &Simulation<f64, D>, b: &Simulation<f64, D>) {
 fn volume_is_conserved_exactly() {
     // Particles carry their water volumes: without layers the total is the same sum of the
     // same numbers at every step, in 1D and 2D, for both formulations.
-    for formulation in [SUMMATION, CONTINUITY] {
+    for formulation in [SUMMATION, CONTINUITY, RIEMANN, RIEMANN_CONSISTENT] {
         let sim = run(
             lattice::<1>(20.0, 0.1, hump(20.0, 0.05), still),
             domain(20.0, Side::Wall),
@@ -133,7 +135,7 @@ fn momentum_is_conserved_on_periodic_domains() {
     // Pairwise antisymmetric forces: on a periodic box the total momentum changes only by
     // round-off, a few ulps of the largest pair force summed over every particle and step.
     let flow = |x: &Vector<f64, 2>| Vector::<f64, 2>::new(0.1 + 0.02 * x[1].sin(), 0.05);
-    for formulation in [SUMMATION, CONSERVATIVE] {
+    for formulation in [SUMMATION, CONSERVATIVE, RIEMANN] {
         let initial = lattice::<2>(6.0, 0.2, hump(6.0, 0.05), flow);
         let mut sim =
             Simulation::new(domain(6.0, Side::Periodic), initial, config(formulation, 2)).unwrap();
@@ -173,7 +175,7 @@ fn momentum_is_conserved_on_periodic_domains() {
 
 #[test]
 fn results_are_bitwise_the_same_for_any_thread_count() {
-    for formulation in [SUMMATION, CONTINUITY] {
+    for formulation in [SUMMATION, CONTINUITY, RIEMANN_CONSISTENT] {
         let one = run(
             lattice::<2>(6.0, 0.2, hump(6.0, 0.05), still),
             domain(6.0, Side::Wall),

@@ -5,13 +5,13 @@ use pyo3::prelude::*;
 use shallowsph_core::Error;
 
 pyo3::create_exception!(
-    _core,
+    shallowsph._core,
     ShallowSphError,
     PyException,
     "Base class of every exception shallowsph raises of its own."
 );
 pyo3::create_exception!(
-    _core,
+    shallowsph._core,
     SimulationDiverged,
     ShallowSphError,
     "The state became non-finite or a depth non-positive during a run."

@@ -314,7 +314,16 @@ impl CoreSimulation {
         seconds: Option<f64>,
         steps: Option<u64>,
     ) -> PyResult<bool> {
-        let limit = seconds.map(|s| Instant::now() + Duration::from_secs_f64(s.max(0.0)));
+        let limit = match seconds {
+            Some(s) if s.is_nan() => {
+                return Err(PyValueError::new_err("`seconds` must be a number, got nan"))
+            }
+            // A limit beyond what a clock can hold (inf) is no limit.
+            Some(s) => Duration::try_from_secs_f64(s.max(0.0))
+                .ok()
+                .and_then(|d| Instant::now().checked_add(d)),
+            None => None,
+        };
         let start_steps = dispatch!(&self.inner, sim, sim.steps());
         loop {
             let chunk_end = Instant::now() + CHUNK;

@@ -1,8 +1,8 @@
 //! The continuity equation of the evolved-depth formulation: dA/dt = -A div v.
 
-use crate::kernels::{inverse_mean_h, Kernel};
+use crate::kernels::inverse_mean_h;
 use crate::math::{Real, Vector};
-use crate::neighbours::{CellGrid, Cloud};
+use crate::neighbours::Sums;
 
 /// The continuity equation of the evolved-depth formulation (the Lagrangian continuity equation dA/dt = -A div v written
 /// as an SPH gradient sum), with a
@@ -24,12 +24,12 @@ pub struct DepthRate<R: Real, const D: usize> {
 }
 
 /// [`DepthRate`] of the cloud entry `k`.
-pub fn continuity_rate<R: Real, const D: usize>(
-    k: usize,
-    cloud: &Cloud<R, D>,
-    grid: &CellGrid<R, D>,
-    kernel: &Kernel<R, D>,
-) -> DepthRate<R, D> {
+pub fn continuity_rate<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> DepthRate<R, D> {
+    let Sums {
+        cloud,
+        grid,
+        kernel,
+    } = sums;
     let (xi, vi, hi, ai) = (cloud.x[k], cloud.v[k], cloud.h[k], cloud.depth[k]);
     let inv_hi = R::one() / hi;
     let mut vdotgrad = Vector::<R, D>::zeros();

@@ -6,9 +6,9 @@
 //! The pair is solved by Newton-Raphson on f(h) = m_i (eta/h)^D - sum_j m_j W(r_ij, h), and
 //! Omega_i = 1 + h_i/(D A_i) sum_j m_j dW/dh is the grad-h factor of the force and continuity.
 
-use crate::kernels::{Kernel, SUPPORT};
+use crate::kernels::SUPPORT;
 use crate::math::{pow_dim, Real};
-use crate::neighbours::{CellGrid, Cloud};
+use crate::neighbours::Sums;
 
 /// The solution of the depth-smoothing length pair for one particle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,14 +34,17 @@ const MAX_ITERATIONS: usize = 50;
 #[allow(clippy::too_many_arguments)]
 pub fn solve<R: Real, const D: usize>(
     k: usize,
-    cloud: &Cloud<R, D>,
-    grid: &CellGrid<R, D>,
-    kernel: &Kernel<R, D>,
+    sums: Sums<'_, R, D>,
     eta: R,
     h_guess: R,
     h_max: R,
     tolerance: R,
 ) -> DepthSolution<R> {
+    let Sums {
+        cloud,
+        grid,
+        kernel,
+    } = sums;
     let xi = cloud.x[k];
     let mi = cloud.mass[k];
     let dim = R::of(D as f64);
@@ -96,12 +99,12 @@ pub fn solve<R: Real, const D: usize>(
 
 /// The depth of the cloud entry `k` by kernel summation at its own, fixed smoothing length:
 /// A_i = sum_j m_j W(r_ij, h_i).
-pub fn sum_fixed<R: Real, const D: usize>(
-    k: usize,
-    cloud: &Cloud<R, D>,
-    grid: &CellGrid<R, D>,
-    kernel: &Kernel<R, D>,
-) -> R {
+pub fn sum_fixed<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> R {
+    let Sums {
+        cloud,
+        grid,
+        kernel,
+    } = sums;
     let h = cloud.h[k];
     let inv_h = R::one() / h;
     let mut sum = R::zero();

@@ -7,10 +7,12 @@
 //! - [`continuity`]: the evolved depth's rate dA/dt = -A div v.
 //! - [`pressure`]: the pressure gradient in the forms the [`crate::config::Formulation`]s
 //!   need, with the artificial viscosity.
+//! - [`riemann`]: the Riemann-solver pair terms (depth flux, pressure) and corrected gradients.
 //! - [`viscosity`]: artificial viscosity, Monaghan (1992) or Lax-Friedrichs (Ata & Soulaimani
 //!   2005), with the Morris & Monaghan (1997) switch.
 
 pub mod continuity;
 pub mod depth;
 pub mod pressure;
+pub mod riemann;
 pub mod viscosity;

@@ -5,9 +5,9 @@
 //! the SPH density, P/A^2 = g/2 is constant, which makes every form below short.
 
 use super::viscosity::Viscosity;
-use crate::kernels::{inverse_mean_h, Kernel, SUPPORT};
+use crate::kernels::{inverse_mean_h, SUPPORT};
 use crate::math::{Real, Vector};
-use crate::neighbours::{CellGrid, Cloud};
+use crate::neighbours::Sums;
 
 /// Time derivatives of one particle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -26,12 +26,15 @@ pub struct Rates<R: Real, const D: usize> {
 /// Pairwise antisymmetric: momentum is conserved to round-off; energy in continuous time.
 pub fn summation<R: Real, const D: usize, V: Viscosity<R>>(
     k: usize,
-    cloud: &Cloud<R, D>,
-    grid: &CellGrid<R, D>,
-    kernel: &Kernel<R, D>,
+    sums: Sums<'_, R, D>,
     gravity: R,
     viscosity: V,
 ) -> Rates<R, D> {
+    let Sums {
+        cloud,
+        grid,
+        kernel,
+    } = sums;
     let half = R::of(0.5);
     let half_g = half * gravity;
     let (xi, vi, hi) = (cloud.x[k], cloud.v[k], cloud.h[k]);
@@ -78,13 +81,16 @@ pub fn summation<R: Real, const D: usize, V: Viscosity<R>>(
 #[allow(clippy::too_many_arguments)]
 pub fn summation_fixed<R: Real, const D: usize, V: Viscosity<R>>(
     k: usize,
-    cloud: &Cloud<R, D>,
-    grid: &CellGrid<R, D>,
-    kernel: &Kernel<R, D>,
+    sums: Sums<'_, R, D>,
     gravity: R,
     viscosity: V,
     form: PressureForm,
 ) -> Rates<R, D> {
+    let Sums {
+        cloud,
+        grid,
+        kernel,
+    } = sums;
     let half = R::of(0.5);
     let (xi, vi, hi) = (cloud.x[k], cloud.v[k], cloud.h[k]);
     let ai = cloud.depth[k];
@@ -138,13 +144,16 @@ pub enum PressureForm {
 /// each particle's first moment M1 from [`continuity_rate`].
 pub fn continuity_force<R: Real, const D: usize, V: Viscosity<R>>(
     k: usize,
-    cloud: &Cloud<R, D>,
-    grid: &CellGrid<R, D>,
-    kernel: &Kernel<R, D>,
+    sums: Sums<'_, R, D>,
     gravity: R,
     viscosity: V,
     form: PressureForm,
 ) -> Vector<R, D> {
+    let Sums {
+        cloud,
+        grid,
+        kernel,
+    } = sums;
     let half = R::of(0.5);
     let (xi, vi, hi) = (cloud.x[k], cloud.v[k], cloud.h[k]);
     let ai = cloud.depth[k];

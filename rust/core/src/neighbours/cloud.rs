@@ -7,6 +7,7 @@ use super::CellGrid;
 use crate::boundary::{mirrored, Domain, Ghosts, Side};
 use crate::equations::viscosity::Viscosity;
 use crate::error::{Error, Result};
+use crate::kernels::Kernel;
 use crate::math::{heap_bytes, Real, Vector};
 use crate::particles::State;
 
@@ -29,6 +30,8 @@ pub struct Cloud<R: Real, const D: usize> {
     pub alpha: Vec<R>,
     /// Wave speed c = sqrt(g A) [m/s].
     pub sound: Vec<R>,
+    /// Corrected depth gradient (schemes that reconstruct the depth; empty otherwise).
+    pub grad: Vec<Vector<R, D>>,
     /// Index of the real particle this entry is (or mirrors).
     pub source: Vec<u32>,
     /// Zero for a real particle; otherwise the ghost's mirror axes (see `boundary::Ghosts`).
@@ -79,6 +82,7 @@ impl<R: Real, const D: usize> Cloud<R, D> {
             + heap_bytes(&self.omega)
             + heap_bytes(&self.alpha)
             + heap_bytes(&self.sound)
+            + heap_bytes(&self.grad)
             + heap_bytes(&self.source)
             + heap_bytes(&self.flip)
     }
@@ -93,8 +97,31 @@ impl<R: Real, const D: usize> Cloud<R, D> {
         self.omega.clear();
         self.alpha.clear();
         self.sound.clear();
+        self.grad.clear();
         self.source.clear();
         self.flip.clear();
+    }
+}
+
+/// What a pair sum reads: the sorted cloud, its grid and the kernel.
+#[derive(Clone, Copy, Debug)]
+pub struct Sums<'a, R: Real, const D: usize> {
+    /// Particles and images in grid order.
+    pub cloud: &'a Cloud<R, D>,
+    /// The grid the cloud is sorted on.
+    pub grid: &'a CellGrid<R, D>,
+    /// The smoothing kernel.
+    pub kernel: &'a Kernel<R, D>,
+}
+
+impl<'a, R: Real, const D: usize> Sums<'a, R, D> {
+    /// The sums over `nb`'s cloud with `kernel`.
+    pub fn of(nb: &'a Neighbours<R, D>, kernel: &'a Kernel<R, D>) -> Self {
+        Self {
+            cloud: &nb.cloud,
+            grid: &nb.grid,
+            kernel,
+        }
     }
 }
 

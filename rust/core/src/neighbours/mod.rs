@@ -4,5 +4,5 @@
 pub mod cloud;
 pub mod grid;
 
-pub use cloud::{Cloud, Neighbours};
+pub use cloud::{Cloud, Neighbours, Sums};
 pub use grid::CellGrid;

@@ -12,6 +12,7 @@ use crate::equations::viscosity::with_viscosity;
 use crate::error::Result;
 use crate::kernels::SUPPORT;
 use crate::math::{par_copy, Real};
+use crate::neighbours::Sums;
 
 /// Depth by the continuity equation, pressure gradient in the form `form`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -62,7 +63,7 @@ impl Continuity {
         let radius = R::of(SUPPORT) * e.state.h_max();
         let at = e.at();
         e.nb.build(&e.domain, &e.state, &e.v_eval, radius, at)?;
-        let (cloud, grid, kernel) = (&e.nb.cloud, &e.nb.grid, &e.kernel);
+        let sums = Sums::of(&e.nb, &e.kernel);
         // The rates read only the cloud, so each particle's state takes its own as it comes.
         let (advance, dt) = (step.is_some(), step.unwrap_or(R::zero()));
         let st = &mut e.state;
@@ -72,7 +73,7 @@ impl Continuity {
             .zip(st.ddepth.par_iter_mut())
             .zip(st.depth.par_iter_mut())
             .zip(e.omega.par_iter_mut().zip(e.nb.slot.par_iter()));
-        let rate = |k: u32| continuity::continuity_rate(k as usize, cloud, grid, kernel);
+        let rate = |k: u32| continuity::continuity_rate(k as usize, sums);
         if st.depth_parts.is_empty() {
             rates.for_each(|(((div_v, ddepth), depth), (omega, &k))| {
                 let r = rate(k);
@@ -93,30 +94,7 @@ impl Continuity {
                 },
             );
         }
-        if step.is_some() {
-            let half = R::of(0.5) * dt;
-            if let Some(a) = &mut e.absorber {
-                a.absorb_depth(&mut e.state, half);
-                a.absorb_velocity(&mut e.state, half);
-            }
-            e.predict_velocity(half);
-        }
-        // Pass 2 sees the new depths, masses and velocities, and each particle's moment M1.
-        let (st, v_eval, moment) = (&e.state, &e.v_eval, &e.omega);
-        let c = &mut e.nb.cloud;
-        c.depth
-            .par_iter_mut()
-            .zip(c.mass.par_iter_mut())
-            .zip(c.omega.par_iter_mut())
-            .zip(c.v.par_iter_mut())
-            .zip(c.source.par_iter().zip(c.flip.par_iter()))
-            .for_each(|((((depth, mass), omega), v), (&i, &flip))| {
-                let i = i as usize;
-                *depth = st.depth[i];
-                *mass = st.mass[i];
-                *omega = moment[i];
-                *v = mirrored(&v_eval[i], flip);
-            });
+        refresh_after_depth_drift(e, step);
         self.forces(e);
         Ok(())
     }
@@ -124,7 +102,7 @@ impl Continuity {
     /// Accelerations of every particle, then the next dt.
     fn forces<R: Real, const D: usize>(&self, e: &mut Engine<R, D>) {
         e.set_sound_speeds();
-        let (cloud, grid, kernel) = (&e.nb.cloud, &e.nb.grid, &e.kernel);
+        let sums = Sums::of(&e.nb, &e.kernel);
         let (g, form) = (e.config.gravity, self.form);
         with_viscosity!(e.config.viscosity, viscosity => e
         .state
@@ -132,8 +110,41 @@ impl Continuity {
         .par_iter_mut()
         .zip(e.nb.slot.par_iter())
         .for_each(|(a, &k)| {
-            *a = pressure::continuity_force(k as usize, cloud, grid, kernel, g, viscosity, form);
+            *a = pressure::continuity_force(k as usize, sums, g, viscosity, form);
         }));
         e.set_next_dt();
     }
+}
+
+/// After an evolved depth's drift over `step` (None at t = 0): the second half of the layers'
+/// depth sink and the first of the velocity's, the predicted velocity, and the cloud's depths,
+/// volumes, velocities and moments brought up to date for the force pass.
+pub(super) fn refresh_after_depth_drift<R: Real, const D: usize>(
+    e: &mut Engine<R, D>,
+    step: Option<R>,
+) {
+    if let Some(dt) = step {
+        let half = R::of(0.5) * dt;
+        if let Some(a) = &mut e.absorber {
+            a.absorb_depth(&mut e.state, half);
+            a.absorb_velocity(&mut e.state, half);
+        }
+        e.predict_velocity(half);
+    }
+    // The force pass sees the new depths, masses and velocities, and each particle's moment M1.
+    let (st, v_eval, moment) = (&e.state, &e.v_eval, &e.omega);
+    let c = &mut e.nb.cloud;
+    c.depth
+        .par_iter_mut()
+        .zip(c.mass.par_iter_mut())
+        .zip(c.omega.par_iter_mut())
+        .zip(c.v.par_iter_mut())
+        .zip(c.source.par_iter().zip(c.flip.par_iter()))
+        .for_each(|((((depth, mass), omega), v), (&i, &flip))| {
+            let i = i as usize;
+            *depth = st.depth[i];
+            *mass = st.mass[i];
+            *omega = moment[i];
+            *v = mirrored(&v_eval[i], flip);
+        });
 }

@@ -6,9 +6,11 @@
 //! and of [`crate::config::Formulation`] that selects it.
 
 pub mod continuity;
+pub mod riemann;
 pub mod summation;
 
 pub use continuity::Continuity;
+pub use riemann::Riemann;
 pub use summation::Summation;
 
 use crate::config::Formulation;
@@ -41,6 +43,8 @@ pub enum AnyScheme {
     Summation(Summation),
     /// Depth by the continuity equation.
     Continuity(Continuity),
+    /// Depth by the continuity equation with Riemann-solver fluxes.
+    Riemann(Riemann),
 }
 
 impl AnyScheme {
@@ -49,6 +53,7 @@ impl AnyScheme {
         match formulation {
             Formulation::Summation(h) => Self::Summation(Summation { h }),
             Formulation::Continuity(form) => Self::Continuity(Continuity { form }),
+            Formulation::Riemann(form) => Self::Riemann(Riemann { form }),
         }
     }
 }
@@ -58,6 +63,7 @@ macro_rules! each {
         match $self {
             AnyScheme::Summation($s) => $body,
             AnyScheme::Continuity($s) => $body,
+            AnyScheme::Riemann($s) => $body,
         }
     };
 }

@@ -12,6 +12,7 @@ use crate::equations::{depth, pressure};
 use crate::error::{Error, Result};
 use crate::kernels::SUPPORT;
 use crate::math::Real;
+use crate::neighbours::Sums;
 
 /// How far the mass calibration may scale a particle's water volume, either way.
 const MASS_CALIBRATION_LIMIT: f64 = 1.1;
@@ -156,8 +157,8 @@ impl Summation {
             sum_fixed_depths(e);
             return Ok(true);
         }
-        let (cloud, grid, kernel) = (&e.nb.cloud, &e.nb.grid, &e.kernel);
-        let h_max = grid.radius() / R::of(SUPPORT);
+        let sums = Sums::of(&e.nb, &e.kernel);
+        let h_max = sums.grid.radius() / R::of(SUPPORT);
         let eta = e.config.smoothing;
         // Newton reads only the cloud, so the state can take the solutions as they come.
         let st = &mut e.state;
@@ -172,10 +173,10 @@ impl Summation {
             .map(|(i, (((depth, h), omega), (&k, &div_v)))| {
                 let k = k as usize;
                 let guess = match predict {
-                    Some(dt) => cloud.h[k] * (R::one() + dt * div_v / R::of(D as f64)),
-                    None => cloud.h[k],
+                    Some(dt) => sums.cloud.h[k] * (R::one() + dt * div_v / R::of(D as f64)),
+                    None => sums.cloud.h[k],
                 };
-                let s = depth::solve(k, cloud, grid, kernel, eta, guess, h_max, tolerance);
+                let s = depth::solve(k, sums, eta, guess, h_max, tolerance);
                 (*depth, *h, *omega) = (s.depth, s.h, s.omega);
                 // Far from any root, not merely short of the tolerance (nor of the grid).
                 let unsolved = s.within_grid && s.residual > R::of(UNSOLVED_RESIDUAL);
@@ -204,7 +205,7 @@ impl Summation {
     /// Accelerations, depth rates and div v of every particle, then the next dt.
     fn forces<R: Real, const D: usize>(&self, e: &mut Engine<R, D>) {
         e.set_sound_speeds();
-        let (cloud, grid, kernel) = (&e.nb.cloud, &e.nb.grid, &e.kernel);
+        let sums = Sums::of(&e.nb, &e.kernel);
         let g = e.config.gravity;
         let st = &mut e.state;
         let h = self.h;
@@ -218,10 +219,10 @@ impl Summation {
             let k = k as usize;
             let r = match h {
                 SmoothingLength::Variable => {
-                    pressure::summation(k, cloud, grid, kernel, g, viscosity)
+                    pressure::summation(k, sums, g, viscosity)
                 }
                 SmoothingLength::Fixed(form) => {
-                    pressure::summation_fixed(k, cloud, grid, kernel, g, viscosity, form)
+                    pressure::summation_fixed(k, sums, g, viscosity, form)
                 }
             };
             *a = r.accel;
@@ -234,12 +235,12 @@ impl Summation {
 
 /// The summation depth of every particle at its fixed h, into the state and the cloud.
 fn sum_fixed_depths<R: Real, const D: usize>(e: &mut Engine<R, D>) {
-    let (cloud, grid, kernel) = (&e.nb.cloud, &e.nb.grid, &e.kernel);
+    let sums = Sums::of(&e.nb, &e.kernel);
     e.state
         .depth
         .par_iter_mut()
         .zip(e.nb.slot.par_iter())
-        .for_each(|(depth, &k)| *depth = depth::sum_fixed(k as usize, cloud, grid, kernel));
+        .for_each(|(depth, &k)| *depth = depth::sum_fixed(k as usize, sums));
     e.nb.refresh(&e.state.depth, None, None);
 }
 
