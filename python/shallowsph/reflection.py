@@ -8,6 +8,7 @@ from typing import Optional, Sequence
 
 import numpy as np
 
+from ._checks import number
 from .layers import AbsorbingLayer
 from .scene import Scene
 from .simulation import Simulation
@@ -139,12 +140,8 @@ def reflection(
     """
     if not scene.layers:
         raise ValueError("`scene` has no AbsorbingLayer; give one in `boundaries`")
-    until = float(until)
-    if not until > 0:
-        raise ValueError(f"`until` must be > 0, got {until}")
-    every = until / 200 if every is None else float(every)
-    if not every > 0:
-        raise ValueError(f"`every` must be > 0, got {every}")
+    until = number("until", until, low=0.0, low_open=True)
+    every = until / 200 if every is None else number("every", every, low=0.0, low_open=True)
     window = (0.0, until) if window is None else (float(window[0]), float(window[1]))
     reference_scene = infinity_scene(scene, until)
     layered = Simulation(scene, **options)
