@@ -17,41 +17,14 @@ class ShallowSphError(Exception):
 class SimulationDiverged(ShallowSphError):
     """The state became non-finite or a depth non-positive during a run."""
 
-class _Options(TypedDict):
-    kernel: str
-    smoothing: float
-    cfl: float
-    gravity: float
-    formulation: str
-    smoothing_length: str
-    pressure: str
-    viscosity: str
-    alpha: float
-    switch: Optional[str]
-    alpha_min: float
-    alpha_max: float
-    switch_decay: float
-    threads: Optional[int]
-    rollback: bool
-
-class _LayerSpec(TypedDict):
-    axis: int
-    high: bool
-    inner: float
-    width: float
-    profile: str
-    order: float
-    sigma_max: float
-    c: float
-    depth_out: float
-    velocity_out: list[float]
-    damp: str
-
-# (layer specs, corner rule "sum" | "max", physical lo, physical hi, split form,
-#  tangential share of the split form)
-_Absorbing = Optional[
-    tuple[Sequence[_LayerSpec], str, Sequence[float], Sequence[float], bool, float]
-]
+# The option and layer tables are declared once per language: python/shallowsph/options.py
+# (OPTIONS, core_options, core_arguments) and Scene.layer_specs (scene.py) write them;
+# rust/core/src/config.rs (Config::from_options, Layer::from_options, Layers::from_options)
+# reads them, and its errors name the key.
+_Options = dict[str, Any]
+# {"layers": [layer spec tables], "corners": "sum" | "max", "lo": [...], "hi": [...],
+#  "split": bool, "tangential": float}, or None without layers.
+_Absorbing = Optional[dict[str, Any]]
 
 class _Particles(TypedDict):
     position: npt.NDArray[np.floating]  # (N, dim) [m]
@@ -101,9 +74,13 @@ class CoreSimulation:
         """Resumes a run from a :meth:`checkpoint` dict."""
     def checkpoint(self) -> dict[str, Any]:
         """The full state to resume from (arrays in the simulation's precision)."""
-    def advance(self, until: float) -> None:
+    def advance(
+        self, until: float, seconds: Optional[float] = None, steps: Optional[int] = None
+    ) -> bool:
         """Advances to exactly ``until`` [s], with the GIL released; checks for Ctrl-C
-        (KeyboardInterrupt) about every 0.1 s. Raises SimulationDiverged."""
+        (KeyboardInterrupt) about every 0.1 s. With ``seconds`` (wall time) or ``steps``,
+        stops early at a step boundary without changing the steps; returns whether ``until``
+        was reached. Raises SimulationDiverged."""
     @property
     def time(self) -> float:
         """Simulated time [s]."""

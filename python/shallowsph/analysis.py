@@ -7,7 +7,9 @@ from typing import Callable
 
 import numpy as np
 
-__all__ = ["dalembert", "stoker", "stoker_star_state"]
+from ._radial import radial_shallow_water
+
+__all__ = ["dalembert", "stoker", "stoker_star_state", "radial_shallow_water"]
 
 
 def dalembert(

@@ -67,7 +67,7 @@ OPTIONS = (
     Option("smoothing", 1.3, "number", low=0.8, high=4.0),
     Option("threads", None, "int", low=1, optional=True),
     Option("cfl", 0.3, "number", low=0.0, high=1.0, low_open=True),
-    Option("formulation", "auto", choices=("auto", "summation", "continuity")),
+    Option("formulation", "auto", choices=("auto", "summation", "continuity", "riemann")),
     Option("smoothing_length", "auto", choices=("auto", "variable", "fixed")),
     Option("pressure", "auto", choices=("auto", "symmetric", "difference")),
     Option("viscosity", "monaghan", choices=("monaghan", "lax_friedrichs", "none")),
@@ -76,6 +76,7 @@ OPTIONS = (
     Option("alpha_min", None, "number", low=0.0, optional=True),
     Option("alpha_max", 1.0, "number", low=0.0),
     Option("switch_decay", 0.2, "number", low=0.0, low_open=True),
+    Option("reconstruct", False, "bool"),
     Option("precision", "float64", choices=("float64", "float32"), core=False),
     Option("preset", None, choices=(None, *PRESETS), core=False),
     Option("rollback", True, "bool"),
@@ -126,10 +127,10 @@ def resolve(given: Mapping[str, Any], *, layered: bool) -> dict:
         out["formulation"] = "continuity" if layered else "summation"
     if out["smoothing_length"] == "auto":
         out["smoothing_length"] = "variable" if out["formulation"] == "summation" else "fixed"
-    elif out["smoothing_length"] == "variable" and out["formulation"] == "continuity":
+    elif out["smoothing_length"] == "variable" and out["formulation"] != "summation":
         raise ValueError(
-            "`smoothing_length='variable'` needs formulation='summation': the continuity "
-            "formulation evolves the depth with each particle's h fixed"
+            "`smoothing_length='variable'` needs formulation='summation': the "
+            f"{out['formulation']} formulation evolves the depth with each particle's h fixed"
         )
     if out["pressure"] == "auto":
         out["pressure"] = "difference" if layered else "symmetric"
@@ -179,8 +180,9 @@ def core_arguments(layout: Mapping[str, Any], options: Mapping[str, Any], precis
     """
     absorbing = None
     if layout["layers"] is not None:
-        absorbing = (layout["layers"], layout["corners"], list(layout["lo"]), list(layout["hi"]),
-                     layout["split"], layout["tangential"])
+        absorbing = dict(layers=layout["layers"], corners=layout["corners"],
+                         lo=list(layout["lo"]), hi=list(layout["hi"]), split=layout["split"],
+                         tangential=layout["tangential"])
     return dict(
         lo=list(layout["box_lo"]),
         hi=list(layout["box_hi"]),

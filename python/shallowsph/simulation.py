@@ -32,11 +32,16 @@ class Simulation:
         Worker threads; default all cores. Results are bitwise identical for any count.
     cfl : float, default 0.3
         Courant number of the adaptive step dt = cfl min h / (c + |v|), c = sqrt(g A).
-    formulation : {"auto", "summation", "continuity"}
+    formulation : {"auto", "summation", "continuity", "riemann"}
         How the depth is obtained. ``"summation"``: kernel summation with variable smoothing
         length and grad-h terms (Rodriguez-Paz & Bonet 2005). ``"continuity"``: depth evolved
-        by the continuity equation with a fixed h. ``"auto"`` is continuity when the scene has
-        absorbing layers (their sink acts on the evolved depth), else summation.
+        by the continuity equation with a fixed h. ``"riemann"``: an evolved depth with
+        Riemann-solver fluxes between pairs (Vila 1999; Zhang, Hu & Adams 2017), a candidate
+        of the scheme study in docs/scheme.md, not yet a default: ``pressure="symmetric"``
+        conserves momentum but has the symmetric form's wave-speed error,
+        ``"difference"`` has the right wave speed but misplaces bores. ``"auto"`` is
+        continuity when the scene has absorbing layers (their sink acts on the evolved
+        depth), else summation.
     smoothing_length : {"auto", "variable", "fixed"}
         For the summation formulation: ``"variable"`` solves h_i = smoothing (m_i/A_i)^(1/D)
         with the depth each step (Newton-Raphson, grad-h terms), so the kernel follows water
@@ -64,6 +69,12 @@ class Simulation:
         Range of the switch (``alpha_min=None`` means 0: smooth waves travel undamped).
     switch_decay : float, default 0.2
         Decay constant l of the switch, tau = h / (l c).
+    reconstruct : bool, default False
+        Summation formulation: the viscosity sees the velocity jump between each pair's linear
+        reconstructions at its midpoint (kernel-corrected gradients, minmod-limited) instead
+        of the plain difference, so smooth flow is spared and grid-scale noise and bores are
+        damped in full (use it with ``switch=None``). A candidate of docs/scheme.md: it halves
+        the Stoker error and slows the 2D lattice drift a thousandfold, not yet to rest.
     precision : {"float64", "float32"}
         Floating-point precision of the particle state. float32 resolves depth changes down
         to about 1e-4 of the depth (positions of tens of metres carry 1e-6 m of round-off):

@@ -141,6 +141,10 @@ pub struct Config<R: Real> {
     pub alpha: R,
     /// Morris-Monaghan switch for alpha, or `None` for a constant alpha.
     pub switch: Option<MorrisMonaghan<R>>,
+    /// Whether the viscosity sees the velocity jump between linear reconstructions at each
+    /// pair's midpoint (limited by minmod) instead of the plain difference: smooth flow then
+    /// goes undamped while grid-scale noise and bores are damped in full (summation scheme).
+    pub reconstruct: bool,
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
     /// Keep a copy of the state before each step, put back if the step diverges (one more
@@ -164,6 +168,7 @@ impl<R: Real> Default for Config<R> {
                 alpha_max: R::one(),
                 decay: R::of(0.2),
             }),
+            reconstruct: false,
             threads: None,
             rollback: true,
         }
@@ -205,6 +210,7 @@ impl<R: Real> Config<R> {
             viscosity: o.choice("viscosity")?,
             alpha: o.real("alpha")?,
             switch,
+            reconstruct: o.flag("reconstruct")?,
             threads: o.optional_count("threads")?,
             rollback: o.flag("rollback")?,
         };
@@ -527,6 +533,7 @@ mod tests {
             ("alpha_min".into(), Value::Number(0.0)),
             ("alpha_max".into(), Value::Number(1.0)),
             ("switch_decay".into(), Value::Number(0.2)),
+            ("reconstruct".into(), Value::Flag(false)),
             ("threads".into(), Value::Absent),
             ("rollback".into(), Value::Flag(true)),
         ])

@@ -5,13 +5,15 @@
 use rayon::prelude::*;
 
 use crate::boundary::sink::Absorber;
-use crate::boundary::Domain;
+use crate::boundary::{mirrored_gradient, Domain};
 use crate::config::Config;
+use crate::equations::riemann::{self, Matrix};
 use crate::error::{Error, Result};
 use crate::integrator;
 use crate::kernels::Kernel;
 use crate::math::{heap_bytes, Real, Vector};
 use crate::neighbours::Neighbours;
+use crate::neighbours::Sums;
 use crate::particles::State;
 
 /// The data of a simulation between and during steps.
@@ -39,6 +41,8 @@ pub struct Engine<R: Real, const D: usize> {
     pub correction: Vec<crate::equations::riemann::Matrix<R, D>>,
     /// Corrected depth gradients (schemes that reconstruct; empty otherwise).
     pub grad_depth: Vec<Vector<R, D>>,
+    /// Velocity gradients (schemes that reconstruct the velocity; empty otherwise).
+    pub grad_v: Vec<crate::equations::riemann::Matrix<R, D>>,
     /// Grid, wall images and the sorted cloud.
     pub nb: Neighbours<R, D>,
     /// Absorbing layers and their water budget (absent: no cost).
@@ -58,6 +62,7 @@ impl<R: Real, const D: usize> Engine<R, D> {
             + heap_bytes(&self.omega)
             + heap_bytes(&self.correction)
             + heap_bytes(&self.grad_depth)
+            + heap_bytes(&self.grad_v)
             + self.nb.memory_bytes()
             + self.absorber.as_ref().map_or(0, |a| heap_bytes(&a.inside))
     }
@@ -96,6 +101,24 @@ impl<R: Real, const D: usize> Engine<R, D> {
                 integrator::stable_dt(cfl, st.h[i], c, &v[i], &st.accel[i])
             })
             .reduce(|| R::of(f64::INFINITY), |a, b| a.min(b));
+    }
+
+    /// Every particle's kernel-corrected velocity gradient, into `grad_v` and (mirrored for
+    /// wall images) the cloud, for the reconstructed viscosity.
+    pub fn set_velocity_gradients(&mut self) {
+        let n = self.state.len();
+        self.grad_v.resize(n, Matrix::zeros());
+        let sums = Sums::of(&self.nb, &self.kernel);
+        self.grad_v
+            .par_iter_mut()
+            .zip(self.nb.slot.par_iter())
+            .for_each(|(g, &k)| *g = riemann::gradients(k as usize, sums).grad_v);
+        let (grad, c) = (&self.grad_v, &mut self.nb.cloud);
+        c.grad_v.resize(c.x.len(), Matrix::zeros());
+        c.grad_v
+            .par_iter_mut()
+            .zip(c.source.par_iter().zip(c.flip.par_iter()))
+            .for_each(|(g, (&i, &flip))| *g = mirrored_gradient(&grad[i as usize], flip));
     }
 
     /// Refuses a state with a non-finite value or a non-positive depth.

@@ -198,6 +198,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             omega: vec![R::one(); n],
             correction: Vec::new(),
             grad_depth: Vec::new(),
+            grad_v: Vec::new(),
             absorber: layers.map(|l| Absorber::new(l, &state)),
             domain,
             config,

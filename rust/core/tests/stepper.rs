@@ -154,6 +154,24 @@ fn momentum_is_conserved_on_periodic_domains() {
         // The flow did move: the check is not vacuous.
         assert!(after.momentum[0].abs() > 0.05 * before.volume);
     }
+    // The reconstructed viscosity's jump is antisymmetric in the pair, so it conserves too.
+    let initial = lattice::<2>(6.0, 0.2, hump(6.0, 0.05), flow);
+    let cfg = Config {
+        reconstruct: true,
+        switch: None,
+        ..config(SUMMATION, 2)
+    };
+    let mut sim = Simulation::new(domain(6.0, Side::Periodic), initial, cfg).unwrap();
+    let before = sim.diagnostics();
+    sim.advance(1.0, None).unwrap();
+    let after = sim.diagnostics();
+    for a in 0..2 {
+        let drift = (after.momentum[a] - before.momentum[a]).abs();
+        assert!(
+            drift <= 1e-13 * before.volume * sim.steps() as f64,
+            "reconstructed: {drift:e}"
+        );
+    }
     let flow1 = |x: &Vector<f64, 1>| Vector::<f64, 1>::new(0.1 + 0.05 * x[0].sin());
     let initial = lattice::<1>(
         2.0 * std::f64::consts::PI * 3.0,
@@ -175,6 +193,7 @@ fn momentum_is_conserved_on_periodic_domains() {
 
 #[test]
 fn results_are_bitwise_the_same_for_any_thread_count() {
+    // (the reconstructed viscosity is covered in `reconstructed_viscosity_is_deterministic`)
     for formulation in [SUMMATION, CONTINUITY, RIEMANN_CONSISTENT] {
         let one = run(
             lattice::<2>(6.0, 0.2, hump(6.0, 0.05), still),
@@ -327,4 +346,22 @@ fn still_water_with_walls_stays_exactly_still_in_1d() {
     );
     let vmax = sim.state().v.iter().map(|v| v.norm()).fold(0.0, f64::max);
     assert!(vmax < 1e-10, "max |v| = {vmax:e}");
+}
+
+#[test]
+fn reconstructed_viscosity_is_deterministic_and_keeps_volume() {
+    let cfg = |threads| Config {
+        reconstruct: true,
+        switch: None,
+        ..config(SUMMATION, threads)
+    };
+    let initial = || lattice::<2>(6.0, 0.2, hump(6.0, 0.05), still);
+    let start = Simulation::new(domain(6.0, Side::Wall), initial(), cfg(1))
+        .unwrap()
+        .diagnostics()
+        .volume;
+    let one = run(initial(), domain(6.0, Side::Wall), cfg(1), 0.5);
+    let two = run(initial(), domain(6.0, Side::Wall), cfg(2), 0.5);
+    assert_same(&one, &two);
+    assert_eq!(one.diagnostics().volume, start);
 }

@@ -195,6 +195,23 @@ pub fn mirrored<R: Real, const D: usize>(v: &Vector<R, D>, flip: u8) -> Vector<R
     out
 }
 
+/// A gradient of a vector field (d v_a / d x_b) seen from a wall image with mirror axes
+/// `flip`: the entries with exactly one mirrored index change sign.
+#[inline(always)]
+pub fn mirrored_gradient<R: Real, const D: usize>(
+    m: &nalgebra::SMatrix<R, D, D>,
+    flip: u8,
+) -> nalgebra::SMatrix<R, D, D> {
+    let sign = |a: usize| {
+        if flip & (1 << a) != 0 {
+            -R::one()
+        } else {
+            R::one()
+        }
+    };
+    nalgebra::SMatrix::<R, D, D>::from_fn(|a, b| m[(a, b)] * sign(a) * sign(b))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

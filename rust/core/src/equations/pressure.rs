@@ -4,7 +4,7 @@
 //! With the shallow-water "pressure" P = g A^2 / 2 (per unit water density) and the depth A as
 //! the SPH density, P/A^2 = g/2 is constant, which makes every form below short.
 
-use super::viscosity::Viscosity;
+use super::viscosity::{Jump, Viscosity};
 use crate::kernels::{inverse_mean_h, SUPPORT};
 use crate::math::{Real, Vector};
 use crate::neighbours::Sums;
@@ -24,11 +24,12 @@ pub struct Rates<R: Real, const D: usize> {
 /// force; transcribed in PySPH `swe/basic.py`):
 /// a_i = -sum_j m_j [ (g/2)/Omega_i grad W(h_i) + (g/2)/Omega_j grad W(h_j) + Pi_ij grad W_bar ].
 /// Pairwise antisymmetric: momentum is conserved to round-off; energy in continuous time.
-pub fn summation<R: Real, const D: usize, V: Viscosity<R>>(
+pub fn summation<R: Real, const D: usize, V: Viscosity<R>, J: Jump<R, D>>(
     k: usize,
     sums: Sums<'_, R, D>,
     gravity: R,
     viscosity: V,
+    jump: J,
 ) -> Rates<R, D> {
     let Sums {
         cloud,
@@ -55,7 +56,8 @@ pub fn summation<R: Real, const D: usize, V: Viscosity<R>>(
         let mj = cloud.mass[j];
         let vij = vi - cloud.v[j];
         let vr = vij.dot(&r);
-        let pi = cloud.viscosity(viscosity, k, j, vr, r2, half * (hi + hj));
+        let jr = jump.jump(k, j, &vi, &cloud.v[j], &r).dot(&r);
+        let pi = cloud.viscosity(viscosity, k, j, jr, r2, half * (hi + hj));
         let coefficient = half_g * (gi * inv_omega_i + gj / cloud.omega[j]) + pi * half * (gi + gj);
         accel -= r * (mj * coefficient);
         vdotgrad += mj * vr * gi;

@@ -25,6 +25,7 @@
 use nalgebra::SMatrix;
 
 use crate::equations::pressure::PressureForm;
+use crate::equations::viscosity::minmod;
 use crate::kernels::inverse_mean_h;
 use crate::math::{Real, Vector};
 use crate::neighbours::Sums;
@@ -45,6 +46,8 @@ pub struct Gradients<R: Real, const D: usize> {
     pub grad_depth: Vector<R, D>,
     /// d(v_a)/d(x_a) for each axis a [1/s]; they sum to div v.
     pub div_v_axis: Vector<R, D>,
+    /// The velocity gradient d(v_a)/d(x_b) [1/s].
+    pub grad_v: Matrix<R, D>,
 }
 
 /// [`Gradients`] of the cloud entry `k`.
@@ -76,18 +79,7 @@ pub fn gradients<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> Gra
         correction,
         grad_depth,
         div_v_axis: grad_v.diagonal(),
-    }
-}
-
-/// Minmod of two slopes: the smaller in size if they agree in sign, else zero.
-#[inline(always)]
-fn minmod<R: Real>(a: R, b: R) -> R {
-    if a * b <= R::zero() {
-        R::zero()
-    } else if a.abs() < b.abs() {
-        a
-    } else {
-        b
+        grad_v,
     }
 }
 

@@ -5,7 +5,8 @@
 
 use rayon::prelude::*;
 
-use crate::math::Real;
+use crate::equations::riemann::Matrix;
+use crate::math::{Real, Vector};
 use crate::particles::State;
 
 /// A pairwise viscous term. `vr` = v_ij . x_ij, `r2` = |x_ij|^2, and the barred quantities are
@@ -50,6 +51,82 @@ impl<R: Real> Viscosity<R> for LaxFriedrichs {
     #[inline(always)]
     fn pi(&self, vr: R, r2: R, h: R, c: R, depth: R, alpha: R) -> R {
         -alpha * c * vr.min(R::zero()) / (depth * (r2 + R::of(0.01) * h * h).sqrt())
+    }
+}
+
+/// How a pair's viscosity sees the velocity difference.
+pub trait Jump<R: Real, const D: usize>: Copy + Send + Sync {
+    /// The velocity jump between entries `k` and `j` (velocities `vk`, `vj`, `r` = x_k - x_j).
+    fn jump(
+        &self,
+        k: usize,
+        j: usize,
+        vk: &Vector<R, D>,
+        vj: &Vector<R, D>,
+        r: &Vector<R, D>,
+    ) -> Vector<R, D>;
+}
+
+/// The plain difference v_k - v_j: the viscosity acts on every compressing pair.
+#[derive(Clone, Copy, Debug)]
+pub struct Plain;
+
+impl<R: Real, const D: usize> Jump<R, D> for Plain {
+    #[inline(always)]
+    fn jump(
+        &self,
+        _: usize,
+        _: usize,
+        vk: &Vector<R, D>,
+        vj: &Vector<R, D>,
+        _: &Vector<R, D>,
+    ) -> Vector<R, D> {
+        vk - vj
+    }
+}
+
+/// The jump between the two sides' linear reconstructions at the pair's midpoint, each
+/// side's increment limited by minmod against the pair's own difference (Frontiere, Raskin &
+/// Owen 2017; Rosswog 2020): zero for a linear velocity field, the whole difference for
+/// grid-scale noise and at a bore. The viscosity then spares smooth flow and keeps damping
+/// what a lattice or a front excites.
+#[derive(Clone, Copy, Debug)]
+pub struct Reconstructed<'a, R: Real, const D: usize> {
+    /// Each cloud entry's velocity gradient d(v_a)/d(x_b).
+    pub grad: &'a [Matrix<R, D>],
+}
+
+impl<R: Real, const D: usize> Jump<R, D> for Reconstructed<'_, R, D> {
+    #[inline(always)]
+    fn jump(
+        &self,
+        k: usize,
+        j: usize,
+        vk: &Vector<R, D>,
+        vj: &Vector<R, D>,
+        r: &Vector<R, D>,
+    ) -> Vector<R, D> {
+        // Increments from each side to the midpoint along x_j - x_k = -r.
+        let (sk, sj) = (-(self.grad[k] * r), -(self.grad[j] * r));
+        let delta = vj - vk;
+        let half = R::of(0.5);
+        Vector::<R, D>::from_fn(|a, _| {
+            let left = vk[a] + half * minmod(sk[a], delta[a]);
+            let right = vj[a] - half * minmod(sj[a], delta[a]);
+            left - right
+        })
+    }
+}
+
+/// Minmod of two slopes: the smaller in size if they agree in sign, else zero.
+#[inline(always)]
+pub fn minmod<R: Real>(a: R, b: R) -> R {
+    if a * b <= R::zero() {
+        R::zero()
+    } else if a.abs() < b.abs() {
+        a
+    } else {
+        b
     }
 }
 

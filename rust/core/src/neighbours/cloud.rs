@@ -32,6 +32,8 @@ pub struct Cloud<R: Real, const D: usize> {
     pub sound: Vec<R>,
     /// Corrected depth gradient (schemes that reconstruct the depth; empty otherwise).
     pub grad: Vec<Vector<R, D>>,
+    /// Velocity gradient (schemes that reconstruct the velocity; empty otherwise).
+    pub grad_v: Vec<crate::equations::riemann::Matrix<R, D>>,
     /// Index of the real particle this entry is (or mirrors).
     pub source: Vec<u32>,
     /// Zero for a real particle; otherwise the ghost's mirror axes (see `boundary::Ghosts`).
@@ -83,6 +85,7 @@ impl<R: Real, const D: usize> Cloud<R, D> {
             + heap_bytes(&self.alpha)
             + heap_bytes(&self.sound)
             + heap_bytes(&self.grad)
+            + heap_bytes(&self.grad_v)
             + heap_bytes(&self.source)
             + heap_bytes(&self.flip)
     }
@@ -98,6 +101,7 @@ impl<R: Real, const D: usize> Cloud<R, D> {
         self.alpha.clear();
         self.sound.clear();
         self.grad.clear();
+        self.grad_v.clear();
         self.source.clear();
         self.flip.clear();
     }

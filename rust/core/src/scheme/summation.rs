@@ -7,11 +7,11 @@ use rayon::prelude::*;
 use super::Scheme;
 use crate::config::SmoothingLength;
 use crate::engine::Engine;
-use crate::equations::viscosity::with_viscosity;
+use crate::equations::viscosity::{with_viscosity, Plain, Reconstructed};
 use crate::equations::{depth, pressure};
 use crate::error::{Error, Result};
 use crate::kernels::SUPPORT;
-use crate::math::Real;
+use crate::math::{Real, Vector};
 use crate::neighbours::Sums;
 
 /// How far the mass calibration may scale a particle's water volume, either way.
@@ -205,32 +205,57 @@ impl Summation {
     /// Accelerations, depth rates and div v of every particle, then the next dt.
     fn forces<R: Real, const D: usize>(&self, e: &mut Engine<R, D>) {
         e.set_sound_speeds();
-        let sums = Sums::of(&e.nb, &e.kernel);
-        let g = e.config.gravity;
-        let st = &mut e.state;
+        if e.config.reconstruct {
+            e.set_velocity_gradients();
+        }
         let h = self.h;
-        with_viscosity!(e.config.viscosity, viscosity => st
-        .accel
+        let (g, reconstruct) = (e.config.gravity, e.config.reconstruct);
+        let sums = Sums::of(&e.nb, &e.kernel);
+        let grad = Reconstructed {
+            grad: &e.nb.cloud.grad_v,
+        };
+        let st = &mut e.state;
+        let columns = (
+            &mut st.accel[..],
+            &mut st.ddepth[..],
+            &mut st.div_v[..],
+            &e.nb.slot[..],
+        );
+        with_viscosity!(e.config.viscosity, viscosity => match (h, reconstruct) {
+            (SmoothingLength::Variable, false) => {
+                force_loop(columns, |k| pressure::summation(k, sums, g, viscosity, Plain))
+            }
+            (SmoothingLength::Variable, true) => {
+                force_loop(columns, |k| pressure::summation(k, sums, g, viscosity, grad))
+            }
+            (SmoothingLength::Fixed(form), _) => force_loop(columns, |k| {
+                pressure::summation_fixed(k, sums, g, viscosity, form)
+            }),
+        });
+        e.set_next_dt();
+    }
+}
+
+/// The columns the summation's rates go to (accel, ddepth, div_v), and each particle's slot.
+type RateColumns<'a, R, const D: usize> =
+    (&'a mut [Vector<R, D>], &'a mut [R], &'a mut [R], &'a [u32]);
+
+/// The rates of every particle from `rate(k)` of its cloud entry k.
+fn force_loop<R: Real, const D: usize>(
+    (accel, ddepth, div_v, slot): RateColumns<'_, R, D>,
+    rate: impl Fn(usize) -> pressure::Rates<R, D> + Sync,
+) {
+    accel
         .par_iter_mut()
-        .zip(st.ddepth.par_iter_mut())
-        .zip(st.div_v.par_iter_mut())
-        .zip(e.nb.slot.par_iter())
+        .zip(ddepth.par_iter_mut())
+        .zip(div_v.par_iter_mut())
+        .zip(slot.par_iter())
         .for_each(|(((a, dd), dv), &k)| {
-            let k = k as usize;
-            let r = match h {
-                SmoothingLength::Variable => {
-                    pressure::summation(k, sums, g, viscosity)
-                }
-                SmoothingLength::Fixed(form) => {
-                    pressure::summation_fixed(k, sums, g, viscosity, form)
-                }
-            };
+            let r = rate(k as usize);
             *a = r.accel;
             *dd = r.ddepth;
             *dv = r.div_v;
-        }));
-        e.set_next_dt();
-    }
+        });
 }
 
 /// The summation depth of every particle at its fixed h, into the state and the cloud.
