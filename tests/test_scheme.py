@@ -1,0 +1,98 @@
+"""The scheme issue (11): the cases the first engine could not see, as tests.
+
+The ones the default scheme fails today are marked ``xfail(strict=True)`` with the measured
+failure in the reason: they run every time, and the day a scheme passes them they fail as
+XPASS, so the mark has to go with the fix (docs/scheme.md has the numbers).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import shallowsph as ss
+
+G = 9.81
+
+
+def test_radial_reference_converges_at_second_order():
+    """The finite-volume reference of the 2D cases is itself checked: its error falls about
+    4x per halving of dr (MUSCL-HLL, SSP-RK2) and conserves volume in the cylinder."""
+    hump = lambda r: 1.0 + 0.01 * np.exp(-(r**2))
+    results = {dr: ss.analysis.radial_shallow_water(hump, until=1.5, r_max=8.0, dr=dr)
+               for dr in (0.02, 0.01, 0.005)}
+    r_fine, h_fine, _ = results[0.005]
+    errors = [np.max(np.abs(results[dr][1] - np.interp(results[dr][0], r_fine, h_fine)))
+              for dr in (0.02, 0.01)]
+    assert errors[0] / errors[1] > 3.0, errors
+    # Volume: sum of h times the annulus areas, before and after (walls at 0 and r_max).
+    r, h, _ = results[0.01]
+    area = math.pi * ((r + 0.005) ** 2 - (r - 0.005) ** 2)
+    assert abs(np.sum(h * area) - np.sum(hump(r) * area)) <= 1e-12 * np.sum(h * area)
+
+
+def _radial_error(dx, until=2.5, **options):
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(20.0, 20.0), dx=dx, depth=1.0,
+                     eta=lambda p: 0.01 * np.exp(-((p[:, 0] - 10) ** 2 + (p[:, 1] - 10) ** 2)))
+    sim = ss.Simulation(scene, **options)
+    sim.run(until=until)
+    r, h, _ = ss.analysis.radial_shallow_water(lambda r: 1.0 + 0.01 * np.exp(-(r**2)),
+                                               until=until, r_max=10.0, dr=0.005)
+    peak = np.max(h[r > 2.0]) - 1.0
+    s = np.linspace(0.0, 9.5, 191)
+    error = 0.0
+    for angle in (0.0, 0.5 * math.pi, 0.25 * math.pi, 0.75 * math.pi):
+        points = np.column_stack([10 + s * math.cos(angle), 10 + s * math.sin(angle)])
+        error = max(error, np.nanmax(np.abs(sim.depth_at(points) - np.interp(s, r, h))))
+    return error / peak
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="issue 11: the default's 2D error is 30 % of the wave "
+                   "peak at dx = 0.2 and 0.1 (the square lattice relaxes), target 2 % at 0.1")
+def test_2d_radial_gaussian_converges_to_the_reference():
+    """Issue 11 target: at dx = 0.1 at most 2 % of the wave peak, and falling at least 1.8x
+    per halving of dx (second order would be 4x; the kernel's smoothing error is O(h^2))."""
+    coarse, fine = _radial_error(0.2), _radial_error(0.1)
+    assert fine <= 0.02
+    assert coarse / fine >= 1.8
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="issue 11: in a 1 m lake on a square lattice the "
+                   "default's currents reach 0.16 m/s within 10 s (linear theory: 1e-5 m/s)")
+def test_2d_still_water_with_a_tiny_bump_stays_at_linear_amplitude():
+    """A 1e-6 m bump in a 20 m walled basin: linear theory moves the water by about
+    c a / H = 3e-6 m/s, and nothing may grow: max |v| within 3e-5 m/s, the wave energy never
+    above its initial value plus 1 %, the total energy never above its initial value."""
+    bump = lambda p: 1e-6 * np.exp(-((p[:, 0] - 10.0) ** 2 + (p[:, 1] - 10.0) ** 2))
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(20.0, 20.0), dx=0.2, depth=1.0, eta=bump)
+    sim = ss.Simulation(scene)
+    start = sim.diagnostics()
+    for t in np.arange(2.0, 20.0 + 1e-9, 2.0):
+        sim.run(until=float(t))
+        d = sim.diagnostics()
+        assert np.max(np.linalg.norm(sim.particles()["velocity"], axis=1)) <= 3e-5, t
+        assert d["wave_energy"] <= 1.01 * start["wave_energy"], t
+        assert d["energy"] <= start["energy"] * (1 + 1e-12), t
+
+
+@pytest.mark.xfail(strict=True, raises=ss.SimulationDiverged,
+                   reason="issue 11: the layered default (continuity + difference) diverges "
+                   "at t = 0.11 s on a 1.0 | 0.5 dam break")
+def test_a_bore_leaves_through_absorbing_layers_1d():
+    """A 1.0 | 0.5 m dam break with 2 m layers on both ends: once both waves have left, the
+    domain holds Stoker's middle state (h* = 0.727 m, u* = 0.92 m/s) within 1 %."""
+    scene = ss.Scene(lo=(-10.0,), hi=(10.0,), dx=0.02,
+                     depth=lambda p: np.where(p[:, 0] < 0.0, 1.0, 0.5),
+                     boundaries={"x-": ss.AbsorbingLayer(width=2.0),
+                                 "x+": ss.AbsorbingLayer(width=2.0)})
+    sim = ss.Simulation(scene)
+    # The bore leaves the 10 m half at 4.5 m/s (t = 2.2 s), the rarefaction's tail moves
+    # left at u* - sqrt(g h*) = -1.75 m/s (gone at t = 5.7 s): by 8 s only h*, u* is left.
+    sim.run(until=8.0)
+    h_star, u_star = ss.analysis.stoker_star_state(1.0, 0.5)
+    p = sim.particles()
+    inside = ~p["in_layer"]
+    assert np.max(np.abs(p["depth"][inside] - h_star)) <= 0.01 * h_star
+    assert np.max(np.abs(p["velocity"][inside, 0] - u_star)) <= 0.01 * u_star
