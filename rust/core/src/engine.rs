@@ -10,7 +10,7 @@ use crate::config::Config;
 use crate::equations::riemann::{self, Matrix};
 use crate::error::{Error, Result};
 use crate::integrator;
-use crate::kernels::Kernel;
+use crate::kernels::{Kernel, SUPPORT};
 use crate::math::{heap_bytes, Real, Vector};
 use crate::neighbours::Neighbours;
 use crate::neighbours::Sums;
@@ -65,6 +65,14 @@ impl<R: Real, const D: usize> Engine<R, D> {
             + heap_bytes(&self.grad_v)
             + self.nb.memory_bytes()
             + self.absorber.as_ref().map_or(0, |a| heap_bytes(&a.inside))
+    }
+
+    /// Builds the neighbour cloud at the current positions with `v_eval`, for supports up to
+    /// `headroom` times the largest one.
+    pub fn build_cloud(&mut self, headroom: R) -> Result<()> {
+        let radius = R::of(SUPPORT) * self.state.h_max() * headroom;
+        let at = self.at();
+        self.nb.build(&self.domain, &self.state, &self.v_eval, radius, at)
     }
 
     /// The predicted v^{n+1} = v^{n+1/2} + dt/2 a^n the forces' viscosity sees, into `v_eval`.

@@ -1,6 +1,5 @@
 //! The continuity equation of the evolved-depth formulation: dA/dt = -A div v.
 
-use crate::kernels::inverse_mean_h;
 use crate::math::{Real, Vector};
 use crate::neighbours::Sums;
 
@@ -25,18 +24,12 @@ pub struct DepthRate<R: Real, const D: usize> {
 
 /// [`DepthRate`] of the cloud entry `k`.
 pub fn continuity_rate<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> DepthRate<R, D> {
-    let Sums {
-        cloud,
-        grid,
-        kernel,
-    } = sums;
-    let (xi, vi, hi, ai) = (cloud.x[k], cloud.v[k], cloud.h[k], cloud.depth[k]);
-    let inv_hi = R::one() / hi;
+    let cloud = sums.cloud;
+    let (vi, ai) = (cloud.v[k], cloud.depth[k]);
     let mut vdotgrad = Vector::<R, D>::zeros();
     let mut moment = R::zero();
-    grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
+    sums.each_pair(k, |j, r, r2, g| {
         // The particle itself has r = 0 and adds nothing.
-        let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, cloud.h[j]));
         let area_g = cloud.mass[j] / cloud.depth[j] * g;
         vdotgrad += (vi - cloud.v[j]).component_mul(&r) * area_g;
         moment -= area_g * r2;

@@ -5,7 +5,7 @@
 //! the SPH density, P/A^2 = g/2 is constant, which makes every form below short.
 
 use super::viscosity::{Jump, Viscosity};
-use crate::kernels::{inverse_mean_h, SUPPORT};
+use crate::kernels::SUPPORT;
 use crate::math::{Real, Vector};
 use crate::neighbours::Sums;
 
@@ -88,24 +88,18 @@ pub fn summation_fixed<R: Real, const D: usize, V: Viscosity<R>>(
     viscosity: V,
     form: PressureForm,
 ) -> Rates<R, D> {
-    let Sums {
-        cloud,
-        grid,
-        kernel,
-    } = sums;
+    let cloud = sums.cloud;
     let half = R::of(0.5);
-    let (xi, vi, hi) = (cloud.x[k], cloud.v[k], cloud.h[k]);
+    let (vi, hi) = (cloud.v[k], cloud.h[k]);
     let ai = cloud.depth[k];
-    let inv_hi = R::one() / hi;
     let mut accel = Vector::<R, D>::zeros();
     let mut depth_difference = Vector::<R, D>::zeros();
     let mut moment = R::zero();
     let mut vdotgrad = R::zero();
-    grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
+    sums.each_pair(k, |j, r, r2, g| {
         let hj = cloud.h[j];
         let hbar = half * (hi + hj);
-        // Zero beyond the pair's support; the particle itself has r = 0 and adds nothing.
-        let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, hj));
+        // g is zero beyond the pair's support; the particle itself has r = 0 and adds nothing.
         let (mj, aj) = (cloud.mass[j], cloud.depth[j]);
         let vr = (vi - cloud.v[j]).dot(&r);
         let pi = cloud.viscosity(viscosity, k, j, vr, r2, hbar);
@@ -151,22 +145,16 @@ pub fn continuity_force<R: Real, const D: usize, V: Viscosity<R>>(
     viscosity: V,
     form: PressureForm,
 ) -> Vector<R, D> {
-    let Sums {
-        cloud,
-        grid,
-        kernel,
-    } = sums;
+    let cloud = sums.cloud;
     let half = R::of(0.5);
-    let (xi, vi, hi) = (cloud.x[k], cloud.v[k], cloud.h[k]);
+    let (vi, hi) = (cloud.v[k], cloud.h[k]);
     let ai = cloud.depth[k];
     let mut accel = Vector::<R, D>::zeros();
     let mut depth_difference = Vector::<R, D>::zeros();
-    let inv_hi = R::one() / hi;
-    grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
+    sums.each_pair(k, |j, r, r2, g| {
         // The particle itself has r = 0 and adds nothing (its viscosity term is 0 too).
         let hj = cloud.h[j];
         let hbar = half * (hi + hj);
-        let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, hj));
         let (mj, aj) = (cloud.mass[j], cloud.depth[j]);
         let pi = cloud.viscosity(viscosity, k, j, (vi - cloud.v[j]).dot(&r), r2, hbar);
         let pressure = match form {

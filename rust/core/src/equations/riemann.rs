@@ -26,7 +26,6 @@ use nalgebra::SMatrix;
 
 use crate::equations::pressure::PressureForm;
 use crate::equations::viscosity::minmod;
-use crate::kernels::inverse_mean_h;
 use crate::math::{Real, Vector};
 use crate::neighbours::Sums;
 
@@ -52,19 +51,13 @@ pub struct Gradients<R: Real, const D: usize> {
 
 /// [`Gradients`] of the cloud entry `k`.
 pub fn gradients<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> Gradients<R, D> {
-    let Sums {
-        cloud,
-        grid,
-        kernel,
-    } = sums;
-    let (xi, vi, hi, ai) = (cloud.x[k], cloud.v[k], cloud.h[k], cloud.depth[k]);
-    let inv_hi = R::one() / hi;
+    let cloud = sums.cloud;
+    let (vi, ai) = (cloud.v[k], cloud.depth[k]);
     let mut moment = Matrix::<R, D>::zeros();
     let mut dv = Matrix::<R, D>::zeros();
     let mut da = Vector::<R, D>::zeros();
-    grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
+    sums.each_pair(k, |j, r, _, g| {
         // r = x_i - x_j; grad_i W_ij = g r; the particle itself adds nothing.
-        let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, cloud.h[j]));
         let area_grad = r * (cloud.mass[j] / cloud.depth[j] * g);
         // sum_j V_j grad W_ij (x) (x_j - x_i).
         moment -= area_grad * r.transpose();
@@ -92,16 +85,11 @@ pub fn depth_flux<R: Real, const D: usize>(
     grad: &[Vector<R, D>],
     gravity: R,
 ) -> R {
-    let Sums {
-        cloud,
-        grid,
-        kernel,
-    } = sums;
+    let cloud = sums.cloud;
     let half = R::of(0.5);
-    let (xi, hi, ai) = (cloud.x[k], cloud.h[k], cloud.depth[k]);
-    let inv_hi = R::one() / hi;
+    let ai = cloud.depth[k];
     let mut flux = R::zero();
-    grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
+    sums.each_pair(k, |j, r, r2, g| {
         if r2 == R::zero() {
             return;
         }
@@ -113,7 +101,6 @@ pub fn depth_flux<R: Real, const D: usize>(
         let (cl, cr) = ((gravity * left).sqrt(), (gravity * right).sqrt());
         let impedance = left * cl + right * cr;
         let p_jump = half * gravity * (left * left - right * right);
-        let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, cloud.h[j]));
         // (U* - u-bar) = (P_L - P_R) / (Z_L + Z_R) along n; n . grad_i W = -g r2 / r ... with
         // grad_i W = g r and n = -r / |r|: n . grad W = -g |r|.
         flux -= cloud.mass[j] / aj * R::of(2.0) * p_jump / impedance * g * r2.sqrt();
@@ -130,18 +117,13 @@ pub fn force<R: Real, const D: usize>(
     gravity: R,
     form: PressureForm,
 ) -> Vector<R, D> {
-    let Sums {
-        cloud,
-        grid,
-        kernel,
-    } = sums;
+    let cloud = sums.cloud;
     let half = R::of(0.5);
-    let (xi, vi, hi, ai) = (cloud.x[k], cloud.v[k], cloud.h[k], cloud.depth[k]);
-    let inv_hi = R::one() / hi;
+    let (vi, ai) = (cloud.v[k], cloud.depth[k]);
     let pi = half * gravity * ai * ai;
     let zi = ai * cloud.sound[k];
     let mut sum = Vector::<R, D>::zeros();
-    grid.for_each_neighbor(&xi, grid.radius(), &cloud.x, |j, r, r2| {
+    sums.each_pair(k, |j, r, r2, g| {
         if r2 == R::zero() {
             return;
         }
@@ -153,7 +135,6 @@ pub fn force<R: Real, const D: usize>(
         let c_mean = half * (cloud.sound[k] + cloud.sound[j]);
         let beta = (R::of(LIMITER) * du.max(R::zero()) / c_mean).min(R::one());
         let dissipation = R::of(2.0) * zi * zj / (zi + zj) * beta * du;
-        let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hi, inv_hi, cloud.h[j]));
         let area = cloud.mass[j] / aj;
         // 2 P* with P* from the acoustic solver at equal weights Z_R P_L + Z_L P_R.
         let pressure = match form {

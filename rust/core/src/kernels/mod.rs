@@ -3,6 +3,10 @@
 //! The kernel is chosen once per simulation; `match` on a `Copy` enum inside the pair loop is
 //! perfectly predicted and costs far less than the pair arithmetic around it.
 
+pub mod cubic_spline;
+pub mod wendland_c2;
+pub mod wendland_c4;
+
 use crate::math::{pow_dim, Real};
 
 /// The kernels the solver offers.
@@ -34,15 +38,11 @@ pub const SUPPORT: f64 = 2.0;
 impl<R: Real, const D: usize> Kernel<R, D> {
     /// The kernel `kind` in `D` dimensions.
     pub fn new(kind: KernelKind) -> Self {
-        use std::f64::consts::PI;
-        let norm = match (kind, D) {
-            (KernelKind::CubicSpline, 1) => 2.0 / 3.0,
-            (KernelKind::CubicSpline, 2) => 10.0 / (7.0 * PI),
-            (KernelKind::WendlandC2, 1) => 5.0 / 8.0,
-            (KernelKind::WendlandC2, 2) => 7.0 / (4.0 * PI),
-            (KernelKind::WendlandC4, 1) => 3.0 / 4.0,
-            (KernelKind::WendlandC4, 2) => 9.0 / (4.0 * PI),
-            _ => panic!("kernels are defined in 1 and 2 dimensions, not {D}"),
+        assert!(D == 1 || D == 2, "kernels are defined in 1 and 2 dimensions, not {D}");
+        let norm = match kind {
+            KernelKind::CubicSpline => cubic_spline::norm(D),
+            KernelKind::WendlandC2 => wendland_c2::norm(D),
+            KernelKind::WendlandC4 => wendland_c4::norm(D),
         };
         Self {
             kind,
@@ -62,45 +62,10 @@ impl<R: Real, const D: usize> Kernel<R, D> {
         if q >= two {
             return (R::zero(), R::zero());
         }
-        let one = R::one();
         match self.kind {
-            KernelKind::CubicSpline => {
-                if q < one {
-                    let q2 = q * q;
-                    (
-                        one - R::of(1.5) * q2 + R::of(0.75) * q2 * q,
-                        q * (R::of(-3.0) + R::of(2.25) * q),
-                    )
-                } else {
-                    let a = two - q;
-                    (R::of(0.25) * a * a * a, R::of(-0.75) * a * a)
-                }
-            }
-            KernelKind::WendlandC2 => {
-                let a = one - R::of(0.5) * q;
-                let a2 = a * a;
-                if D == 1 {
-                    (a2 * a * (one + R::of(1.5) * q), R::of(-3.0) * q * a2)
-                } else {
-                    (a2 * a2 * (one + two * q), R::of(-5.0) * q * a2 * a)
-                }
-            }
-            KernelKind::WendlandC4 => {
-                let a = one - R::of(0.5) * q;
-                let a2 = a * a;
-                let a4 = a2 * a2;
-                if D == 1 {
-                    (
-                        a4 * a * (one + q * (R::of(2.5) + two * q)),
-                        R::of(-3.5) * q * a4 * (one + two * q),
-                    )
-                } else {
-                    (
-                        a4 * a2 * (one + q * (R::of(3.0) + R::of(35.0 / 12.0) * q)),
-                        R::of(-14.0 / 3.0) * q * a4 * a * (one + R::of(2.5) * q),
-                    )
-                }
-            }
+            KernelKind::CubicSpline => cubic_spline::shape(q),
+            KernelKind::WendlandC2 => wendland_c2::shape::<R, D>(q),
+            KernelKind::WendlandC4 => wendland_c4::shape::<R, D>(q),
         }
     }
 
@@ -132,34 +97,10 @@ impl<R: Real, const D: usize> Kernel<R, D> {
         if q >= two {
             return R::zero();
         }
-        let one = R::one();
         match self.kind {
-            KernelKind::CubicSpline => {
-                if q < one {
-                    R::of(-3.0) + R::of(2.25) * q
-                } else {
-                    let a = two - q;
-                    R::of(-0.75) * a * a / q
-                }
-            }
-            KernelKind::WendlandC2 => {
-                let a = one - R::of(0.5) * q;
-                if D == 1 {
-                    R::of(-3.0) * a * a
-                } else {
-                    R::of(-5.0) * a * a * a
-                }
-            }
-            KernelKind::WendlandC4 => {
-                let a = one - R::of(0.5) * q;
-                let a2 = a * a;
-                let a4 = a2 * a2;
-                if D == 1 {
-                    R::of(-3.5) * a4 * (one + two * q)
-                } else {
-                    R::of(-14.0 / 3.0) * a4 * a * (one + R::of(2.5) * q)
-                }
-            }
+            KernelKind::CubicSpline => cubic_spline::gradient(q),
+            KernelKind::WendlandC2 => wendland_c2::gradient::<R, D>(q),
+            KernelKind::WendlandC4 => wendland_c4::gradient::<R, D>(q),
         }
     }
 

@@ -7,7 +7,7 @@ use super::CellGrid;
 use crate::boundary::{mirrored, Domain, Ghosts, Side};
 use crate::equations::viscosity::Viscosity;
 use crate::error::{Error, Result};
-use crate::kernels::Kernel;
+use crate::kernels::{inverse_mean_h, Kernel};
 use crate::math::{heap_bytes, Real, Vector};
 use crate::particles::State;
 
@@ -126,6 +126,24 @@ impl<'a, R: Real, const D: usize> Sums<'a, R, D> {
             grid: &nb.grid,
             kernel,
         }
+    }
+}
+
+impl<R: Real, const D: usize> Sums<'_, R, D> {
+    /// Calls `f(j, r, r2, g)` for every entry j within the grid's radius of entry `k`, with
+    /// `r = x_k - x_j`, `r2 = |r|^2` and `g = W'(|r|) / |r|` at the pair's mean smoothing
+    /// length, so that grad_k W_kj = g r (zero beyond the support). The entry itself comes
+    /// with r = 0. The fixed-h pair sums are all written over this.
+    #[inline(always)]
+    pub fn each_pair(&self, k: usize, mut f: impl FnMut(usize, Vector<R, D>, R, R)) {
+        let (cloud, kernel) = (self.cloud, self.kernel);
+        let hk = cloud.h[k];
+        let inv_hk = R::one() / hk;
+        self.grid
+            .for_each_neighbor(&cloud.x[k], self.grid.radius(), &cloud.x, |j, r, r2| {
+                let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hk, inv_hk, cloud.h[j]));
+                f(j, r, r2, g)
+            });
     }
 }
 

@@ -3,15 +3,14 @@
 
 use rayon::prelude::*;
 
-use super::Scheme;
+use super::EvolvedDepth;
 use crate::boundary::mirrored;
 use crate::engine::Engine;
 use crate::equations::continuity;
 use crate::equations::pressure::{self, PressureForm};
 use crate::equations::viscosity::with_viscosity;
 use crate::error::Result;
-use crate::kernels::SUPPORT;
-use crate::math::{par_copy, Real};
+use crate::math::Real;
 use crate::neighbours::Sums;
 
 /// Depth by the continuity equation, pressure gradient in the form `form`.
@@ -21,31 +20,7 @@ pub struct Continuity {
     pub form: PressureForm,
 }
 
-impl<R: Real, const D: usize> Scheme<R, D> for Continuity {
-    fn start(&self, e: &mut Engine<R, D>) -> Result<()> {
-        self.evaluate_at(e, None)
-    }
-
-    /// Half the sink acts on the depth before its drift, half after.
-    fn depth_sink_before_drift(&self, dt: R) -> R {
-        R::of(0.5) * dt
-    }
-
-    fn evaluate(&self, e: &mut Engine<R, D>, dt: R) -> Result<()> {
-        // The continuity equation takes the half-step velocity (see `evaluate_at`).
-        par_copy(&mut e.v_eval, &e.state.v);
-        self.evaluate_at(e, Some(dt))
-    }
-
-    fn rebuild(&self, e: &mut Engine<R, D>) -> Result<()> {
-        e.v_eval.clone_from(&e.state.v);
-        let radius = R::of(SUPPORT) * e.state.h_max();
-        let at = e.at();
-        e.nb.build(&e.domain, &e.state, &e.v_eval, radius, at)
-    }
-}
-
-impl Continuity {
+impl<R: Real, const D: usize> EvolvedDepth<R, D> for Continuity {
     /// The depth-velocity pair is integrated like Stormer-Verlet: the continuity equation is
     /// evaluated with the half-step velocity v^{n+1/2} and drifts the depth,
     /// A^{n+1} = A^n + dt dA/dt(x^{n+1}, v^{n+1/2}), before the forces are evaluated at
@@ -55,14 +30,8 @@ impl Continuity {
     /// grid-scale noise 39-fold in 120 s of a 1D box under the difference pressure form.
     /// With `step = Some(dt)` the depth is advanced (and the layers' depth sink applied);
     /// with `None` (t = 0) only the rates are computed.
-    fn evaluate_at<R: Real, const D: usize>(
-        &self,
-        e: &mut Engine<R, D>,
-        step: Option<R>,
-    ) -> Result<()> {
-        let radius = R::of(SUPPORT) * e.state.h_max();
-        let at = e.at();
-        e.nb.build(&e.domain, &e.state, &e.v_eval, radius, at)?;
+    fn evaluate_at(&self, e: &mut Engine<R, D>, step: Option<R>) -> Result<()> {
+        e.build_cloud(R::one())?;
         let sums = Sums::of(&e.nb, &e.kernel);
         // The rates read only the cloud, so each particle's state takes its own as it comes.
         let (advance, dt) = (step.is_some(), step.unwrap_or(R::zero()));
@@ -98,7 +67,9 @@ impl Continuity {
         self.forces(e);
         Ok(())
     }
+}
 
+impl Continuity {
     /// Accelerations of every particle, then the next dt.
     fn forces<R: Real, const D: usize>(&self, e: &mut Engine<R, D>) {
         e.set_sound_speeds();
@@ -115,6 +86,7 @@ impl Continuity {
         e.set_next_dt();
     }
 }
+
 
 /// After an evolved depth's drift over `step` (None at t = 0): the second half of the layers'
 /// depth sink and the first of the velocity's, the predicted velocity, and the cloud's depths,

@@ -2,7 +2,8 @@
 //!
 //! A scheme assembles the terms of [`crate::equations`] it needs and says where the layers'
 //! depth sink falls in its step; the leapfrog in [`crate::integrator`] is the same for all.
-//! To add one: a type implementing [`Scheme`] in a file of its own, a variant of [`AnyScheme`]
+//! To add one: a type implementing [`Scheme`] (or, for an evolved depth, [`EvolvedDepth`],
+//! which [`Evolved`] turns into a scheme) in a file of its own, a variant of [`AnyScheme`]
 //! and of [`crate::config::Formulation`] that selects it.
 
 pub mod continuity;
@@ -16,7 +17,7 @@ pub use summation::Summation;
 use crate::config::Formulation;
 use crate::engine::Engine;
 use crate::error::Result;
-use crate::math::Real;
+use crate::math::{par_copy, Real};
 
 /// A way of evaluating the rates (dv/dt, and dA/dt where the depth evolves) and the next dt.
 pub trait Scheme<R: Real, const D: usize> {
@@ -36,15 +37,51 @@ pub trait Scheme<R: Real, const D: usize> {
     fn rebuild(&self, e: &mut Engine<R, D>) -> Result<()>;
 }
 
+/// A scheme whose depth is a state variable drifted by its own rate (fixed h): it supplies
+/// the rates at the new positions; the step around them is the same for all such schemes.
+pub trait EvolvedDepth<R: Real, const D: usize> {
+    /// Builds the cloud at the current positions, evaluates dA/dt with the half-step velocity
+    /// in `e.v_eval`, drifts the depth over `step` (none at t = 0) with the second half of the
+    /// layers' depth sink, and evaluates the forces at the new depth and the next dt.
+    fn evaluate_at(&self, e: &mut Engine<R, D>, step: Option<R>) -> Result<()>;
+}
+
+/// An [`EvolvedDepth`] scheme as a [`Scheme`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Evolved<S>(pub S);
+
+impl<R: Real, const D: usize, S: EvolvedDepth<R, D>> Scheme<R, D> for Evolved<S> {
+    fn start(&self, e: &mut Engine<R, D>) -> Result<()> {
+        self.0.evaluate_at(e, None)
+    }
+
+    /// Half the sink acts on the depth before its drift, half after.
+    fn depth_sink_before_drift(&self, dt: R) -> R {
+        R::of(0.5) * dt
+    }
+
+    fn evaluate(&self, e: &mut Engine<R, D>, dt: R) -> Result<()> {
+        // The continuity equation takes the half-step velocity (Stormer-Verlet for the
+        // depth-velocity pair; see `Continuity::evaluate_at`).
+        par_copy(&mut e.v_eval, &e.state.v);
+        self.0.evaluate_at(e, Some(dt))
+    }
+
+    fn rebuild(&self, e: &mut Engine<R, D>) -> Result<()> {
+        e.v_eval.clone_from(&e.state.v);
+        e.build_cloud(R::one())
+    }
+}
+
 /// The scheme a [`Formulation`] selects.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum AnyScheme {
     /// Depth by kernel summation.
     Summation(Summation),
     /// Depth by the continuity equation.
-    Continuity(Continuity),
+    Continuity(Evolved<Continuity>),
     /// Depth by the continuity equation with Riemann-solver fluxes.
-    Riemann(Riemann),
+    Riemann(Evolved<Riemann>),
 }
 
 impl AnyScheme {
@@ -52,8 +89,8 @@ impl AnyScheme {
     pub fn new(formulation: Formulation) -> Self {
         match formulation {
             Formulation::Summation(h) => Self::Summation(Summation { h }),
-            Formulation::Continuity(form) => Self::Continuity(Continuity { form }),
-            Formulation::Riemann(form) => Self::Riemann(Riemann { form }),
+            Formulation::Continuity(form) => Self::Continuity(Evolved(Continuity { form })),
+            Formulation::Riemann(form) => Self::Riemann(Evolved(Riemann { form })),
         }
     }
 }

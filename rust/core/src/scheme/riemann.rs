@@ -9,14 +9,13 @@
 use rayon::prelude::*;
 
 use super::continuity::refresh_after_depth_drift;
-use super::Scheme;
+use super::EvolvedDepth;
 use crate::boundary::mirrored;
 use crate::engine::Engine;
 use crate::equations::pressure::PressureForm;
 use crate::equations::riemann;
 use crate::error::Result;
-use crate::kernels::SUPPORT;
-use crate::math::{par_copy, Real, Vector};
+use crate::math::{Real, Vector};
 use crate::neighbours::Sums;
 
 /// Depth by the continuity equation with Riemann-solver fluxes; `form` is the pressure
@@ -28,37 +27,9 @@ pub struct Riemann {
     pub form: PressureForm,
 }
 
-impl<R: Real, const D: usize> Scheme<R, D> for Riemann {
-    fn start(&self, e: &mut Engine<R, D>) -> Result<()> {
-        self.evaluate_at(e, None)
-    }
-
-    fn depth_sink_before_drift(&self, dt: R) -> R {
-        R::of(0.5) * dt
-    }
-
-    fn evaluate(&self, e: &mut Engine<R, D>, dt: R) -> Result<()> {
-        par_copy(&mut e.v_eval, &e.state.v);
-        self.evaluate_at(e, Some(dt))
-    }
-
-    fn rebuild(&self, e: &mut Engine<R, D>) -> Result<()> {
-        e.v_eval.clone_from(&e.state.v);
-        let radius = R::of(SUPPORT) * e.state.h_max();
-        let at = e.at();
-        e.nb.build(&e.domain, &e.state, &e.v_eval, radius, at)
-    }
-}
-
-impl Riemann {
-    fn evaluate_at<R: Real, const D: usize>(
-        &self,
-        e: &mut Engine<R, D>,
-        step: Option<R>,
-    ) -> Result<()> {
-        let radius = R::of(SUPPORT) * e.state.h_max();
-        let at = e.at();
-        e.nb.build(&e.domain, &e.state, &e.v_eval, radius, at)?;
+impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
+    fn evaluate_at(&self, e: &mut Engine<R, D>, step: Option<R>) -> Result<()> {
+        e.build_cloud(R::one())?;
         let n = e.state.len();
         e.correction.resize(n, riemann::Matrix::identity());
         e.grad_depth.resize(n, Vector::zeros());

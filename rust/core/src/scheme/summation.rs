@@ -53,10 +53,7 @@ impl<R: Real, const D: usize> Scheme<R, D> for Summation {
 
     fn rebuild(&self, e: &mut Engine<R, D>) -> Result<()> {
         e.v_eval.clone_from(&e.state.v);
-        let hmax = e.state.h_max();
-        let radius = R::of(SUPPORT) * hmax * R::of(self.grid_headroom());
-        let at = e.at();
-        e.nb.build(&e.domain, &e.state, &e.v_eval, radius, at)
+        e.build_cloud(R::of(self.grid_headroom()))
     }
 }
 
