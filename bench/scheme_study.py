@@ -54,8 +54,15 @@ CANDIDATES = {
 }
 
 
+class _Refused(Exception):
+    """What a case reports for a candidate that refuses the scene."""
+
+
 def _run(scene, options, until, **run):
-    sim = ss.Simulation(scene, **options)
+    try:
+        sim = ss.Simulation(scene, **options)
+    except ValueError as exc:
+        raise _Refused(f"refused: {exc}") from None
     start = time.perf_counter()
     try:
         sim.run(until=until, **run)
@@ -205,7 +212,10 @@ def main(argv=None) -> None:
         results[name] = {}
         for case in cases:
             start = time.perf_counter()
-            results[name][case] = CASES[case](CANDIDATES[name], args.quick)
+            try:
+                results[name][case] = CASES[case](CANDIDATES[name], args.quick)
+            except _Refused as exc:
+                results[name][case] = dict(status=str(exc))
             print(f"{name:24s} {case:12s} {time.perf_counter() - start:7.1f} s  "
                   f"{json.dumps(results[name][case], default=float)}", flush=True)
     if args.json:
