@@ -72,7 +72,8 @@ impl<R: Real, const D: usize> Engine<R, D> {
     pub fn build_cloud(&mut self, headroom: R) -> Result<()> {
         let radius = R::of(SUPPORT) * self.state.h_max() * headroom;
         let at = self.at();
-        self.nb.build(&self.domain, &self.state, &self.v_eval, radius, at)
+        self.nb
+            .build(&self.domain, &self.state, &self.v_eval, radius, at)
     }
 
     /// The predicted v^{n+1} = v^{n+1/2} + dt/2 a^n the forces' viscosity sees, into `v_eval`.

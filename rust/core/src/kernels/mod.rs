@@ -38,7 +38,10 @@ pub const SUPPORT: f64 = 2.0;
 impl<R: Real, const D: usize> Kernel<R, D> {
     /// The kernel `kind` in `D` dimensions.
     pub fn new(kind: KernelKind) -> Self {
-        assert!(D == 1 || D == 2, "kernels are defined in 1 and 2 dimensions, not {D}");
+        assert!(
+            D == 1 || D == 2,
+            "kernels are defined in 1 and 2 dimensions, not {D}"
+        );
         let norm = match kind {
             KernelKind::CubicSpline => cubic_spline::norm(D),
             KernelKind::WendlandC2 => wendland_c2::norm(D),

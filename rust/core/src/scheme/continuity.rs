@@ -87,7 +87,6 @@ impl Continuity {
     }
 }
 
-
 /// After an evolved depth's drift over `step` (None at t = 0): the second half of the layers'
 /// depth sink and the first of the velocity's, the predicted velocity, and the cloud's depths,
 /// volumes, velocities and moments brought up to date for the force pass.
