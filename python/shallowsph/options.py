@@ -77,6 +77,7 @@ OPTIONS = (
     Option("alpha_max", 1.0, "number", low=0.0),
     Option("switch_decay", 0.2, "number", low=0.0, low_open=True),
     Option("reconstruct", False, "bool"),
+    Option("background_depth", 0.0, "number", low=0.0),
     Option("precision", "float64", choices=("float64", "float32"), core=False),
     Option("preset", None, choices=(None, *PRESETS), core=False),
     Option("rollback", True, "bool"),

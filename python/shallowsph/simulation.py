@@ -69,6 +69,15 @@ class Simulation:
         Range of the switch (``alpha_min=None`` means 0: smooth waves travel undamped).
     switch_decay : float, default 0.2
         Decay constant l of the switch, tau = h / (l c).
+    background_depth : float, default 0.0
+        A depth H0 [m] whose pressure g H0^2 / 2 the conservative evolved-depth forms
+        (``formulation="continuity"`` or ``"riemann"`` with ``pressure="symmetric"``) take out
+        of their pair sums. A constant pressure exerts no force on the water, but in the
+        discrete sum it is the zero-order error that, for shallow water, sets the symmetric
+        form's wave speed (28 % off on the 1D pulse). With H0 the still depth, or the
+        smallest depth of the scene, still water stays exactly at rest on any particle
+        arrangement, the linear waves travel at sqrt(g H) (1.8 % on the pulse), and momentum
+        stays conserved. A candidate of docs/scheme.md; 0 leaves the forms as they were.
     reconstruct : bool, default False
         Summation formulation: the viscosity sees the velocity jump between each pair's linear
         reconstructions at its midpoint (kernel-corrected gradients, minmod-limited) instead

@@ -145,6 +145,13 @@ pub struct Config<R: Real> {
     /// pair's midpoint (limited by minmod) instead of the plain difference: smooth flow then
     /// goes undamped while grid-scale noise and bores are damped in full (summation scheme).
     pub reconstruct: bool,
+    /// A depth H0 [m] whose pressure P0 = g H0^2 / 2 the conservative evolved-depth forms take
+    /// out of their pair sums (0: none). A constant changes no force in the continuum, but in
+    /// the discrete sum it removes the zero-order error P0 sum_j V_j grad W_ij, which for
+    /// shallow water (P / A^2 = g / 2) is what sets the wave speed of the symmetric form:
+    /// with H0 the still depth, still water is exactly at rest on any arrangement and the
+    /// linear force is -g grad A of the evolved depth, while momentum stays conserved.
+    pub background_depth: R,
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
     /// Keep a copy of the state before each step, put back if the step diverges (one more
@@ -169,6 +176,7 @@ impl<R: Real> Default for Config<R> {
                 decay: R::of(0.2),
             }),
             reconstruct: false,
+            background_depth: R::zero(),
             threads: None,
             rollback: true,
         }
@@ -176,6 +184,11 @@ impl<R: Real> Default for Config<R> {
 }
 
 impl<R: Real> Config<R> {
+    /// P0 = g H0^2 / 2 of [`Config::background_depth`].
+    pub fn background_pressure(&self) -> R {
+        R::of(0.5) * self.gravity * self.background_depth * self.background_depth
+    }
+
     /// Reads the options from `o` (keys as the Python API names them; see
     /// `python/shallowsph/options.py`) and checks them.
     pub fn from_options(o: &Options) -> Result<Self> {
@@ -211,6 +224,7 @@ impl<R: Real> Config<R> {
             alpha: o.real("alpha")?,
             switch,
             reconstruct: o.flag("reconstruct")?,
+            background_depth: o.real("background_depth")?,
             threads: o.optional_count("threads")?,
             rollback: o.flag("rollback")?,
         };
@@ -267,6 +281,15 @@ impl<R: Real> Config<R> {
                 ));
             }
             positive("switch decay", s.decay)?;
+        }
+        if !(self.background_depth.is_finite() && self.background_depth >= R::zero()) {
+            return Err(Error::invalid(
+                "background_depth",
+                format!(
+                    "must be a finite depth >= 0 [m], got {}",
+                    self.background_depth
+                ),
+            ));
         }
         if self.threads == Some(0) {
             return Err(Error::invalid(
@@ -534,6 +557,7 @@ mod tests {
             ("alpha_max".into(), Value::Number(1.0)),
             ("switch_decay".into(), Value::Number(0.2)),
             ("reconstruct".into(), Value::Flag(false)),
+            ("background_depth".into(), Value::Number(0.0)),
             ("threads".into(), Value::Absent),
             ("rollback".into(), Value::Flag(true)),
         ])

@@ -154,6 +154,24 @@ fn momentum_is_conserved_on_periodic_domains() {
         // The flow did move: the check is not vacuous.
         assert!(after.momentum[0].abs() > 0.05 * before.volume);
     }
+    // A background pressure keeps the pair terms symmetric (the pair's mean moment), so the
+    // symmetric form with it conserves too.
+    let initial = lattice::<2>(6.0, 0.2, hump(6.0, 0.05), flow);
+    let cfg = Config {
+        background_depth: 1.0,
+        ..config(CONSERVATIVE, 2)
+    };
+    let mut sim = Simulation::new(domain(6.0, Side::Periodic), initial, cfg).unwrap();
+    let before = sim.diagnostics();
+    sim.advance(1.0, None).unwrap();
+    let after = sim.diagnostics();
+    for a in 0..2 {
+        let drift = (after.momentum[a] - before.momentum[a]).abs();
+        assert!(
+            drift <= 1e-13 * before.volume * sim.steps() as f64,
+            "background: {drift:e}"
+        );
+    }
     // The reconstructed viscosity's jump is antisymmetric in the pair, so it conserves too.
     let initial = lattice::<2>(6.0, 0.2, hump(6.0, 0.05), flow);
     let cfg = Config {

@@ -137,13 +137,20 @@ pub enum PressureForm {
 }
 
 /// Acceleration of the cloud entry `k` in the evolved-depth formulation; `cloud.omega` holds
-/// each particle's first moment M1 from [`continuity_rate`].
+/// each particle's first moment M1 from [`continuity_rate`]. `background` is a constant
+/// pressure P0 = g H0^2 / 2 taken out of the symmetric form's pair sum (see
+/// [`crate::config::Config::background_depth`]); with it, each pair's term is also divided
+/// by the pair's mean first moment (M1_i + M1_j) / 2, which keeps the pair antisymmetric and
+/// makes the linear force that of the difference form, -(g / M1) sum_j V_j (A_j - A_i) grad W.
+/// 0 leaves the symmetric form as it was.
+#[allow(clippy::too_many_arguments)]
 pub fn continuity_force<R: Real, const D: usize, V: Viscosity<R>>(
     k: usize,
     sums: Sums<'_, R, D>,
     gravity: R,
     viscosity: V,
     form: PressureForm,
+    background: R,
 ) -> Vector<R, D> {
     let cloud = sums.cloud;
     let half = R::of(0.5);
@@ -158,6 +165,11 @@ pub fn continuity_force<R: Real, const D: usize, V: Viscosity<R>>(
         let (mj, aj) = (cloud.mass[j], cloud.depth[j]);
         let pi = cloud.viscosity(viscosity, k, j, (vi - cloud.v[j]).dot(&r), r2, hbar);
         let pressure = match form {
+            PressureForm::Symmetric if background > R::zero() => {
+                (half * gravity * (ai / aj + aj / ai) - R::of(2.0) * background / (ai * aj))
+                    * R::of(2.0)
+                    / (cloud.omega[k] + cloud.omega[j])
+            }
             PressureForm::Symmetric => half * gravity * (ai / aj + aj / ai),
             PressureForm::Difference => {
                 depth_difference += r * (mj / aj * (aj - ai) * g);

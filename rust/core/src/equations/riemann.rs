@@ -109,13 +109,15 @@ pub fn depth_flux<R: Real, const D: usize>(
 }
 
 /// Acceleration of entry `k` with the Riemann pressure P*: `correction` is B_i (used by the
-/// consistent form).
+/// consistent form); `background` is the constant P0 taken out of the conservative form's
+/// 2 P* (see [`crate::config::Config::background_depth`]).
 pub fn force<R: Real, const D: usize>(
     k: usize,
     sums: Sums<'_, R, D>,
     correction: &Matrix<R, D>,
     gravity: R,
     form: PressureForm,
+    background: R,
 ) -> Vector<R, D> {
     let cloud = sums.cloud;
     let half = R::of(0.5);
@@ -138,7 +140,9 @@ pub fn force<R: Real, const D: usize>(
         let area = cloud.mass[j] / aj;
         // 2 P* with P* from the acoustic solver at equal weights Z_R P_L + Z_L P_R.
         let pressure = match form {
-            PressureForm::Symmetric => R::of(2.0) * (zj * pi + zi * pj) / (zi + zj) + dissipation,
+            PressureForm::Symmetric => {
+                R::of(2.0) * ((zj * pi + zi * pj) / (zi + zj) - background) + dissipation
+            }
             PressureForm::Difference => R::of(2.0) * (zi * (pj - pi)) / (zi + zj) + dissipation,
         };
         sum += r * (area * pressure * g);

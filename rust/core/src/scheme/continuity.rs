@@ -75,13 +75,14 @@ impl Continuity {
         e.set_sound_speeds();
         let sums = Sums::of(&e.nb, &e.kernel);
         let (g, form) = (e.config.gravity, self.form);
+        let p0 = e.config.background_pressure();
         with_viscosity!(e.config.viscosity, viscosity => e
         .state
         .accel
         .par_iter_mut()
         .zip(e.nb.slot.par_iter())
         .for_each(|(a, &k)| {
-            *a = pressure::continuity_force(k as usize, sums, g, viscosity, form);
+            *a = pressure::continuity_force(k as usize, sums, g, viscosity, form, p0);
         }));
         e.set_next_dt();
     }

@@ -97,11 +97,12 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         e.set_sound_speeds();
         let sums = Sums::of(&e.nb, &e.kernel);
         let (g, form, b) = (e.config.gravity, self.form, &e.correction);
+        let p0 = e.config.background_pressure();
         e.state
             .accel
             .par_iter_mut()
             .zip(e.nb.slot.par_iter().zip(b.par_iter()))
-            .for_each(|(a, (&k, b))| *a = riemann::force(k as usize, sums, b, g, form));
+            .for_each(|(a, (&k, b))| *a = riemann::force(k as usize, sums, b, g, form, p0));
         e.set_next_dt();
         Ok(())
     }
