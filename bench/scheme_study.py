@@ -51,7 +51,21 @@ CANDIDATES = {
                                  switch=None, alpha=0.0),
     "riemann-consistent": dict(formulation="riemann", pressure="difference", viscosity="none",
                                switch=None, alpha=0.0),
+    # "min-depth": the scene's smallest initial depth (see `_options_for`).
+    "continuity-background": dict(formulation="continuity", pressure="symmetric",
+                                  background_depth="min-depth"),
+    "riemann-background": dict(formulation="riemann", pressure="symmetric", viscosity="none",
+                               switch=None, alpha=0.0, background_depth="min-depth"),
 }
+
+
+def _options_for(scene, options):
+    """The candidate's options for `scene`: a background depth of "min-depth" becomes the
+    scene's smallest initial depth (the still depth of a lake; the shallow side of a dam)."""
+    if options.get("background_depth") == "min-depth":
+        depth = float(np.min(scene.initial_state()["depth"]))
+        options = dict(options, background_depth=depth)
+    return options
 
 
 class _Refused(Exception):
@@ -60,7 +74,7 @@ class _Refused(Exception):
 
 def _run(scene, options, until, **run):
     try:
-        sim = ss.Simulation(scene, **options)
+        sim = ss.Simulation(scene, **_options_for(scene, options))
     except ValueError as exc:
         raise _Refused(f"refused: {exc}") from None
     start = time.perf_counter()
@@ -77,7 +91,7 @@ def still2d(options, quick):
     until = 10.0 if quick else 60.0
     bump = lambda p: 1e-6 * np.exp(-((p[:, 0] - 10.0) ** 2 + (p[:, 1] - 10.0) ** 2))
     scene = ss.Scene(lo=(0.0, 0.0), hi=(20.0, 20.0), dx=0.2, depth=1.0, eta=bump)
-    sim = ss.Simulation(scene, **options)
+    sim = ss.Simulation(scene, **_options_for(scene, options))
     e0 = sim.diagnostics()
     vmax, wave_max, energy_max = 0.0, e0["wave_energy"], e0["energy"]
     status, start = "ok", time.perf_counter()
@@ -183,7 +197,7 @@ def momentum(options, quick):
                      eta=lambda p: 0.05 * np.exp(-((p[:, 0] - 4) ** 2 + (p[:, 1] - 4) ** 2)),
                      velocity=lambda p: np.column_stack([0.1 + 0.02 * np.sin(p[:, 1]), 0 * p[:, 0]]),
                      boundaries={s: "periodic" for s in ("x-", "x+", "y-", "y+")})
-    sim = ss.Simulation(scene, **options)
+    sim = ss.Simulation(scene, **_options_for(scene, options))
     m0 = sim.diagnostics()["momentum"]
     status = "ok"
     try:
