@@ -64,8 +64,10 @@ def stability(quick):
     """Wave energy left in the physical domain long after a pulse, per split-layer tangential
     share: whether noise stays bounded (2D, layers on all sides, dx = 0.2, 12 m box)."""
     out = {}
-    times = (25, 50, 100) if quick else (25, 50, 100, 150, 300)
-    for beta in (0.0, 0.05, 0.1):
+    # --quick (the test suite's run) checks the trend on two shares over 50 s; the figures in
+    # docs/absorbing-layers.md come from the full run.
+    times = (25, 50) if quick else (25, 50, 100, 150, 300)
+    for beta in ((0.0, 0.1) if quick else (0.0, 0.05, 0.1)):
         lay = ss.AbsorbingLayer(3.0, tangential=beta)
         scene = ss.Scene(lo=(0.0, 0.0), hi=(12.0, 12.0), dx=0.2, depth=H,
                          eta=lambda p: 0.01 * np.exp(-np.sum((p - 8.4) ** 2, axis=1) / 1.5**2),
