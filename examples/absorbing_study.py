@@ -165,13 +165,15 @@ def run(quick: bool):
 
     # -- 2D: split vs unsplit, profiles, corners, oblique incidence, width ------------------
     two = {}
+    # --quick (the test suite's run) keeps one centre and three shares: every branch runs,
+    # the tables of docs/absorbing-layers.md come from the full run.
     for name in ("linear k=10", "shifted_hyperbolic", "quadratic k=10"):
         for split in (True, False):
-            for center in (0.5, 0.3):
+            for center in ((0.5,) if quick else (0.5, 0.3)):
                 key = f"{name} | {'split' if split else 'unsplit'} | centre {center}"
                 two[key] = pulse_2d(make(2 * w, profiles[name], split=split), dx=dx2, center=center)
                 print("2d", key, two[key]["R_A"], flush=True)
-    for beta in (0.0, 0.02, 0.05, 0.1, 0.3):
+    for beta in ((0.0, 0.1, 0.3) if quick else (0.0, 0.02, 0.05, 0.1, 0.3)):
         key = f"linear k=10 | split, tangential {beta}"
         two[key] = pulse_2d(make(2 * w, profiles["linear k=10"], tangential=beta), dx=dx2)
         print("2d", key, two[key]["R_A"], flush=True)
