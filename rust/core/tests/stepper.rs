@@ -130,83 +130,65 @@ fn volume_is_conserved_exactly() {
     }
 }
 
+/// Runs `initial` on a periodic box for 1 s and checks the total momentum drifted only by
+/// round-off, a few ulps of the largest pair force summed over every particle and step
+/// (|momentum| is bounded by the volume times a velocity of 1 m/s); returns the final totals.
+fn assert_momentum_conserved<const D: usize>(
+    initial: InitialState<f64, D>,
+    len: f64,
+    config: Config<f64>,
+    until: f64,
+    label: &str,
+) -> (
+    shallowsph_core::Diagnostics<D>,
+    shallowsph_core::Diagnostics<D>,
+) {
+    let mut sim = Simulation::new(domain(len, Side::Periodic), initial, config).unwrap();
+    let before = sim.diagnostics();
+    sim.advance(until, None).unwrap();
+    let after = sim.diagnostics();
+    let steps = sim.steps() as f64;
+    for a in 0..D {
+        let drift = (after.momentum[a] - before.momentum[a]).abs();
+        assert!(
+            drift <= 1e-13 * before.volume * steps,
+            "{label}: momentum[{a}] drifted by {drift:e} over {steps} steps"
+        );
+    }
+    (before, after)
+}
+
 #[test]
 fn momentum_is_conserved_on_periodic_domains() {
     // Pairwise antisymmetric forces: on a periodic box the total momentum changes only by
-    // round-off, a few ulps of the largest pair force summed over every particle and step.
+    // round-off.
     let flow = |x: &Vector<f64, 2>| Vector::<f64, 2>::new(0.1 + 0.02 * x[1].sin(), 0.05);
+    let initial = || lattice::<2>(6.0, 0.2, hump(6.0, 0.05), flow);
     for formulation in [SUMMATION, CONSERVATIVE, RIEMANN] {
-        let initial = lattice::<2>(6.0, 0.2, hump(6.0, 0.05), flow);
-        let mut sim =
-            Simulation::new(domain(6.0, Side::Periodic), initial, config(formulation, 2)).unwrap();
-        let before = sim.diagnostics();
-        sim.advance(1.0, None).unwrap();
-        let after = sim.diagnostics();
-        let scale = before.volume * 1.0; // |momentum| bound: volume x a velocity of 1 m/s
-        let steps = sim.steps() as f64;
-        for a in 0..2 {
-            let drift = (after.momentum[a] - before.momentum[a]).abs();
-            assert!(
-                drift <= 1e-13 * scale * steps,
-                "{formulation:?}: momentum[{a}] drifted by {drift:e} over {steps} steps"
-            );
-        }
+        let label = format!("{formulation:?}");
+        let (before, after) =
+            assert_momentum_conserved(initial(), 6.0, config(formulation, 2), 1.0, &label);
         // The flow did move: the check is not vacuous.
         assert!(after.momentum[0].abs() > 0.05 * before.volume);
     }
     // A background pressure keeps the pair terms symmetric (the pair's mean moment), so the
     // symmetric form with it conserves too.
-    let initial = lattice::<2>(6.0, 0.2, hump(6.0, 0.05), flow);
-    let cfg = Config {
+    let background = Config {
         background_depth: 1.0,
         ..config(CONSERVATIVE, 2)
     };
-    let mut sim = Simulation::new(domain(6.0, Side::Periodic), initial, cfg).unwrap();
-    let before = sim.diagnostics();
-    sim.advance(1.0, None).unwrap();
-    let after = sim.diagnostics();
-    for a in 0..2 {
-        let drift = (after.momentum[a] - before.momentum[a]).abs();
-        assert!(
-            drift <= 1e-13 * before.volume * sim.steps() as f64,
-            "background: {drift:e}"
-        );
-    }
+    assert_momentum_conserved(initial(), 6.0, background, 1.0, "background");
     // The reconstructed viscosity's jump is antisymmetric in the pair, so it conserves too.
-    let initial = lattice::<2>(6.0, 0.2, hump(6.0, 0.05), flow);
-    let cfg = Config {
+    let reconstructed = Config {
         reconstruct: true,
         switch: None,
         ..config(SUMMATION, 2)
     };
-    let mut sim = Simulation::new(domain(6.0, Side::Periodic), initial, cfg).unwrap();
-    let before = sim.diagnostics();
-    sim.advance(1.0, None).unwrap();
-    let after = sim.diagnostics();
-    for a in 0..2 {
-        let drift = (after.momentum[a] - before.momentum[a]).abs();
-        assert!(
-            drift <= 1e-13 * before.volume * sim.steps() as f64,
-            "reconstructed: {drift:e}"
-        );
-    }
-    let flow1 = |x: &Vector<f64, 1>| Vector::<f64, 1>::new(0.1 + 0.05 * x[0].sin());
-    let initial = lattice::<1>(
-        2.0 * std::f64::consts::PI * 3.0,
-        0.05 * std::f64::consts::PI,
-        hump(18.85, 0.05),
-        flow1,
-    );
+    assert_momentum_conserved(initial(), 6.0, reconstructed, 1.0, "reconstructed");
     let len = 2.0 * std::f64::consts::PI * 3.0;
-    let mut sim =
-        Simulation::new(domain(len, Side::Periodic), initial, config(SUMMATION, 2)).unwrap();
-    let before = sim.diagnostics();
-    sim.advance(3.0, None).unwrap();
-    let drift = (sim.diagnostics().momentum[0] - before.momentum[0]).abs();
-    assert!(
-        drift <= 1e-13 * before.volume * sim.steps() as f64,
-        "1D drift {drift:e}"
-    );
+    let flow1 = |x: &Vector<f64, 1>| Vector::<f64, 1>::new(0.1 + 0.05 * x[0].sin());
+    let initial = lattice::<1>(len, 0.05 * std::f64::consts::PI, hump(18.85, 0.05), flow1);
+    assert_momentum_conserved(initial, len, config(SUMMATION, 2), 3.0, "1D");
 }
 
 #[test]

@@ -157,17 +157,16 @@ fn restore<'py, R: Real + numpy::Element, const D: usize>(
     data: &Bound<'py, PyDict>,
 ) -> PyResult<Simulation<R, D>> {
     let (domain, config, layers) = setup::<R, D>(lo, hi, sides, options, absorbing)?;
-    let mut failure = None;
-    let state = State::from_columns(|name, kind| {
-        column::<R, D>(data, name, kind).map_err(|e| {
-            failure = Some(e);
-            shallowsph_core::Error::invalid("checkpoint", name)
-        })
-    });
-    let state = match (state, failure) {
-        (_, Some(e)) => return Err(e),
-        (state, None) => state.map_err(to_py)?,
-    };
+    let mut columns = State::<R, D>::COLUMNS
+        .iter()
+        .map(|&(name, kind)| Ok((name, column::<R, D>(data, name, kind)?)))
+        .collect::<PyResult<std::collections::HashMap<_, _>>>()?;
+    let state = State::from_columns(|name, _| {
+        columns
+            .remove(name)
+            .ok_or_else(|| shallowsph_core::Error::invalid("checkpoint", name))
+    })
+    .map_err(to_py)?;
     let inside: PyReadonlyArray1<'py, bool> = get(data, "inside")?;
     let dt_next: f64 = get(data, "dt_next")?;
     let checkpoint = Checkpoint {

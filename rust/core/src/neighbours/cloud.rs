@@ -298,12 +298,12 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
         Ok(())
     }
 
-    /// Copies the particles' `depth`, `h` and grad-h factor `omega` (particle order) to their
-    /// entries in the cloud, images included.
-    pub fn refresh(&mut self, depth: &[R], h: Option<&[R]>, omega: Option<&[R]>) {
+    /// Copies the particles' `depth` and, when given, their `h` and grad-h factor `omega`
+    /// (particle order) to their entries in the cloud, images included.
+    pub fn refresh(&mut self, depth: &[R], h_omega: Option<(&[R], &[R])>) {
         let c = &mut self.cloud;
-        match (h, omega) {
-            (Some(h), Some(omega)) => c
+        match h_omega {
+            Some((h, omega)) => c
                 .depth
                 .par_iter_mut()
                 .zip(c.h.par_iter_mut())
@@ -313,7 +313,7 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
                     let i = i as usize;
                     (*d, *hk, *om) = (depth[i], h[i], omega[i]);
                 }),
-            _ => c
+            None => c
                 .depth
                 .par_iter_mut()
                 .zip(c.source.par_iter())

@@ -67,16 +67,13 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
                 .par_iter_mut()
                 .zip(st.depth.par_iter_mut())
                 .zip(st.depth_parts.par_iter_mut())
-                .zip(e.nb.slot.par_iter().zip(st.div_v.par_iter()))
-                .for_each(|(((ddepth, depth), parts), (&k, _))| {
-                    let f = flux(k);
-                    let central = *ddepth;
-                    *ddepth += f;
+                .zip(e.nb.slot.par_iter())
+                .for_each(|(((ddepth, depth), parts), &k)| {
+                    *ddepth += flux(k);
                     if advance {
-                        // Each axis' part takes its own share of the central rate (as the
-                        // continuity scheme's) and an equal share of the flux.
-                        *parts += Vector::from_element(f * share) * dt;
-                        *parts += Vector::from_element(central * share) * dt;
+                        // Every axis' part takes an equal share of the whole rate (the
+                        // continuity scheme splits it by axis; this candidate does not yet).
+                        *parts += Vector::from_element(*ddepth * share) * dt;
                         *depth += dt * *ddepth;
                     }
                 });

@@ -195,7 +195,7 @@ impl Summation {
         if let Some(i) = unsolved {
             return Err(unsolved_depth(e, i));
         }
-        e.nb.refresh(&e.state.depth, Some(&e.state.h), Some(&e.omega));
+        e.nb.refresh(&e.state.depth, Some((&e.state.h, &e.omega)));
         Ok(true)
     }
 
@@ -263,7 +263,7 @@ fn sum_fixed_depths<R: Real, const D: usize>(e: &mut Engine<R, D>) {
         .par_iter_mut()
         .zip(e.nb.slot.par_iter())
         .for_each(|(depth, &k)| *depth = depth::sum_fixed(k as usize, sums));
-    e.nb.refresh(&e.state.depth, None, None);
+    e.nb.refresh(&e.state.depth, None);
 }
 
 /// The error for a particle whose summation depth has no smoothing length: while the
