@@ -12,15 +12,29 @@
 //!
 //! The P-jump of U* smooths the depth (a numerical flux), the u-jump of P* damps compression
 //! (a bore). Left alone, both are first-order dissipation of size c h, which would damp every
-//! wave; here the depth jump is taken between MUSCL reconstructions at the pair's midpoint
-//! (each side's corrected gradient, limited by minmod against the pair's own difference), so
-//! it vanishes for a linear depth field and stays first order at a front, and the u-jump term
-//! carries Zhang et al.'s limiter beta = min(3 max(u_L - u_R, 0) / c, 1), quadratic in weak
-//! compression.
+//! wave. Here both are weighted by one shock sensor per pair, s = min(3 (|A_R - A_L| / A-bar
+//! + max(u_L - u_R, 0) / c-bar), 1) (Zhang et al.'s limiter on the compression, with the
+//! depth jump added): the depth jump is taken between MUSCL states at the pair's midpoint
+//! (each side's corrected gradient, limited by minmod against the pair's own difference),
+//! which is third order in smooth flow and the jump itself at a front, so the dissipation is
+//! quadratic in smooth flow and full at a bore.
 //!
 //! Gradients use the kernel correction of Bonet & Lok (1999): B_i = M_i^{-1} with
 //! M_i = sum_j V_j grad W_ij (x) (x_j - x_i), so that sum_j V_j (f_j - f_i) B_i grad W_ij is
-//! exact for a linear f on any arrangement (first-order consistency).
+//! exact for a linear f on any arrangement (first-order consistency). Its error is the
+//! kernel's smoothing, O((k h)^2): a 2D wave at k dx = 0.2 runs 1 % slow at h = 1.3 dx, which
+//! is 10-15 % of a radial pulse's peak after 8 m (docs/scheme.md). The pair terms therefore
+//! take each pair's difference less a third of the two gradients' difference along the pair,
+//!
+//! ```text
+//! f_j - f_i - (grad f_j - grad f_i) . (x_j - x_i) / 3,
+//! ```
+//!
+//! which cancels the third-order Taylor terms (the odd part of f_j - f_i is
+//! grad f . x + D3f[x,x,x]/6, that of (grad f_j - grad f_i) . x is D3f[x,x,x]/2): the wave
+//! speed error falls to 0.01 % at k dx = 0.2. In the pressure sum the same correction is the
+//! symmetric (grad P_j - grad P_i) . (x_i - x_j) / 3, so the pairs stay antisymmetric. Where
+//! the sensor sees a front, the correction is weighted out by (1 - s).
 
 use nalgebra::SMatrix;
 
@@ -32,8 +46,8 @@ use crate::neighbours::Sums;
 /// A D x D matrix.
 pub type Matrix<R, const D: usize> = SMatrix<R, D, D>;
 
-/// Zhang, Hu & Adams (2017)'s limiter coefficient on the compression dissipation.
-const LIMITER: f64 = 3.0;
+/// Zhang, Hu & Adams (2017)'s limiter coefficient, here the sensor's gain.
+const SENSOR_GAIN: f64 = 3.0;
 
 /// What the first pass finds at a particle: its kernel correction, corrected depth gradient
 /// and corrected velocity divergence (split by axis for split layers).
@@ -76,54 +90,102 @@ pub fn gradients<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> Gra
     }
 }
 
-/// The depth smoothing of the continuity equation at entry `k`, A_i sum_j V_j 2 (U* - u-bar)
-/// n . grad W_ij from the reconstructed depth jump [m/s]; `grad` holds each entry's corrected
-/// depth gradient (mirrored for wall images).
-pub fn depth_flux<R: Real, const D: usize>(
+/// The pair's MUSCL states at the midpoint: each side's depth extrapolated half-way along
+/// x_j - x_i = -r with its corrected gradient, limited by minmod against the pair's own jump.
+#[inline(always)]
+fn midpoint_states<R: Real, const D: usize>(
+    ai: R,
+    aj: R,
+    gi: &Vector<R, D>,
+    gj: &Vector<R, D>,
+    r: &Vector<R, D>,
+) -> (R, R) {
+    let half = R::of(0.5);
+    let jump = aj - ai;
+    (
+        ai + half * minmod(-gi.dot(r), jump),
+        aj - half * minmod(-gj.dot(r), jump),
+    )
+}
+
+/// The pair's shock sensor in [0, 1], 3 (|A_R - A_L| / A-bar + max(du, 0) / c-bar), from the
+/// midpoint states' jump (third order in smooth flow, the jump itself at a front) and the
+/// compression du = u_L - u_R.
+#[inline(always)]
+fn sensor<R: Real>(left: R, right: R, du: R, c_mean: R) -> R {
+    let jump = (right - left).abs() * R::of(2.0) / (left + right);
+    (R::of(SENSOR_GAIN) * (jump + du.max(R::zero()) / c_mean)).min(R::one())
+}
+
+/// The continuity equation's terms at entry `k`: the velocity gradient d(v_a)/d(x_b) [1/s],
+/// fourth order in smooth flow (weighted to the plain corrected one by the sensor), and the
+/// depth flux A_i sum_j V_j 2 s (U* - u-bar) n . grad W_ij [m/s], from the cloud's corrected
+/// depth and velocity gradients (`cloud.grad`, `cloud.grad_v`) and corrections.
+pub fn continuity<R: Real, const D: usize>(
     k: usize,
     sums: Sums<'_, R, D>,
-    grad: &[Vector<R, D>],
     gravity: R,
-) -> R {
+) -> (Matrix<R, D>, R) {
     let cloud = sums.cloud;
-    let half = R::of(0.5);
-    let ai = cloud.depth[k];
+    let (grad, grad_v) = (&cloud.grad, &cloud.grad_v);
+    let (half, third) = (R::of(0.5), R::one() / R::of(3.0));
+    let (vi, ai, gvi) = (cloud.v[k], cloud.depth[k], grad_v[k]);
+    let mut dv = Matrix::<R, D>::zeros();
     let mut flux = R::zero();
     sums.each_pair(k, |j, r, r2, g| {
         if r2 == R::zero() {
             return;
         }
         let aj = cloud.depth[j];
-        // Half-increments to the midpoint along x_j - x_i = -r, limited by the pair's own.
-        let jump = aj - ai;
-        let left = ai + half * minmod(-grad[k].dot(&r), jump);
-        let right = aj - half * minmod(-grad[j].dot(&r), jump);
+        let area = cloud.mass[j] / aj;
+        let (left, right) = midpoint_states(ai, aj, &grad[k], &grad[j], &r);
+        let dist = r2.sqrt();
+        let du = -(vi - cloud.v[j]).dot(&r) / dist;
+        let c_mean = half * (cloud.sound[k] + cloud.sound[j]);
+        let s = sensor(left, right, du, c_mean);
+        let area_grad = r * (area * g);
+        // x_j - x_i = -r.
+        let difference = cloud.v[j] - vi + (grad_v[j] - gvi) * r * (third * (R::one() - s));
+        dv += difference * area_grad.transpose();
         let (cl, cr) = ((gravity * left).sqrt(), (gravity * right).sqrt());
-        let impedance = left * cl + right * cr;
         let p_jump = half * gravity * (left * left - right * right);
-        // (U* - u-bar) = (P_L - P_R) / (Z_L + Z_R) along n; n . grad_i W = -g r2 / r ... with
-        // grad_i W = g r and n = -r / |r|: n . grad W = -g |r|.
-        flux -= cloud.mass[j] / aj * R::of(2.0) * p_jump / impedance * g * r2.sqrt();
+        flux -= area * R::of(2.0) * s * p_jump / (left * cl + right * cr) * g * dist;
     });
-    -ai * flux
+    (dv * cloud.correction[k], -ai * flux)
 }
 
-/// Acceleration of entry `k` with the Riemann pressure P*: `correction` is B_i (used by the
-/// consistent form); `background` is the constant P0 taken out of the conservative form's
-/// 2 P* (see [`crate::config::Config::background_depth`]).
+/// The corrected depth gradient of entry `k` at the cloud's depths,
+/// B_i^T sum_j V_j (A_j - A_i) grad W_ij.
+pub fn depth_gradient<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> Vector<R, D> {
+    let cloud = sums.cloud;
+    let ai = cloud.depth[k];
+    let mut da = Vector::<R, D>::zeros();
+    sums.each_pair(k, |j, r, _, g| {
+        da += r * (cloud.mass[j] / cloud.depth[j] * g * (cloud.depth[j] - ai));
+    });
+    cloud.correction[k].transpose() * da
+}
+
+/// Acceleration of entry `k` with the Riemann pressure P*, from the cloud's corrections and
+/// depth gradients (at the current depths). `Symmetric`: -(1/A_i) sum_j V_j [2 (P* - P0) +
+/// (1 - s) (grad P_j - grad P_i) . (x_i - x_j) / 3] B-bar_ij grad W_ij with B-bar_ij =
+/// (B_i + B_j) / 2, antisymmetric pair by pair; `background` is P0 (see
+/// [`crate::config::Config::background_depth`]). `Difference`: -(1/A_i) B_i^T sum_j V_j
+/// 2 (P* - P_i) grad W_ij, consistent but not conservative.
 pub fn force<R: Real, const D: usize>(
     k: usize,
     sums: Sums<'_, R, D>,
-    correction: &Matrix<R, D>,
     gravity: R,
     form: PressureForm,
     background: R,
 ) -> Vector<R, D> {
     let cloud = sums.cloud;
-    let half = R::of(0.5);
+    let (half, third) = (R::of(0.5), R::one() / R::of(3.0));
     let (vi, ai) = (cloud.v[k], cloud.depth[k]);
     let pi = half * gravity * ai * ai;
     let zi = ai * cloud.sound[k];
+    let grad_pi = cloud.grad[k] * (gravity * ai);
+    let bi = cloud.correction[k].transpose();
     let mut sum = Vector::<R, D>::zeros();
     sums.each_pair(k, |j, r, r2, g| {
         if r2 == R::zero() {
@@ -135,20 +197,25 @@ pub fn force<R: Real, const D: usize>(
         // u_L - u_R along n = -r/|r|: (v_i - v_j) . n; > 0 when the pair compresses.
         let du = -(vi - cloud.v[j]).dot(&r) / r2.sqrt();
         let c_mean = half * (cloud.sound[k] + cloud.sound[j]);
-        let beta = (R::of(LIMITER) * du.max(R::zero()) / c_mean).min(R::one());
-        let dissipation = R::of(2.0) * zi * zj / (zi + zj) * beta * du;
+        let (left, right) = midpoint_states(ai, aj, &cloud.grad[k], &cloud.grad[j], &r);
+        let s = sensor(left, right, du, c_mean);
+        let dissipation = R::of(2.0) * zi * zj / (zi + zj) * s * du;
         let area = cloud.mass[j] / aj;
         // 2 P* with P* from the acoustic solver at equal weights Z_R P_L + Z_L P_R.
-        let pressure = match form {
+        match form {
             PressureForm::Symmetric => {
-                R::of(2.0) * ((zj * pi + zi * pj) / (zi + zj) - background) + dissipation
+                let high = (cloud.grad[j] * (gravity * aj) - grad_pi).dot(&r) * third;
+                let pressure = R::of(2.0) * ((zj * pi + zi * pj) / (zi + zj) - background)
+                    + dissipation
+                    + high * (R::one() - s);
+                let grad = (bi + cloud.correction[j].transpose()) * (r * (half * g));
+                sum += grad * (area * pressure);
             }
-            PressureForm::Difference => R::of(2.0) * (zi * (pj - pi)) / (zi + zj) + dissipation,
-        };
-        sum += r * (area * pressure * g);
+            PressureForm::Difference => {
+                let pressure = R::of(2.0) * (zi * (pj - pi)) / (zi + zj) + dissipation;
+                sum += bi * (r * (area * pressure * g));
+            }
+        }
     });
-    match form {
-        PressureForm::Symmetric => -sum / ai,
-        PressureForm::Difference => -(correction.transpose() * sum) / ai,
-    }
+    -sum / ai
 }

@@ -34,6 +34,8 @@ pub struct Cloud<R: Real, const D: usize> {
     pub grad: Vec<Vector<R, D>>,
     /// Velocity gradient (schemes that reconstruct the velocity; empty otherwise).
     pub grad_v: Vec<crate::equations::riemann::Matrix<R, D>>,
+    /// Kernel correction B (schemes that correct gradients; empty otherwise).
+    pub correction: Vec<crate::equations::riemann::Matrix<R, D>>,
     /// Index of the real particle this entry is (or mirrors).
     pub source: Vec<u32>,
     /// Zero for a real particle; otherwise the ghost's mirror axes (see `boundary::Ghosts`).
@@ -86,6 +88,7 @@ impl<R: Real, const D: usize> Cloud<R, D> {
             + heap_bytes(&self.sound)
             + heap_bytes(&self.grad)
             + heap_bytes(&self.grad_v)
+            + heap_bytes(&self.correction)
             + heap_bytes(&self.source)
             + heap_bytes(&self.flip)
     }
@@ -102,6 +105,7 @@ impl<R: Real, const D: usize> Cloud<R, D> {
         self.sound.clear();
         self.grad.clear();
         self.grad_v.clear();
+        self.correction.clear();
         self.source.clear();
         self.flip.clear();
     }
