@@ -19,7 +19,7 @@ def test_exceptions_pickle_as_their_own_class(cls):
 def test_a_real_divergence_pickles_and_is_caught_as_such():
     scene = ss.Scene(lo=(0.0,), hi=(10.0,), dx=0.1, depth=0.1,
                      eta=lambda p: np.where(p[:, 0] < 5.0, 5.0, 0.0))
-    sim = ss.Simulation(scene, cfl=1.0, viscosity="none")
+    sim = ss.Simulation(scene, cfl=1.0, formulation="summation", viscosity="none")
     with pytest.raises(ss.SimulationDiverged) as info:
         sim.run(until=50.0)
     with pytest.raises(ss.SimulationDiverged, match="diverged"):

@@ -1,7 +1,7 @@
 """The scheme issue (11): the cases the first engine could not see, as tests.
 
-The ones the default scheme fails today are marked ``xfail(strict=True)`` with the measured
-failure in the reason: they run every time, and the day a scheme passes them they fail as
+The ones the default scheme still fails are marked ``xfail(strict=True)`` with the measured
+failure in the reason: they run every time, and the day the scheme passes them they fail as
 XPASS, so the mark has to go with the fix (docs/scheme.md has the numbers).
 """
 
@@ -48,8 +48,6 @@ def _radial_error(dx, until=2.5, **options):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 11: the default's 2D error is 30 % of the wave "
-                   "peak at dx = 0.2 and 0.1 (the square lattice relaxes), target 2 % at 0.1")
 def test_2d_radial_gaussian_converges_to_the_reference():
     """Issue 11 target: at dx = 0.1 at most 2 % of the wave peak, and falling at least 1.8x
     per halving of dx (second order would be 4x; the kernel's smoothing error is O(h^2))."""
@@ -59,17 +57,17 @@ def test_2d_radial_gaussian_converges_to_the_reference():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 11: in a 1 m lake on a square lattice the "
-                   "default's currents reach 0.16 m/s within 10 s (linear theory: 1e-5 m/s)")
 def test_2d_still_water_with_a_tiny_bump_stays_at_linear_amplitude():
-    """A 1e-6 m bump in a 20 m walled basin: linear theory moves the water by about
-    c a / H = 3e-6 m/s, and nothing may grow: max |v| within 3e-5 m/s, the wave energy never
-    above its initial value plus 1 %, the total energy never above its initial value."""
+    """A 1e-6 m bump in a 20 m walled basin, for 60 s (about 40 crossings of the bump's
+    waves): linear theory moves the water by about c a / H = 3e-6 m/s, and nothing may grow:
+    max |v| within 3e-5 m/s, the wave energy never above its initial value plus 1 %, the
+    total energy never above its initial value beyond round-off. (The old default's currents
+    reached 0.16 m/s within 10 s: the square lattice relaxed.)"""
     bump = lambda p: 1e-6 * np.exp(-((p[:, 0] - 10.0) ** 2 + (p[:, 1] - 10.0) ** 2))
     scene = ss.Scene(lo=(0.0, 0.0), hi=(20.0, 20.0), dx=0.2, depth=1.0, eta=bump)
     sim = ss.Simulation(scene)
     start = sim.diagnostics()
-    for t in np.arange(2.0, 20.0 + 1e-9, 2.0):
+    for t in np.arange(4.0, 60.0 + 1e-9, 4.0):
         sim.run(until=float(t))
         d = sim.diagnostics()
         assert np.max(np.linalg.norm(sim.particles()["velocity"], axis=1)) <= 3e-5, t
@@ -77,9 +75,10 @@ def test_2d_still_water_with_a_tiny_bump_stays_at_linear_amplitude():
         assert d["energy"] <= start["energy"] * (1 + 1e-12), t
 
 
-@pytest.mark.xfail(strict=True, raises=ss.SimulationDiverged,
-                   reason="issue 11: the layered default (continuity + difference) diverges "
-                   "at t = 0.11 s on a 1.0 | 0.5 dam break")
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="issue 11: the bore leaves through the layers (the old layered "
+                   "default diverged at 0.11 s), but the domain keeps h* within 1.15 % and u* "
+                   "within 2.9 %: the rarefaction draws the left layer's relaxed state out")
 def test_a_bore_leaves_through_absorbing_layers_1d():
     """A 1.0 | 0.5 m dam break with 2 m layers on both ends: once both waves have left, the
     domain holds Stoker's middle state (h* = 0.727 m, u* = 0.92 m/s) within 1 %."""

@@ -77,7 +77,7 @@ OPTIONS = (
     Option("alpha_max", 1.0, "number", low=0.0),
     Option("switch_decay", 0.2, "number", low=0.0, low_open=True),
     Option("reconstruct", False, "bool"),
-    Option("background_depth", 0.0, "number", low=0.0),
+    Option("background_depth", None, "number", low=0.0, optional=True),
     Option("precision", "float64", choices=("float64", "float32"), core=False),
     Option("preset", None, choices=(None, *PRESETS), core=False),
     Option("rollback", True, "bool"),
@@ -91,15 +91,16 @@ NONE_STRING = tuple(o.name for o in OPTIONS if o.kind == "choice" and None in o.
                     and o.default is not None)
 
 
-def resolve(given: Mapping[str, Any], *, layered: bool) -> dict:
+def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0) -> dict:
     """Checks the keyword options ``given`` and fills in the rest.
 
     The preset sets the knobs whose value equals their default; then the ``"auto"`` rules
-    choose the formulation (continuity with absorbing layers, whose sink acts on an evolved
-    depth, else summation), the smoothing length (variable for summation, else fixed) and the
-    pressure gradient (difference with layers: it vanishes for the uniform depth the sink
-    leaves; else symmetric, which conserves momentum); docs/absorbing-layers.md and
-    docs/tradeoffs.md measure each choice.
+    choose the formulation (the Riemann scheme for every scene, with or without layers:
+    docs/scheme.md), the smoothing length (variable for summation, else fixed), the pressure
+    gradient (symmetric, which conserves momentum; for the older continuity formulation,
+    difference with layers) and the background depth (``None``: the scene's smallest initial
+    depth ``min_depth`` for the Riemann scheme, which leaves a lake at rest exactly at rest;
+    0 for the other formulations).
 
     Returns
     -------
@@ -125,7 +126,7 @@ def resolve(given: Mapping[str, Any], *, layered: bool) -> dict:
             f"`alpha_min` ({out['alpha_min']}) must not exceed `alpha_max` ({out['alpha_max']})"
         )
     if out["formulation"] == "auto":
-        out["formulation"] = "continuity" if layered else "summation"
+        out["formulation"] = "riemann"
     if out["smoothing_length"] == "auto":
         out["smoothing_length"] = "variable" if out["formulation"] == "summation" else "fixed"
     elif out["smoothing_length"] == "variable" and out["formulation"] != "summation":
@@ -134,7 +135,11 @@ def resolve(given: Mapping[str, Any], *, layered: bool) -> dict:
             f"{out['formulation']} formulation evolves the depth with each particle's h fixed"
         )
     if out["pressure"] == "auto":
-        out["pressure"] = "difference" if layered else "symmetric"
+        out["pressure"] = ("difference" if layered and out["formulation"] == "continuity"
+                           else "symmetric")
+    if out["background_depth"] is None:
+        out["background_depth"] = (float(min_depth) if out["formulation"] == "riemann"
+                                   and out["pressure"] == "symmetric" else 0.0)
     if out["alpha_min"] is None:
         out["alpha_min"] = 0.0
     return out

@@ -118,8 +118,9 @@ class Simulation:
     def __init__(self, scene: Scene, **options):
         if not isinstance(scene, Scene):
             raise TypeError(f"`scene` must be a shallowsph.Scene, got {type(scene).__name__}")
-        resolved = _options.resolve(options, layered=bool(scene.layers))
         state = scene.initial_state()
+        resolved = _options.resolve(options, layered=bool(scene.layers),
+                                    min_depth=float(np.min(state["depth"])))
         layout = _options.core_layout(scene)
         core = CoreSimulation(
             position=state["position"],

@@ -37,10 +37,6 @@ pub struct Engine<R: Real, const D: usize> {
     /// Each particle's grad-h factor (summation) or first moment M1 (continuity), in particle
     /// order, on its way to the cloud.
     pub omega: Vec<R>,
-    /// Kernel corrections B_i (schemes that correct gradients; empty otherwise).
-    pub correction: Vec<crate::equations::riemann::Matrix<R, D>>,
-    /// Corrected depth gradients (schemes that reconstruct; empty otherwise).
-    pub grad_depth: Vec<Vector<R, D>>,
     /// Velocity gradients (schemes that reconstruct the velocity; empty otherwise).
     pub grad_v: Vec<crate::equations::riemann::Matrix<R, D>>,
     /// Grid, wall images and the sorted cloud.
@@ -60,8 +56,6 @@ impl<R: Real, const D: usize> Engine<R, D> {
         self.state.memory_bytes()
             + heap_bytes(&self.v_eval)
             + heap_bytes(&self.omega)
-            + heap_bytes(&self.correction)
-            + heap_bytes(&self.grad_depth)
             + heap_bytes(&self.grad_v)
             + self.nb.memory_bytes()
             + self.absorber.as_ref().map_or(0, |a| heap_bytes(&a.inside))

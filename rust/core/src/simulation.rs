@@ -196,8 +196,6 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             v_eval: state.v.clone(),
             nb: Neighbours::new(&domain, n),
             omega: vec![R::one(); n],
-            correction: Vec::new(),
-            grad_depth: Vec::new(),
             grad_v: Vec::new(),
             absorber: layers.map(|l| Absorber::new(l, &state)),
             domain,

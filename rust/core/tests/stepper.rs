@@ -65,6 +65,15 @@ const CONSERVATIVE: Formulation = Formulation::Continuity(PressureForm::Symmetri
 const RIEMANN: Formulation = Formulation::Riemann(PressureForm::Symmetric);
 const RIEMANN_CONSISTENT: Formulation = Formulation::Riemann(PressureForm::Difference);
 
+/// The default scheme (Python's `formulation="auto"`): the Riemann scheme with the
+/// background pressure of a 1 m lake.
+fn default_scheme(threads: usize) -> Config<f64> {
+    Config {
+        background_depth: 1.0,
+        ..config(RIEMANN, threads)
+    }
+}
+
 fn run<const D: usize>(
     initial: InitialState<f64, D>,
     domain: Domain<f64, D>,
@@ -178,6 +187,8 @@ fn momentum_is_conserved_on_periodic_domains() {
         ..config(CONSERVATIVE, 2)
     };
     assert_momentum_conserved(initial(), 6.0, background, 1.0, "background");
+    // The default: Riemann with a background pressure and fourth-order pair differences.
+    assert_momentum_conserved(initial(), 6.0, default_scheme(2), 1.0, "default");
     // The reconstructed viscosity's jump is antisymmetric in the pair, so it conserves too.
     let reconstructed = Config {
         reconstruct: true,
@@ -194,7 +205,7 @@ fn momentum_is_conserved_on_periodic_domains() {
 #[test]
 fn results_are_bitwise_the_same_for_any_thread_count() {
     // (the reconstructed viscosity is covered in `reconstructed_viscosity_is_deterministic`)
-    for formulation in [SUMMATION, CONTINUITY, RIEMANN_CONSISTENT] {
+    for formulation in [SUMMATION, CONTINUITY, RIEMANN_CONSISTENT, RIEMANN] {
         let one = run(
             lattice::<2>(6.0, 0.2, hump(6.0, 0.05), still),
             domain(6.0, Side::Wall),
@@ -255,12 +266,17 @@ fn a_restart_continues_bitwise() {
     // Straight to t = 1 against 20 steps towards it, checkpoint, restore, then on to t = 1:
     // with layers (the water budget and the domain flags are part of the checkpoint) and
     // without.
-    for layered in [false, true] {
+    for (layered, scheme) in [
+        (false, config(CONTINUITY, 2)),
+        (true, config(CONTINUITY, 2)),
+        (false, default_scheme(2)),
+        (true, default_scheme(2)),
+    ] {
         let build = || {
             let (d, layers) = layered_2d();
             let initial = lattice::<2>(8.0, 0.2, hump(8.0, 0.05), still);
             let layers = layered.then_some(layers);
-            Simulation::with_layers(d, initial, config(CONTINUITY, 2), layers).unwrap()
+            Simulation::with_layers(d, initial, scheme.clone(), layers).unwrap()
         };
         let mut straight = build();
         straight.advance(1.0, None).unwrap();
@@ -268,13 +284,8 @@ fn a_restart_continues_bitwise() {
         assert!(!first.advance_limited(1.0, None, Some(20)).unwrap());
         let checkpoint = first.checkpoint();
         let (d, layers) = layered_2d();
-        let mut resumed = Simulation::restore(
-            d,
-            config(CONTINUITY, 2),
-            layered.then_some(layers),
-            checkpoint,
-        )
-        .unwrap();
+        let mut resumed =
+            Simulation::restore(d, scheme.clone(), layered.then_some(layers), checkpoint).unwrap();
         resumed.advance(1.0, None).unwrap();
         assert_same(&straight, &resumed);
         assert_eq!(straight.diagnostics(), resumed.diagnostics());
@@ -364,4 +375,38 @@ fn reconstructed_viscosity_is_deterministic_and_keeps_volume() {
     let two = run(initial(), domain(6.0, Side::Wall), cfg(2), 0.5);
     assert_same(&one, &two);
     assert_eq!(one.diagnostics().volume, start);
+}
+
+#[test]
+fn the_default_keeps_a_lake_at_rest_on_any_arrangement() {
+    // With the background pressure of the lake, every pair term of the default scheme is
+    // zero on still water wherever the particles sit: a jittered lattice in a walled 2D box
+    // (and a 1D one) stays exactly at rest, with no lattice to relax.
+    fn jittered<const D: usize>(len: f64, dx: f64) -> InitialState<f64, D> {
+        let mut s = lattice::<D>(len, dx, |_| 1.0, still);
+        for (k, x) in s.position.iter_mut().enumerate() {
+            for a in 0..D {
+                // A deterministic jitter of up to 0.3 dx per axis.
+                let u = ((k * 7919 + a * 104_729) % 1000) as f64 / 1000.0 - 0.5;
+                x[a] += 0.6 * dx * u;
+            }
+        }
+        s
+    }
+    let sim = run(
+        jittered::<2>(4.0, 0.2),
+        domain(4.0, Side::Wall),
+        default_scheme(2),
+        5.0,
+    );
+    assert!(sim.steps() > 50, "the run took {} steps", sim.steps());
+    assert!(sim.state().v.iter().all(|v| v.norm() == 0.0));
+    assert!(sim.state().depth.iter().all(|&a| a == 1.0));
+    let sim = run(
+        jittered::<1>(4.0, 0.05),
+        domain(4.0, Side::Wall),
+        default_scheme(1),
+        5.0,
+    );
+    assert!(sim.state().v.iter().all(|v| v.norm() == 0.0));
 }

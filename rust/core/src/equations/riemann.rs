@@ -61,6 +61,9 @@ pub struct Gradients<R: Real, const D: usize> {
     pub div_v_axis: Vector<R, D>,
     /// The velocity gradient d(v_a)/d(x_b) [1/s].
     pub grad_v: Matrix<R, D>,
+    /// Whether the neighbours do not span the space (the moment matrix is singular, and the
+    /// correction falls back to the identity): too few within the kernel's support.
+    pub isolated: bool,
 }
 
 /// [`Gradients`] of the cloud entry `k`.
@@ -78,7 +81,9 @@ pub fn gradients<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> Gra
         dv += (cloud.v[j] - vi) * area_grad.transpose();
         da += area_grad * (cloud.depth[j] - ai);
     });
-    let correction = moment.try_inverse().unwrap_or_else(Matrix::identity);
+    let inverse = moment.try_inverse();
+    let isolated = inverse.is_none();
+    let correction = inverse.unwrap_or_else(Matrix::identity);
     // grad f = B^T sum_j V_j (f_j - f_i) grad W_ij; grad v = dv B.
     let grad_depth = correction.transpose() * da;
     let grad_v = dv * correction;
@@ -87,6 +92,7 @@ pub fn gradients<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> Gra
         grad_depth,
         div_v_axis: grad_v.diagonal(),
         grad_v,
+        isolated,
     }
 }
 

@@ -21,9 +21,9 @@ use crate::boundary::{mirrored, mirrored_gradient};
 use crate::engine::Engine;
 use crate::equations::pressure::PressureForm;
 use crate::equations::riemann::{self, Matrix};
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
-use crate::neighbours::Sums;
+use crate::neighbours::{Neighbours, Sums};
 
 /// Depth by the continuity equation with Riemann-solver fluxes; `form` is the pressure
 /// gradient: `Symmetric` conserves momentum to round-off (with a background pressure, the
@@ -36,8 +36,16 @@ pub struct Riemann {
 
 impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
     fn evaluate_at(&self, e: &mut Engine<R, D>, step: Option<R>) -> Result<()> {
+        if step.is_some() {
+            follow_spacing(e);
+        }
         e.build_cloud(R::one())?;
-        corrected_gradients(e);
+        let isolated = corrected_gradients(e);
+        if let Some(k) = isolated {
+            return Err(isolated_particle(e, k));
+        }
+        // The sensor of pass 2 reads the wave speeds at the depths the cloud was built with.
+        e.set_sound_speeds();
         // Pass 2: the depth rate -A div v + flux; the depth drifts with it (and, for split
         // layers, each axis' part with its own -A d(v_a)/d(x_a) and a share of the flux).
         let sums = Sums::of(&e.nb, &e.kernel);
@@ -77,12 +85,7 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         }
         refresh_after_depth_drift(e, step);
         // Pass 3: the depth gradient at the new depth.
-        let sums = Sums::of(&e.nb, &e.kernel);
-        e.grad_depth
-            .par_iter_mut()
-            .zip(e.nb.slot.par_iter())
-            .for_each(|(grad, &k)| *grad = riemann::depth_gradient(k as usize, sums));
-        mirror_depth_gradients(e);
+        depth_gradients(e);
         // Pass 4: the forces.
         e.set_sound_speeds();
         let sums = Sums::of(&e.nb, &e.kernel);
@@ -98,43 +101,108 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
     }
 }
 
-/// Pass 1: every particle's kernel correction and corrected depth and velocity gradients,
-/// and the cloud's copies (mirrored for wall images).
-fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) {
-    let n = e.state.len();
-    e.correction.resize(n, Matrix::identity());
-    e.grad_depth.resize(n, Vector::zeros());
-    e.grad_v.resize(n, Matrix::zeros());
-    let sums = Sums::of(&e.nb, &e.kernel);
-    e.correction
-        .par_iter_mut()
-        .zip(e.grad_depth.par_iter_mut())
-        .zip(e.grad_v.par_iter_mut().zip(e.nb.slot.par_iter()))
-        .for_each(|((b, grad), (grad_v, &k))| {
-            let r = riemann::gradients(k as usize, sums);
-            (*b, *grad, *grad_v) = (r.correction, r.grad_depth, r.grad_v);
-        });
-    let (b, gv, c) = (&e.correction, &e.grad_v, &mut e.nb.cloud);
-    let m = c.x.len();
-    c.correction.resize(m, Matrix::identity());
-    c.grad_v.resize(m, Matrix::zeros());
-    c.correction
-        .par_iter_mut()
-        .zip(c.grad_v.par_iter_mut())
-        .zip(c.source.par_iter().zip(c.flip.par_iter()))
-        .for_each(|((cb, cgv), (&i, &flip))| {
-            *cb = mirrored_gradient(&b[i as usize], flip);
-            *cgv = mirrored_gradient(&gv[i as usize], flip);
-        });
-    mirror_depth_gradients(e);
+/// Each particle's smoothing length grows with its volume, h = max(h, eta (m / A)^(1/D)), so
+/// that a stretched flow keeps its neighbours (with h fixed, the particles that a dam break's
+/// rarefaction drew out of an absorbing layer had too few, and the run grew noise to 10x the
+/// depth). It does not shrink: where a bore compresses the flow the particles gain
+/// neighbours, and an h following them down would cut the time step with it (50-fold on the
+/// 1 | 0.01 dam break). On a lake at rest it stays the initial h; pairs use the mean h, so
+/// the pair terms stay antisymmetric.
+fn follow_spacing<R: Real, const D: usize>(e: &mut Engine<R, D>) {
+    let (eta, power) = (e.config.smoothing, R::one() / R::of(D as f64));
+    let st = &mut e.state;
+    st.h.par_iter_mut()
+        .zip(st.mass.par_iter().zip(st.depth.par_iter()))
+        .for_each(|(h, (&m, &a))| *h = h.max(eta * (m / a).powf(power)));
 }
 
-/// The cloud's copies of the particles' depth gradients, mirrored for wall images.
-fn mirror_depth_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) {
-    let (grad, c) = (&e.grad_depth, &mut e.nb.cloud);
-    c.grad.resize(c.x.len(), Vector::zeros());
-    c.grad
+/// Pass 1: every particle's kernel correction and corrected depth and velocity gradients,
+/// into the cloud (wall images mirror their particle's). Returns the cloud entry of a
+/// particle whose neighbours do not span the space, if any.
+fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) -> Option<usize> {
+    let c = &mut e.nb.cloud;
+    let m = c.x.len();
+    // The columns are taken out of the cloud while the sums read the rest of it.
+    let mut b = std::mem::take(&mut c.correction);
+    let mut grad = std::mem::take(&mut c.grad);
+    let mut grad_v = std::mem::take(&mut c.grad_v);
+    b.resize(m, Matrix::identity());
+    grad.resize(m, Vector::zeros());
+    grad_v.resize(m, Matrix::zeros());
+    let sums = Sums::of(&e.nb, &e.kernel);
+    let flip = &e.nb.cloud.flip;
+    let isolated = b
         .par_iter_mut()
-        .zip(c.source.par_iter().zip(c.flip.par_iter()))
-        .for_each(|(g, (&i, &flip))| *g = mirrored(&grad[i as usize], flip));
+        .zip(grad.par_iter_mut().zip(grad_v.par_iter_mut()))
+        .enumerate()
+        .filter(|(k, _)| flip[*k] == 0)
+        .filter_map(|(k, (b, (grad, grad_v)))| {
+            let r = riemann::gradients(k, sums);
+            (*b, *grad, *grad_v) = (r.correction, r.grad_depth, r.grad_v);
+            r.isolated.then_some(k)
+        })
+        .min();
+    mirror_into_images(&e.nb, &mut b, mirrored_gradient);
+    mirror_into_images(&e.nb, &mut grad, mirrored);
+    mirror_into_images(&e.nb, &mut grad_v, mirrored_gradient);
+    let c = &mut e.nb.cloud;
+    (c.correction, c.grad, c.grad_v) = (b, grad, grad_v);
+    isolated
+}
+
+/// The error for a particle (cloud entry `k`) with too few neighbours to correct its
+/// gradients: while the simulation is built the options cannot work for this arrangement;
+/// later the flow tore the particles apart there.
+fn isolated_particle<R: Real, const D: usize>(e: &Engine<R, D>, k: usize) -> Error {
+    let particle = e.nb.cloud.source[k] as usize;
+    let h = e.state.h[particle].to_f64();
+    if e.dt_next == R::zero() {
+        Error::invalid(
+            "smoothing",
+            format!(
+                "particle {particle} has too few neighbours within its kernel's support \
+                 (2h = {:.3e} m) to correct its gradients: the {} kernel at smoothing = {} \
+                 is too narrow for the particle arrangement; raise `smoothing` (1.3 is the \
+                 default) or space the particles evenly",
+                2.0 * h,
+                e.config.kernel.name(),
+                e.config.smoothing
+            ),
+        )
+    } else {
+        Error::Diverged {
+            step: e.steps + 1,
+            time: e.time,
+            particle,
+            quantity: "neighbour count",
+            value: h,
+        }
+    }
+}
+
+/// Pass 3: the cloud's depth gradients at the cloud's (new) depths.
+fn depth_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) {
+    let mut grad = std::mem::take(&mut e.nb.cloud.grad);
+    let sums = Sums::of(&e.nb, &e.kernel);
+    let flip = &e.nb.cloud.flip;
+    grad.par_iter_mut()
+        .enumerate()
+        .filter(|(k, _)| flip[*k] == 0)
+        .for_each(|(k, g)| *g = riemann::depth_gradient(k, sums));
+    mirror_into_images(&e.nb, &mut grad, mirrored);
+    e.nb.cloud.grad = grad;
+}
+
+/// Each wall image's entry of the cloud column `column`: its particle's, through `mirror`.
+fn mirror_into_images<R: Real, const D: usize, T: Copy>(
+    nb: &Neighbours<R, D>,
+    column: &mut [T],
+    mirror: impl Fn(&T, u8) -> T,
+) {
+    let c = &nb.cloud;
+    for k in 0..c.len() {
+        if c.flip[k] != 0 {
+            column[k] = mirror(&column[nb.slot[c.source[k] as usize] as usize], c.flip[k]);
+        }
+    }
 }
