@@ -39,7 +39,13 @@ G = 9.81
 
 #: The candidates: name -> Simulation keyword arguments.
 CANDIDATES = {
-    "summation": dict(formulation="summation"),
+    # The default since finding 7 (formulation "auto": Riemann, background = smallest depth)
+    # and the presets on it.
+    "default": dict(),
+    "default-fast": dict(preset="fast"),
+    "default-accurate": dict(preset="accurate"),
+    "default-h1.5": dict(smoothing=1.5, cfl=0.2),  # the old "accurate" preset on the default
+    "summation": dict(formulation="summation"),  # the old default without layers
     "summation-accurate": dict(formulation="summation", smoothing=1.5, cfl=0.2),
     "continuity-difference": dict(formulation="continuity", pressure="difference"),
     "continuity-symmetric": dict(formulation="continuity", pressure="symmetric"),

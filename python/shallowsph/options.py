@@ -57,7 +57,7 @@ class Option:
 PRESETS = {
     "fast": dict(kernel="cubic_spline", cfl=0.6),
     "balanced": dict(),
-    "accurate": dict(kernel="wendland_c2", smoothing=1.5, cfl=0.2),
+    "accurate": dict(kernel="wendland_c4", cfl=0.2),
 }
 
 #: Every keyword of ``Simulation(scene, **options)``, in the order of its signature; their

@@ -33,30 +33,34 @@ class Simulation:
     cfl : float, default 0.3
         Courant number of the adaptive step dt = cfl min h / (c + |v|), c = sqrt(g A).
     formulation : {"auto", "summation", "continuity", "riemann"}
-        How the depth is obtained. ``"summation"``: kernel summation with variable smoothing
-        length and grad-h terms (Rodriguez-Paz & Bonet 2005). ``"continuity"``: depth evolved
-        by the continuity equation with a fixed h. ``"riemann"``: an evolved depth with
-        Riemann-solver fluxes between pairs (Vila 1999; Zhang, Hu & Adams 2017), a candidate
-        of the scheme study in docs/scheme.md, not yet a default: ``pressure="symmetric"``
-        conserves momentum but has the symmetric form's wave-speed error,
-        ``"difference"`` has the right wave speed but misplaces bores. ``"auto"`` is
-        continuity when the scene has absorbing layers (their sink acts on the evolved
-        depth), else summation.
+        How the depth is obtained. ``"riemann"`` (what ``"auto"`` chooses, for every scene,
+        with or without absorbing layers): the depth evolved by the continuity equation with
+        Riemann-solver fluxes between pairs (Vila 1999; Zhang, Hu & Adams 2017), weighted by a
+        shock sensor, kernel-corrected gradients with fourth-order pair differences, and the
+        background pressure of ``background_depth``: still water exactly at rest on any
+        particle arrangement, momentum conserved to round-off, bores captured, the 2D radial
+        Gaussian within 0.7 % at dx = w / 10 (docs/scheme.md). ``"summation"``: kernel
+        summation with variable smoothing length and grad-h terms (Rodriguez-Paz & Bonet
+        2005), the old default: its square lattice relaxes in 2D. ``"continuity"``: depth
+        evolved by the continuity equation with a fixed h and artificial viscosity. The two
+        older ones stay for comparison (docs/scheme.md measures them all).
     smoothing_length : {"auto", "variable", "fixed"}
         For the summation formulation: ``"variable"`` solves h_i = smoothing (m_i/A_i)^(1/D)
         with the depth each step (Newton-Raphson, grad-h terms), so the kernel follows water
         that spreads or piles up; ``"fixed"`` keeps each particle's initial h: one kernel sum
         and one gradient per pair, about 1.5x cheaper per step (BENCHMARKS.md), with the
         pressure gradient in the form ``pressure`` says. ``"auto"`` is variable for summation.
-        The continuity formulation always has a fixed h.
+        The evolved-depth formulations set h themselves: fixed for continuity; for riemann it
+        grows with a particle's volume, h = max(h, smoothing (m/A)^(1/D)), so stretched flow
+        keeps its neighbours.
     pressure : {"auto", "symmetric", "difference"}
         Pressure-gradient form of the continuity formulation and of the fixed-h summation.
         ``"symmetric"`` conserves momentum and survives bores, but its linear wave speed rests
         on lattice sums of the kernel's second derivative and is 5 % (h = 1.3 dx) to 18 %
         (1.5 dx) off. ``"difference"`` has the right wave speed (1 %) and is exact for a
         uniform depth on any particle arrangement, which the absorbing layers need, but does
-        not conserve momentum and diverges on dam breaks. ``"auto"`` is difference with
-        layers, else symmetric (tests/test_analytic.py, docs/tradeoffs.md).
+        not conserve momentum and diverges on dam breaks. ``"auto"`` is symmetric, except
+        for the continuity formulation with layers (difference).
     viscosity : {"monaghan", "lax_friedrichs", "none"}
         Artificial viscosity, acting on compressing pairs only.
     alpha : float, default 1.0
@@ -69,15 +73,15 @@ class Simulation:
         Range of the switch (``alpha_min=None`` means 0: smooth waves travel undamped).
     switch_decay : float, default 0.2
         Decay constant l of the switch, tau = h / (l c).
-    background_depth : float, default 0.0
+    background_depth : float, optional
         A depth H0 [m] whose pressure g H0^2 / 2 the conservative evolved-depth forms
         (``formulation="continuity"`` or ``"riemann"`` with ``pressure="symmetric"``) take out
         of their pair sums. A constant pressure exerts no force on the water, but in the
         discrete sum it is the zero-order error that, for shallow water, sets the symmetric
-        form's wave speed (28 % off on the 1D pulse). With H0 the still depth, or the
-        smallest depth of the scene, still water stays exactly at rest on any particle
-        arrangement, the linear waves travel at sqrt(g H) (1.8 % on the pulse), and momentum
-        stays conserved. A candidate of docs/scheme.md; 0 leaves the forms as they were.
+        form's wave speed (28 % off on the 1D pulse without it). With H0 the still depth, or
+        the smallest depth of the scene, still water stays exactly at rest on any particle
+        arrangement and momentum stays conserved. Default (None): the scene's smallest
+        initial depth for the Riemann scheme, 0 for the others.
     reconstruct : bool, default False
         Summation formulation: the viscosity sees the velocity jump between each pair's linear
         reconstructions at its midpoint (kernel-corrected gradients, minmod-limited) instead
@@ -92,12 +96,14 @@ class Simulation:
         Sets kernel, smoothing, cfl and precision where they are left at their defaults
         (explicit values win); measured in docs/tradeoffs.md:
 
-        - ``"fast"``: cubic spline, cfl 0.6 (half the steps): linear pulse 1.3 % of a,
-          Stoker 0.10 % of h_left, wave train loss 1.3 % over 50 wavelengths, 0.4-0.6x the
-          default's time;
-        - ``"balanced"``: the defaults: pulse 1.4 %, Stoker 0.12 %, train loss 1.8 %;
-        - ``"accurate"``: Wendland C2 at h = 1.5 dx, cfl 0.2: pulse 0.13 %, Stoker 0.11 %,
-          train loss 1.1 %, 1.2-1.4x the default's time.
+        - ``"fast"``: cubic spline, cfl 0.6 (half the steps): 2D radial Gaussian 1.4 % of its
+          peak at dx = w / 10, linear pulse 0.42 % of a, Stoker 0.32 % of h_left at dx = 0.02,
+          0.5-0.6x the default's time;
+        - ``"balanced"``: the defaults: Gaussian 0.74 %, pulse 0.30 %, Stoker 0.23 %;
+        - ``"accurate"``: Wendland C4, cfl 0.2: Gaussian 0.58 %, pulse 0.29 %, Stoker 0.20 %,
+          1.6x the default's time (h = 1.5 dx, the old ``accurate``, is worse on the new
+          scheme: 1.25 % on the Gaussian). Numbers from ``bench/scheme_study.py --quick``
+          (docs/scheme.md); docs/tradeoffs.md still holds the old default's table.
     rollback : bool, default True
         Keep a copy of the state before each step, so that a step that diverges raises
         :class:`SimulationDiverged` with the last good state in place (and savable). The copy
