@@ -12,9 +12,9 @@
 //!
 //! The P-jump of U* smooths the depth (a numerical flux), the u-jump of P* damps compression
 //! (a bore). Left alone, both are first-order dissipation of size c h, which would damp every
-//! wave. Here both are weighted by one shock sensor per pair, s = min(3 (|A_R - A_L| / A-bar
-//! + max(u_L - u_R, 0) / c-bar), 1) (Zhang et al.'s limiter on the compression, with the
-//! depth jump added): the depth jump is taken between MUSCL states at the pair's midpoint
+//! wave. Here both are weighted by one shock sensor per pair,
+//! s = min(3 (|A_R - A_L| / A-bar + max(u_L - u_R, 0) / c-bar), 1)
+//! (Zhang et al.'s limiter on the compression, with the depth jump added): the depth jump is taken between MUSCL states at the pair's midpoint
 //! (each side's corrected gradient, limited by minmod against the pair's own difference),
 //! which is third order in smooth flow and the jump itself at a front, so the dissipation is
 //! quadratic in smooth flow and full at a bore.
