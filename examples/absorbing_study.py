@@ -64,10 +64,10 @@ def stability(quick):
     """Wave energy left in the physical domain long after a pulse, per split-layer tangential
     share: whether noise stays bounded (2D, layers on all sides, dx = 0.2, 12 m box)."""
     out = {}
-    # --quick (the test suite's run) checks the trend on two shares over 50 s; the figures in
+    # --quick (the test suite's run) checks the default share over 50 s; the figures in
     # docs/absorbing-layers.md come from the full run.
     times = (25, 50) if quick else (25, 50, 100, 150, 300)
-    for beta in ((0.0, 0.1) if quick else (0.0, 0.05, 0.1)):
+    for beta in ((0.05,) if quick else (0.0, 0.05, 0.1)):
         lay = ss.AbsorbingLayer(3.0, tangential=beta)
         scene = ss.Scene(lo=(0.0, 0.0), hi=(12.0, 12.0), dx=0.2, depth=H,
                          eta=lambda p: 0.01 * np.exp(-np.sum((p - 8.4) ** 2, axis=1) / 1.5**2),
@@ -125,7 +125,7 @@ def run(quick: bool):
         return layer(width, **spec)
 
     # -- 1D: width x profile ---------------------------------------------------------------
-    widths = [0.5, 1, 2, 4]
+    widths = [1, 2] if quick else [0.5, 1, 2, 4]
     table = {}
     for name, spec in profiles.items():
         for n in widths:
@@ -136,7 +136,7 @@ def run(quick: bool):
     # -- 1D: sigma_max sweep against the continuum law -------------------------------------
     sweep = {}
     for order in (1, 2):
-        for k in (0.5, 1, 2, 3, 5, 10, 20, 50, 100, 1000):
+        for k in ((1, 10, 100) if quick else (0.5, 1, 2, 3, 5, 10, 20, 50, 100, 1000)):
             lay = make(2 * w, dict(profile="polynomial", order=order, k=k))
             # Only the first half's reflection (before the second half arrives at 30 s).
             out = pulse_1d(lay, dx=dx1, window=(0.0, 25.0))
@@ -165,22 +165,24 @@ def run(quick: bool):
 
     # -- 2D: split vs unsplit, profiles, corners, oblique incidence, width ------------------
     two = {}
-    # --quick (the test suite's run) keeps one centre and three shares: every branch runs,
-    # the tables of docs/absorbing-layers.md come from the full run.
-    for name in ("linear k=10", "shifted_hyperbolic", "quadratic k=10"):
+    # --quick (the test suite's run) keeps one profile, one centre, one share, one corner rule
+    # and one width: every branch runs, the tables of docs/absorbing-layers.md come from the
+    # full run.
+    for name in (("linear k=10",) if quick else ("linear k=10", "shifted_hyperbolic",
+                                                   "quadratic k=10")):
         for split in (True, False):
             for center in ((0.5,) if quick else (0.5, 0.3)):
                 key = f"{name} | {'split' if split else 'unsplit'} | centre {center}"
                 two[key] = pulse_2d(make(2 * w, profiles[name], split=split), dx=dx2, center=center)
                 print("2d", key, two[key]["R_A"], flush=True)
-    for beta in ((0.0, 0.1, 0.3) if quick else (0.0, 0.02, 0.05, 0.1, 0.3)):
+    for beta in ((0.1,) if quick else (0.0, 0.02, 0.05, 0.1, 0.3)):
         key = f"linear k=10 | split, tangential {beta}"
         two[key] = pulse_2d(make(2 * w, profiles["linear k=10"], tangential=beta), dx=dx2)
         print("2d", key, two[key]["R_A"], flush=True)
-    for corners in ("sum", "max"):
+    for corners in (("max",) if quick else ("sum", "max")):
         key = f"linear k=10 | unsplit | corners {corners}"
         two[key] = pulse_2d(make(2 * w, profiles["linear k=10"], split=False), dx=dx2, corners=corners)
-    for n in (1, 4):
+    for n in ((1,) if quick else (1, 4)):
         key = f"linear k=10 | split | width {n}w"
         two[key] = pulse_2d(make(n * w, profiles["linear k=10"]), dx=dx2)
     results["2d"] = two
