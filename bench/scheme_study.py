@@ -21,6 +21,8 @@ Cases (docs/scheme.md says why each and what it targets):
   it run, and the depth and velocity left once both waves have gone (Stoker: h* = 0.727 m,
   u* = 0.92 m/s); unsplit layers for the summation candidates.
 - ``momentum``: a 2D periodic box with a moving hump: the drift of total momentum.
+- ``cylinder_layers``: a 2D cylinder dam break inside layers against an unbounded run (about
+  4 minutes per candidate: the unbounded box has 86k particles).
 """
 
 from __future__ import annotations
@@ -198,6 +200,39 @@ def bore_layers(options, quick):
                 velocity_error=float(np.max(np.abs(p["velocity"][inside, 0] - u_star))) / u_star)
 
 
+def cylinder_layers(options, quick):
+    """A 2D cylinder dam break (radius 1 m, 1.0 | 0.5 m, dx = 0.1) in a 6 m box with 2 m
+    layers on every side, against the same run in a box its waves do not reach by the end
+    (3 s): max |difference| over the box / the step, every 0.5 s."""
+    until, dx = 3.0, 0.1
+    step = lambda p: np.where(np.sum((p - 0.0) ** 2, axis=1) < 1.0, 0.5, 0.0)
+    layered = ss.Scene(lo=(-3.0, -3.0), hi=(3.0, 3.0), dx=dx, depth=0.5, eta=step,
+                       boundaries={s: ss.AbsorbingLayer(width=2.0)
+                                   for s in ("x-", "x+", "y-", "y+")})
+    far = 3.0 * math.sqrt(2.0) + math.sqrt(G * 1.0) * until + 1.0
+    unbounded = ss.Scene(lo=(-far, -far), hi=(far, far), dx=dx, depth=0.5, eta=step)
+    g = np.linspace(-2.9, 2.9, 59)
+    points = np.array([(a, b) for a in g for b in g])
+    times = np.arange(0.5, until + 1e-9, 0.5)
+    fields, statuses = [], []
+    for scene in (layered, unbounded):
+        sim = ss.Simulation(scene, **_options_for(scene, options))
+        out, status = [], "ok"
+        for t in times:
+            try:
+                sim.run(until=float(t))
+            except ss.SimulationDiverged:
+                status = f"diverged at t = {sim.time:.3g} s"
+                break
+            out.append(sim.depth_at(points))
+        fields.append(out)
+        statuses.append(status)
+    errors = {f"{t:g}": float(np.nanmax(np.abs(a - b))) / 0.5
+              for t, a, b in zip(times, *fields)}
+    holes = {f"{t:g}": int(np.sum(np.isnan(a))) for t, a in zip(times, fields[0])}
+    return dict(status=statuses[0], reference=statuses[1], error=errors, empty_points=holes)
+
+
 def momentum(options, quick):
     scene = ss.Scene(lo=(0.0, 0.0), hi=(8.0, 8.0), dx=0.2, depth=1.0,
                      eta=lambda p: 0.05 * np.exp(-((p[:, 0] - 4) ** 2 + (p[:, 1] - 4) ** 2)),
@@ -215,7 +250,7 @@ def momentum(options, quick):
 
 
 CASES = dict(still2d=still2d, gauss2d=gauss2d, pulse1d=pulse1d, stoker=stoker,
-             bore_layers=bore_layers, momentum=momentum)
+             bore_layers=bore_layers, momentum=momentum, cylinder_layers=cylinder_layers)
 
 
 def main(argv=None) -> None:
