@@ -124,6 +124,29 @@ impl<R: Real, const D: usize> Engine<R, D> {
             .for_each(|(g, (&i, &flip))| *g = mirrored_gradient(&grad[i as usize], flip));
     }
 
+    /// The error for `particle` whose `quantity` went wrong: while the simulation is built (no
+    /// step size yet) the options cannot work for this scene, so `invalid` (the option and
+    /// why) is refused up front; later the run broke down there, a divergence.
+    pub fn refused_or_diverged(
+        &self,
+        particle: usize,
+        quantity: &'static str,
+        value: f64,
+        invalid: impl FnOnce() -> Error,
+    ) -> Error {
+        if self.dt_next == R::zero() {
+            invalid()
+        } else {
+            Error::Diverged {
+                step: self.steps + 1,
+                time: self.time,
+                particle,
+                quantity,
+                value,
+            }
+        }
+    }
+
     /// Refuses a state with a non-finite value or a non-positive depth.
     pub fn check_state(&self) -> Result<()> {
         match self.state.first_bad() {

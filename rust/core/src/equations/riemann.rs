@@ -57,8 +57,6 @@ pub struct Gradients<R: Real, const D: usize> {
     pub correction: Matrix<R, D>,
     /// grad A [-].
     pub grad_depth: Vector<R, D>,
-    /// d(v_a)/d(x_a) for each axis a [1/s]; they sum to div v.
-    pub div_v_axis: Vector<R, D>,
     /// The velocity gradient d(v_a)/d(x_b) [1/s].
     pub grad_v: Matrix<R, D>,
     /// Whether the neighbours do not span the space (the moment matrix is singular, and the
@@ -90,7 +88,6 @@ pub fn gradients<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> Gra
     Gradients {
         correction,
         grad_depth,
-        div_v_axis: grad_v.diagonal(),
         grad_v,
         isolated,
     }

@@ -156,7 +156,7 @@ fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) -> Option<
 fn isolated_particle<R: Real, const D: usize>(e: &Engine<R, D>, k: usize) -> Error {
     let particle = e.nb.cloud.source[k] as usize;
     let h = e.state.h[particle].to_f64();
-    if e.dt_next == R::zero() {
+    e.refused_or_diverged(particle, "neighbour count", h, || {
         Error::invalid(
             "smoothing",
             format!(
@@ -169,15 +169,7 @@ fn isolated_particle<R: Real, const D: usize>(e: &Engine<R, D>, k: usize) -> Err
                 e.config.smoothing
             ),
         )
-    } else {
-        Error::Diverged {
-            step: e.steps + 1,
-            time: e.time,
-            particle,
-            quantity: "neighbour count",
-            value: h,
-        }
-    }
+    })
 }
 
 /// Pass 3: the cloud's depth gradients at the cloud's (new) depths.

@@ -271,7 +271,7 @@ fn sum_fixed_depths<R: Real, const D: usize>(e: &mut Engine<R, D>) {
 /// run broke down there.
 fn unsolved_depth<R: Real, const D: usize>(e: &Engine<R, D>, particle: usize) -> Error {
     let h = e.state.h[particle].to_f64();
-    if e.dt_next == R::zero() {
+    e.refused_or_diverged(particle, "smoothing length", h, || {
         Error::invalid(
             "smoothing",
             format!(
@@ -283,13 +283,5 @@ fn unsolved_depth<R: Real, const D: usize>(e: &Engine<R, D>, particle: usize) ->
                 e.config.smoothing
             ),
         )
-    } else {
-        Error::Diverged {
-            step: e.steps + 1,
-            time: e.time,
-            particle,
-            quantity: "smoothing length",
-            value: h,
-        }
-    }
+    })
 }
