@@ -378,6 +378,36 @@ fn reconstructed_viscosity_is_deterministic_and_keeps_volume() {
 }
 
 #[test]
+fn the_default_keeps_a_lake_above_its_background_depth_at_rest() {
+    // Water 1 cm above the background depth: the gauge pressure P - P0 makes the geometric
+    // part of the symmetric pressure sum act on the particle positions, and without the
+    // reconstructed-jump damping the lattice's grid-scale mode grew from a 1e-9 m/s
+    // perturbation to 4e-4 m/s in 10 s (docs/scheme.md, finding 8). A lake at rest stays at
+    // rest: the perturbation may only decay.
+    let kick = |x: &Vector<f64, 2>| {
+        let u = |a: f64| 1e-9 * ((a * 7919.0).sin() * 104_729.0).fract();
+        Vector::<f64, 2>::new(u(x[0] + 3.0 * x[1]), u(5.0 * x[0] - x[1]))
+    };
+    let initial = lattice::<2>(1.6, 0.05, |_| 1.01, kick);
+    let start = initial
+        .velocity
+        .iter()
+        .map(|v| v.norm())
+        .fold(0.0, f64::max);
+    let sim = run(
+        initial,
+        domain(1.6, Side::Periodic),
+        default_scheme(2),
+        10.0,
+    );
+    let end = sim.state().v.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    assert!(
+        start > 0.0 && end <= 2.0 * start,
+        "max |v| {start:e} -> {end:e} m/s"
+    );
+}
+
+#[test]
 fn the_default_keeps_a_lake_at_rest_on_any_arrangement() {
     // With the background pressure of the lake, every pair term of the default scheme is
     // zero on still water wherever the particles sit: a jittered lattice in a walled 2D box

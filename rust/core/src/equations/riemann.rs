@@ -35,6 +35,25 @@
 //! speed error falls to 0.01 % at k dx = 0.2. In the pressure sum the same correction is the
 //! symmetric (grad P_j - grad P_i) . (x_i - x_j) / 3, so the pairs stay antisymmetric. Where
 //! the sensor sees a front, the correction is weighted out by (1 - s).
+//!
+//! A collocated central scheme does not see its grid-scale mode: a velocity alternating from
+//! particle to particle has no corrected gradient and exerts no pressure, and the geometric
+//! part of the symmetric pressure sum, (P - P0) sum_j V_j B-bar_ij grad W_ij, drives it
+//! wherever the gauge pressure P - P0 is not zero (a square lattice at rest 1 cm above H0
+//! grew its velocities 1e5-fold in 10 s; a planar 2D dam break turned two-dimensional in
+//! 3 s; docs/scheme.md, finding 8). The Riemann dissipation therefore also acts, with
+//! weight (1 - s), on the jump between the pair's *reconstructed* midpoint velocities,
+//!
+//! ```text
+//! v_L - v_R = (v_i + grad v_i . (x_j - x_i) / 2) - (v_j - grad v_j . (x_j - x_i) / 2),
+//! ```
+//!
+//! unlimited: third order in smooth flow (zero for a linear field on any arrangement), the
+//! whole difference for the grid-scale mode, which the gradients do not see. Its normal part
+//! enters P* (weight [`NORMAL_DAMPING`]); its tangential part, which a 1D Riemann problem
+//! along the pair does not carry but which the grid-scale mode of a stretched lattice lives
+//! in, is a shear stress of the same impedance (weight [`SHEAR_DAMPING`]). Both are pairwise
+//! antisymmetric and only remove energy.
 
 use nalgebra::SMatrix;
 
@@ -48,6 +67,14 @@ pub type Matrix<R, const D: usize> = SMatrix<R, D, D>;
 
 /// Zhang, Hu & Adams (2017)'s limiter coefficient, here the sensor's gain.
 const SENSOR_GAIN: f64 = 3.0;
+
+/// Weight of the reconstructed normal velocity jump in P* (smooth flow). Measured
+/// (docs/scheme.md, finding 8): 1 with the shear term doubles the 2D Gaussian's error; 0.3
+/// keeps a planar 2D dam break planar to round-off, where 0.5 (with shear 0.5) does not.
+pub const NORMAL_DAMPING: f64 = 0.3;
+
+/// Weight of the reconstructed tangential velocity jump (the shear stress) in smooth flow.
+pub const SHEAR_DAMPING: f64 = 1.0;
 
 /// What the first pass finds at a particle: its kernel correction, corrected depth gradient
 /// and corrected velocity divergence (split by axis for split layers).
@@ -174,7 +201,10 @@ pub fn depth_gradient<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -
 /// (1 - s) (grad P_j - grad P_i) . (x_i - x_j) / 3] B-bar_ij grad W_ij with B-bar_ij =
 /// (B_i + B_j) / 2, antisymmetric pair by pair; `background` is P0 (see
 /// [`crate::config::Config::background_depth`]). `Difference`: -(1/A_i) B_i^T sum_j V_j
-/// 2 (P* - P_i) grad W_ij, consistent but not conservative.
+/// 2 (P* - P_i) grad W_ij, consistent but not conservative. P*'s dissipation is
+/// Z-bar [s (u_L - u_R) + (1 - s) c_n (v_L - v_R)_n] with the reconstructed jump of the
+/// module's text, and both forms add its shear stress
+/// (1/A_i) sum_j V_j Z-bar (1 - s) c_t (v_R - v_L)_t |grad W_ij|.
 pub fn force<R: Real, const D: usize>(
     k: usize,
     sums: Sums<'_, R, D>,
@@ -197,13 +227,22 @@ pub fn force<R: Real, const D: usize>(
         let aj = cloud.depth[j];
         let pj = half * gravity * aj * aj;
         let zj = aj * cloud.sound[j];
+        let dist = r2.sqrt();
+        let n = -r / dist;
         // u_L - u_R along n = -r/|r|: (v_i - v_j) . n; > 0 when the pair compresses.
-        let du = -(vi - cloud.v[j]).dot(&r) / r2.sqrt();
+        let du = (vi - cloud.v[j]).dot(&n);
         let c_mean = half * (cloud.sound[k] + cloud.sound[j]);
         let (left, right) = midpoint_states(ai, aj, &cloud.grad[k], &cloud.grad[j], &r);
         let s = sensor(left, right, du, c_mean);
-        let dissipation = R::of(2.0) * zi * zj / (zi + zj) * s * du;
+        // The reconstructed midpoint jump v_L - v_R (x_j - x_i = -r).
+        let jump = cloud.v[j] - vi - (cloud.grad_v[k] + cloud.grad_v[j]) * (-r) * half;
+        let (normal, smooth) = (-jump.dot(&n), R::one() - s);
+        let z = R::of(2.0) * zi * zj / (zi + zj);
+        let dissipation = z * (s * du + smooth * R::of(NORMAL_DAMPING) * normal);
         let area = cloud.mass[j] / aj;
+        // The shear stress, along the tangential jump, with |grad W| = |g| |r|.
+        let tangential = jump + n * normal;
+        sum -= tangential * (area * z * smooth * R::of(SHEAR_DAMPING) * g.abs() * dist);
         // 2 P* with P* from the acoustic solver at equal weights Z_R P_L + Z_L P_R.
         match form {
             PressureForm::Symmetric => {
