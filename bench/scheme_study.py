@@ -210,6 +210,9 @@ def cylinder_layers(options, quick):
                        boundaries={s: ss.AbsorbingLayer(width=2.0)
                                    for s in ("x-", "x+", "y-", "y+")})
     far = 3.0 * math.sqrt(2.0) + math.sqrt(G * 1.0) * until + 1.0
+    # The same lattice as the layered box (lo = -3 + a whole number of dx), so that the two
+    # runs start from the same particles and differ only by the layers.
+    far = 3.0 + math.ceil((far - 3.0) / dx) * dx
     unbounded = ss.Scene(lo=(-far, -far), hi=(far, far), dx=dx, depth=0.5, eta=step)
     g = np.linspace(-2.9, 2.9, 59)
     points = np.array([(a, b) for a in g for b in g])

@@ -63,7 +63,7 @@ def test_2d_radial_gaussian_converges_to_the_reference(radial_errors):
 
 @pytest.mark.slow
 @pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="issue 11: 2.4 % at dx = 0.1 since the grid-scale damping of "
+                   reason="issue 11: 2.05 % at dx = 0.1 since the grid-scale damping of "
                    "finding 8 (0.74 % before it, when the scheme was unstable above H0)")
 def test_2d_radial_gaussian_meets_the_issue_target(radial_errors):
     """Issue 11 target: at dx = 0.1 at most 2 % of the wave peak."""
@@ -110,8 +110,8 @@ def test_2d_still_water_with_a_tiny_bump_stays_at_linear_amplitude():
 
 @pytest.mark.xfail(strict=True, raises=AssertionError,
                    reason="issue 11: the bore leaves through the layers (the old layered "
-                   "default diverged at 0.11 s), but the domain keeps h* within 1.15 % and u* "
-                   "within 2.9 %: the rarefaction draws the left layer's relaxed state out")
+                   "default diverged at 0.11 s), but the domain keeps h* within 1.2 % and u* "
+                   "within 2.8 %: the rarefaction draws the left layer's relaxed state out")
 def test_a_bore_leaves_through_absorbing_layers_1d():
     """A 1.0 | 0.5 m dam break with 2 m layers on both ends: once both waves have left, the
     domain holds Stoker's middle state (h* = 0.727 m, u* = 0.92 m/s) within 1 %."""

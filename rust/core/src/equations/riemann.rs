@@ -48,7 +48,9 @@
 //! v_L - v_R = (v_i + grad v_i . (x_j - x_i) / 2) - (v_j - grad v_j . (x_j - x_i) / 2),
 //! ```
 //!
-//! unlimited: third order in smooth flow (zero for a linear field on any arrangement), the
+//! unlimited, with the fourth-order velocity gradient of the continuity pass: third order in
+//! smooth flow (zero for a linear field on any arrangement; with the plain corrected gradient
+//! the kernel's O((kh)^2) error showed through, 2.4 % on the 2D Gaussian against 2.05 %), the
 //! whole difference for the grid-scale mode, which the gradients do not see. Its normal part
 //! enters P* (weight [`NORMAL_DAMPING`]); its tangential part, which a 1D Riemann problem
 //! along the pair does not carry but which the grid-scale mode of a stretched lattice lives

@@ -7,7 +7,8 @@
 //! Four neighbour passes per step, as Stormer-Verlet asks (the continuity equation at the
 //! half-step velocity drifts the depth, then the forces see the new depth):
 //! 1. the corrections B_i and the corrected depth and velocity gradients at the new positions;
-//! 2. the depth rate, and the drift;
+//! 2. the depth rate, and the drift (its fourth-order velocity gradient replaces pass 1's in
+//!    the cloud, for the forces' reconstruction);
 //! 3. the depth gradient at the new depth (the force's fourth-order term reads it: with the
 //!    gradient of the old depth instead, the step is not symmetric and a 2D lake grew its
 //!    wave energy 1e12-fold in 60 s);
@@ -53,19 +54,21 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         let (advance, dt) = (step.is_some(), step.unwrap_or(R::zero()));
         let share = R::one() / R::of(D as f64);
         let st = &mut e.state;
+        e.grad_v.resize(st.x.len(), Matrix::zeros());
         let rates = st
             .div_v
             .par_iter_mut()
             .zip(st.ddepth.par_iter_mut())
-            .zip(st.depth.par_iter_mut())
+            .zip(st.depth.par_iter_mut().zip(e.grad_v.par_iter_mut()))
             .zip(e.nb.slot.par_iter());
-        let rate = |k: u32, depth: R| {
+        let rate = |k: u32, depth: R, fourth: &mut Matrix<R, D>| {
             let (grad_v, flux) = riemann::continuity(k as usize, sums, g);
+            *fourth = grad_v;
             (grad_v.trace(), -grad_v.diagonal() * depth, flux)
         };
         if st.depth_parts.is_empty() {
-            rates.for_each(|(((div_v, ddepth), depth), &k)| {
-                let (div, _, flux) = rate(k, *depth);
+            rates.for_each(|(((div_v, ddepth), (depth, fourth)), &k)| {
+                let (div, _, flux) = rate(k, *depth, fourth);
                 (*div_v, *ddepth) = (div, flux - *depth * div);
                 if advance {
                     *depth += dt * *ddepth;
@@ -73,8 +76,8 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
             });
         } else {
             rates.zip(st.depth_parts.par_iter_mut()).for_each(
-                |((((div_v, ddepth), depth), &k), parts)| {
-                    let (div, axes, flux) = rate(k, *depth);
+                |((((div_v, ddepth), (depth, fourth)), &k), parts)| {
+                    let (div, axes, flux) = rate(k, *depth, fourth);
                     (*div_v, *ddepth) = (div, flux - *depth * div);
                     if advance {
                         *parts += (axes + Vector::from_element(flux * share)) * dt;
@@ -82,6 +85,11 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
                     }
                 },
             );
+        }
+        // The forces' reconstruction reads the fourth-order velocity gradient of pass 2.
+        let c = &mut e.nb.cloud;
+        for k in 0..c.len() {
+            c.grad_v[k] = mirrored_gradient(&e.grad_v[c.source[k] as usize], c.flip[k]);
         }
         refresh_after_depth_drift(e, step);
         // Pass 3: the depth gradient at the new depth.
