@@ -175,7 +175,7 @@ def test_periodic_checkpoints_do_not_change_the_run(tmp_path):
 
 
 @pytest.mark.xfail(strict=True, reason="issue 13: the Riemann default holds its corrections "
-                   "and gradients in the cloud, 318 B per particle without the rollback copy")
+                   "and gradients in the cloud and a fourth-order velocity gradient per particle, about 350 B per particle without the rollback copy")
 def test_engine_memory_per_particle():
     """Issue 4's budget, 250 B per particle in 2D at float64, holds without the rollback copy;
     the copy is one state (x, v, accel: 3 x 16 B; depth, mass, h, alpha, dA/dt, div v: 6 x 8 B)."""
