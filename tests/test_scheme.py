@@ -128,3 +128,21 @@ def test_a_bore_leaves_through_absorbing_layers_1d():
     inside = ~p["in_layer"]
     assert np.max(np.abs(p["depth"][inside] - h_star)) <= 0.01 * h_star
     assert np.max(np.abs(p["velocity"][inside, 0] - u_star)) <= 0.01 * u_star
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError,
+                   reason="issue 11: in 1D only the normal part of finding 8's damping acts, "
+                   "and at weight 0.3 it slows the grid-scale mode but does not stop it: "
+                   "1.8e-9 -> 4e-4 m/s in 40 s (1.2e-1 without it)")
+def test_a_1d_lake_above_the_background_depth_stays_at_rest_for_long():
+    """A periodic 1D lake 0.727 m deep with the background depth 0.5 m (the middle state of
+    a 1.0 | 0.5 dam break): at rest, a 1e-9 m/s perturbation may only stay or decay, over
+    40 s (about 200 crossings of the 4 m box)."""
+    rng = np.random.default_rng(1)
+    scene = ss.Scene(lo=(0.0,), hi=(4.0,), dx=0.05, depth=0.727,
+                     velocity=lambda p: 1e-9 * rng.standard_normal((len(p), 1)),
+                     boundaries={"x-": "periodic", "x+": "periodic"})
+    sim = ss.Simulation(scene, background_depth=0.5)
+    start = np.max(np.abs(sim.particles()["velocity"]))
+    sim.run(until=40.0)
+    assert np.max(np.abs(sim.particles()["velocity"])) <= 2.0 * start
