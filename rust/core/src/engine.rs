@@ -37,7 +37,8 @@ pub struct Engine<R: Real, const D: usize> {
     /// Each particle's grad-h factor (summation) or first moment M1 (continuity), in particle
     /// order, on its way to the cloud.
     pub omega: Vec<R>,
-    /// Velocity gradients (schemes that reconstruct the velocity; empty otherwise).
+    /// Velocity gradients, in particle order (the reconstructed viscosity's, or the Riemann
+    /// scheme's fourth-order one; empty otherwise).
     pub grad_v: Vec<crate::equations::riemann::Matrix<R, D>>,
     /// Grid, wall images and the sorted cloud.
     pub nb: Neighbours<R, D>,
@@ -116,6 +117,11 @@ impl<R: Real, const D: usize> Engine<R, D> {
             .par_iter_mut()
             .zip(self.nb.slot.par_iter())
             .for_each(|(g, &k)| *g = riemann::gradients(k as usize, sums).grad_v);
+        self.velocity_gradients_into_cloud();
+    }
+
+    /// `grad_v` (in particle order) into the cloud's `grad_v`, mirrored for wall images.
+    pub fn velocity_gradients_into_cloud(&mut self) {
         let (grad, c) = (&self.grad_v, &mut self.nb.cloud);
         c.grad_v.resize(c.x.len(), Matrix::zeros());
         c.grad_v

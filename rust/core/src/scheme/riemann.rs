@@ -87,10 +87,7 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
             );
         }
         // The forces' reconstruction reads the fourth-order velocity gradient of pass 2.
-        let c = &mut e.nb.cloud;
-        for k in 0..c.len() {
-            c.grad_v[k] = mirrored_gradient(&e.grad_v[c.source[k] as usize], c.flip[k]);
-        }
+        e.velocity_gradients_into_cloud();
         refresh_after_depth_drift(e, step);
         // Pass 3: the depth gradient at the new depth.
         depth_gradients(e);
