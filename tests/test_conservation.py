@@ -8,10 +8,13 @@ import shallowsph as ss
 from conftest import gaussian
 
 FORMULATIONS = [
+    dict(),  # the default: the Riemann scheme with the blended pressure form
     dict(formulation="summation"),
     dict(formulation="summation", smoothing_length="fixed"),
     dict(formulation="continuity", pressure="symmetric"),
 ]
+# The forms whose pair terms are all antisymmetric: momentum to round-off.
+CONSERVATIVE = FORMULATIONS[1:] + [dict(pressure="symmetric")]
 
 
 @st.composite
@@ -44,7 +47,7 @@ def test_water_volume_is_conserved_exactly(options, scene):
     assert sim.diagnostics()["volume"] == v0
 
 
-@pytest.mark.parametrize("options", FORMULATIONS)
+@pytest.mark.parametrize("options", CONSERVATIVE)
 @given(scene=smooth_scenes(periodic=True, moving=True))
 def test_momentum_is_conserved_in_periodic_boxes(options, scene):
     sim = ss.Simulation(scene, **options)
@@ -74,6 +77,43 @@ def test_lake_at_rest_stays_at_rest(periodic, options, data):
     # A lattice with mirror images is exactly symmetric: forces cancel to round-off.
     assert np.max(np.abs(p["velocity"])) <= 1e-10 * c
     assert np.max(np.abs(p["depth"] - depth)) <= 1e-8 * depth
+
+
+def _momentum_drift(dx, until):
+    """Largest |total momentum - initial| / volume [m/s] over a run of a hump in a sheared
+    flow on a periodic 8 m square, sampled every 0.25 s."""
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(8.0, 8.0), dx=dx, depth=1.0,
+                     eta=gaussian((4.0, 4.0), 1.0, 0.05),
+                     velocity=lambda p: np.column_stack([0.1 + 0.02 * np.sin(p[:, 1]),
+                                                         np.full(len(p), 0.05)]),
+                     boundaries={s: "periodic" for s in ("x-", "x+", "y-", "y+")})
+    sim = ss.Simulation(scene)
+    m0, volume = sim.diagnostics()["momentum"], sim.diagnostics()["volume"]
+    worst = 0.0
+    for t in np.arange(0.25, until + 1e-9, 0.25):
+        sim.run(until=t)
+        worst = max(worst, np.max(np.abs(sim.diagnostics()["momentum"] - m0)) / volume)
+    return worst
+
+
+def test_the_default_momentum_drift_falls_with_dx():
+    """The default's blended pressure form is conservative at bores only; in smooth flow its
+    consistent part leaves a momentum drift of the size of the conservative form's geometric
+    residual, first order in dx or better (measured 4x, 2.6x, 2x per halving from dx = 0.4
+    to 0.05). Each halving must at least halve it, and it stays a small fraction of the
+    mean flow (0.1 m/s)."""
+    drifts = [_momentum_drift(dx, 2.0) for dx in (0.4, 0.2, 0.1)]
+    assert drifts[1] <= 0.5 * drifts[0] and drifts[2] <= 0.5 * drifts[1], drifts
+    assert drifts[0] <= 1e-5 * 0.1, drifts
+
+
+def test_the_default_momentum_drift_stays_bounded_over_long_runs():
+    """Over 20 s (30 crossings of the hump's waves) at dx = 0.2 the drift stays below
+    1e-6 m/s, 1e-5 of the mean flow. It reaches 3e-8 in the first 2 s; growing linearly at
+    that rate it would stay below the bound for 60 s, so what the bound catches is a drift
+    that grows faster than linearly: an instability of the consistent part, not its
+    consistency error (measured: 2.2e-7 at most to 20 s, 6e-7 to 60 s, fluctuating)."""
+    assert _momentum_drift(0.2, 20.0) <= 1e-6
 
 
 @given(scene=smooth_scenes(), shift=st.floats(-100.0, 100.0))

@@ -62,11 +62,9 @@ def test_2d_radial_gaussian_converges_to_the_reference(radial_errors):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="issue 11: 2.05 % at dx = 0.1 since the grid-scale damping of "
-                   "finding 8 (0.74 % before it, when the scheme was unstable above H0)")
 def test_2d_radial_gaussian_meets_the_issue_target(radial_errors):
-    """Issue 11 target: at dx = 0.1 at most 2 % of the wave peak."""
+    """Issue 11 target: at dx = 0.1 at most 2 % of the wave peak (0.97 % since finding 9;
+    2.05 % with finding 8's ungated damping, which the blended pressure made unnecessary)."""
     assert radial_errors[1] <= 0.02
 
 
@@ -130,14 +128,11 @@ def test_a_bore_leaves_through_absorbing_layers_1d():
     assert np.max(np.abs(p["velocity"][inside, 0] - u_star)) <= 0.01 * u_star
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError,
-                   reason="issue 11: in 1D only the normal part of finding 8's damping acts, "
-                   "and at weight 0.3 it slows the grid-scale mode but does not stop it: "
-                   "1.8e-9 -> 4e-4 m/s in 40 s (1.2e-1 without it)")
 def test_a_1d_lake_above_the_background_depth_stays_at_rest_for_long():
     """A periodic 1D lake 0.727 m deep with the background depth 0.5 m (the middle state of
     a 1.0 | 0.5 dam break): at rest, a 1e-9 m/s perturbation may only stay or decay, over
-    40 s (about 200 crossings of the 4 m box)."""
+    40 s (about 200 crossings of the 4 m box). Before finding 9 the force read kernel
+    corrections of the previous depths, and every wave grew (1.8e-9 -> 4e-4 m/s in 40 s)."""
     rng = np.random.default_rng(1)
     scene = ss.Scene(lo=(0.0,), hi=(4.0,), dx=0.05, depth=0.727,
                      velocity=lambda p: 1e-9 * rng.standard_normal((len(p), 1)),
@@ -145,4 +140,20 @@ def test_a_1d_lake_above_the_background_depth_stays_at_rest_for_long():
     sim = ss.Simulation(scene, background_depth=0.5)
     start = np.max(np.abs(sim.particles()["velocity"]))
     sim.run(until=40.0)
+    assert np.max(np.abs(sim.particles()["velocity"])) <= 2.0 * start
+
+
+def test_a_2d_lake_above_the_background_depth_stays_at_rest_for_long():
+    """The same lake in 2D (periodic 1.6 m square, dx = 0.05), for 20 s: the square lattice
+    under the symmetric form's gauge pressure buckles (a static instability, rows sliding
+    against each other: the linearised scheme has a real eigenvalue of 6.9 /s; damping only
+    slows it, 1e-9 -> 1.3e-6 m/s in 20 s with finding 8's), which the blended pressure form
+    removes: the perturbation may only stay or decay (docs/scheme.md, finding 9)."""
+    rng = np.random.default_rng(2)
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(1.6, 1.6), dx=0.05, depth=0.727,
+                     velocity=lambda p: 1e-9 * rng.standard_normal((len(p), 2)),
+                     boundaries={s: "periodic" for s in ("x-", "x+", "y-", "y+")})
+    sim = ss.Simulation(scene, background_depth=0.5)
+    start = np.max(np.abs(sim.particles()["velocity"]))
+    sim.run(until=20.0)
     assert np.max(np.abs(sim.particles()["velocity"])) <= 2.0 * start

@@ -69,7 +69,7 @@ OPTIONS = (
     Option("cfl", 0.3, "number", low=0.0, high=1.0, low_open=True),
     Option("formulation", "auto", choices=("auto", "summation", "continuity", "riemann")),
     Option("smoothing_length", "auto", choices=("auto", "variable", "fixed")),
-    Option("pressure", "auto", choices=("auto", "symmetric", "difference")),
+    Option("pressure", "auto", choices=("auto", "blended", "symmetric", "difference")),
     Option("viscosity", "monaghan", choices=("monaghan", "lax_friedrichs", "none")),
     Option("alpha", 1.0, "number", low=0.0),
     Option("switch", "morris_monaghan", choices=("morris_monaghan", None)),
@@ -135,11 +135,12 @@ def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0) 
             f"{out['formulation']} formulation evolves the depth with each particle's h fixed"
         )
     if out["pressure"] == "auto":
-        out["pressure"] = ("difference" if layered and out["formulation"] == "continuity"
+        out["pressure"] = ("blended" if out["formulation"] == "riemann"
+                           else "difference" if layered and out["formulation"] == "continuity"
                            else "symmetric")
     if out["background_depth"] is None:
         out["background_depth"] = (float(min_depth) if out["formulation"] == "riemann"
-                                   and out["pressure"] == "symmetric" else 0.0)
+                                   and out["pressure"] in ("blended", "symmetric") else 0.0)
     if out["alpha_min"] is None:
         out["alpha_min"] = 0.0
     return out

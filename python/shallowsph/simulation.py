@@ -53,14 +53,23 @@ class Simulation:
         The evolved-depth formulations set h themselves: fixed for continuity; for riemann it
         grows with a particle's volume, h = max(h, smoothing (m/A)^(1/D)), so stretched flow
         keeps its neighbours.
-    pressure : {"auto", "symmetric", "difference"}
-        Pressure-gradient form of the continuity formulation and of the fixed-h summation.
+    pressure : {"auto", "blended", "symmetric", "difference"}
+        Pressure-gradient form. For the Riemann scheme, ``"blended"`` (its ``"auto"``) weights
+        the conservative symmetric form by each particle's shock sensor and the consistent
+        difference form by the rest: conservative at a bore (Rankine-Hugoniot), consistent in
+        smooth flow, where the symmetric form's geometric part buckles the particle lattice
+        wherever the depth is not the background depth (docs/scheme.md, finding 9). Momentum
+        is then conserved at bores and drifts elsewhere by an amount that falls with dx.
+        ``"symmetric"`` conserves momentum to round-off everywhere, but a lake deeper than
+        ``background_depth`` does not stay at rest (in 2D it grows currents from round-off
+        within tens of seconds). For the continuity formulation and the fixed-h summation:
         ``"symmetric"`` conserves momentum and survives bores, but its linear wave speed rests
         on lattice sums of the kernel's second derivative and is 5 % (h = 1.3 dx) to 18 %
-        (1.5 dx) off. ``"difference"`` has the right wave speed (1 %) and is exact for a
+        (1.5 dx) off; ``"difference"`` has the right wave speed (1 %) and is exact for a
         uniform depth on any particle arrangement, which the absorbing layers need, but does
-        not conserve momentum and diverges on dam breaks. ``"auto"`` is symmetric, except
-        for the continuity formulation with layers (difference).
+        not conserve momentum and diverges on dam breaks; ``"auto"`` is symmetric, except
+        for the continuity formulation with layers (difference). ``"blended"`` needs the
+        Riemann scheme.
     viscosity : {"monaghan", "lax_friedrichs", "none"}
         Artificial viscosity, acting on compressing pairs only.
     alpha : float, default 1.0
@@ -75,7 +84,7 @@ class Simulation:
         Decay constant l of the switch, tau = h / (l c).
     background_depth : float, optional
         A depth H0 [m] whose pressure g H0^2 / 2 the conservative evolved-depth forms
-        (``formulation="continuity"`` or ``"riemann"`` with ``pressure="symmetric"``) take out
+        (``formulation="continuity"``, or ``"riemann"`` with ``pressure="blended"`` or ``"symmetric"``) take out
         of their pair sums. A constant pressure exerts no force on the water, but in the
         discrete sum it is the zero-order error that, for shallow water, sets the symmetric
         form's wave speed (28 % off on the 1D pulse without it). With H0 the still depth, or

@@ -110,7 +110,7 @@ pub enum ProfileKind {
 }
 
 names!(KernelKind { CubicSpline => "cubic_spline", WendlandC2 => "wendland_c2", WendlandC4 => "wendland_c4" });
-names!(PressureForm { Symmetric => "symmetric", Difference => "difference" });
+names!(PressureForm { Symmetric => "symmetric", Difference => "difference", Blended => "blended" });
 names!(ViscosityKind { Monaghan => "monaghan", LaxFriedrichs => "lax_friedrichs", None => "none" });
 names!(Side { Wall => "wall", Periodic => "periodic" });
 names!(CornerRule { Sum => "sum", Max => "max" });
@@ -193,6 +193,13 @@ impl<R: Real> Config<R> {
     /// `python/shallowsph/options.py`) and checks them.
     pub fn from_options(o: &Options) -> Result<Self> {
         let pressure: PressureForm = o.choice("pressure")?;
+        if pressure == PressureForm::Blended && o.text("formulation")? != "riemann" {
+            return Err(Error::invalid(
+                "pressure",
+                "'blended' weights the Riemann scheme's two forms by its shock sensor: it \
+                 needs formulation='riemann' (or pressure='symmetric' or 'difference')",
+            ));
+        }
         let formulation = match o.text("formulation")? {
             "summation" => Formulation::Summation(match o.text("smoothing_length")? {
                 "variable" => SmoothingLength::Variable,

@@ -63,14 +63,15 @@ const SUMMATION: Formulation = Formulation::Summation(SmoothingLength::Variable)
 const CONTINUITY: Formulation = Formulation::Continuity(PressureForm::Difference);
 const CONSERVATIVE: Formulation = Formulation::Continuity(PressureForm::Symmetric);
 const RIEMANN: Formulation = Formulation::Riemann(PressureForm::Symmetric);
+const DEFAULT: Formulation = Formulation::Riemann(PressureForm::Blended);
 const RIEMANN_CONSISTENT: Formulation = Formulation::Riemann(PressureForm::Difference);
 
-/// The default scheme (Python's `formulation="auto"`): the Riemann scheme with the
-/// background pressure of a 1 m lake.
+/// The default scheme (Python's `formulation="auto"`): the Riemann scheme with the blended
+/// pressure form and the background pressure of a 1 m lake.
 fn default_scheme(threads: usize) -> Config<f64> {
     Config {
         background_depth: 1.0,
-        ..config(RIEMANN, threads)
+        ..config(DEFAULT, threads)
     }
 }
 
@@ -187,8 +188,14 @@ fn momentum_is_conserved_on_periodic_domains() {
         ..config(CONSERVATIVE, 2)
     };
     assert_momentum_conserved(initial(), 6.0, background, 1.0, "background");
-    // The default: Riemann with a background pressure and fourth-order pair differences.
-    assert_momentum_conserved(initial(), 6.0, default_scheme(2), 1.0, "default");
+    // Riemann with the symmetric form, a background pressure and fourth-order pair
+    // differences. (The default blends in the consistent, non-conservative form in smooth
+    // flow: its drift falls with dx, tests/test_conservation.py.)
+    let symmetric = Config {
+        background_depth: 1.0,
+        ..config(RIEMANN, 2)
+    };
+    assert_momentum_conserved(initial(), 6.0, symmetric, 1.0, "riemann symmetric");
     // The reconstructed viscosity's jump is antisymmetric in the pair, so it conserves too.
     let reconstructed = Config {
         reconstruct: true,
@@ -379,32 +386,33 @@ fn reconstructed_viscosity_is_deterministic_and_keeps_volume() {
 
 #[test]
 fn the_default_keeps_a_lake_above_its_background_depth_at_rest() {
-    // Water 1 cm above the background depth: the gauge pressure P - P0 makes the geometric
-    // part of the symmetric pressure sum act on the particle positions, and without the
-    // reconstructed-jump damping the lattice's grid-scale mode grew from a 1e-9 m/s
-    // perturbation to 4e-4 m/s in 10 s (docs/scheme.md, finding 8). A lake at rest stays at
-    // rest: the perturbation may only decay.
-    let kick = |x: &Vector<f64, 2>| {
+    // A lake 0.727 m deep over the background depth 0.5 m (a 1.0 | 0.5 dam break's middle
+    // state), periodic, with a 1e-9 m/s perturbation: it may only stay or decay. The
+    // conservative pressure sum's geometric part, (P - P0) sum_j V_j B-bar grad W, buckles
+    // the square lattice under a gauge pressure (2D: 1e-9 -> 1.3e-6 m/s in 20 s even with
+    // finding 8's damping), and with the kernel corrections of the previous depths in the
+    // force every wave grew (1D: 1.8e-9 -> 4e-4 m/s in 40 s); docs/scheme.md, finding 9.
+    fn kick<const D: usize>(x: &Vector<f64, D>) -> Vector<f64, D> {
         let u = |a: f64| 1e-9 * ((a * 7919.0).sin() * 104_729.0).fract();
-        Vector::<f64, 2>::new(u(x[0] + 3.0 * x[1]), u(5.0 * x[0] - x[1]))
-    };
-    let initial = lattice::<2>(1.6, 0.05, |_| 1.01, kick);
-    let start = initial
-        .velocity
-        .iter()
-        .map(|v| v.norm())
-        .fold(0.0, f64::max);
-    let sim = run(
-        initial,
-        domain(1.6, Side::Periodic),
-        default_scheme(2),
-        10.0,
-    );
-    let end = sim.state().v.iter().map(|v| v.norm()).fold(0.0, f64::max);
-    assert!(
-        start > 0.0 && end <= 2.0 * start,
-        "max |v| {start:e} -> {end:e} m/s"
-    );
+        Vector::<f64, D>::from_fn(|a, _| u(x[a] + 3.0 * x[(a + 1) % D] + a as f64))
+    }
+    fn check<const D: usize>(len: f64, until: f64) {
+        let initial = lattice::<D>(len, 0.05, |_| 0.727, kick::<D>);
+        let max = |v: &[Vector<f64, D>]| v.iter().map(|v| v.norm()).fold(0.0, f64::max);
+        let start = max(&initial.velocity);
+        let config = Config {
+            background_depth: 0.5,
+            ..default_scheme(2)
+        };
+        let sim = run(initial, domain(len, Side::Periodic), config, until);
+        let end = max(&sim.state().v);
+        assert!(
+            start > 0.0 && end <= 2.0 * start,
+            "{D}D: max |v| {start:e} -> {end:e} m/s"
+        );
+    }
+    check::<1>(4.0, 40.0);
+    check::<2>(1.6, 20.0);
 }
 
 #[test]

@@ -104,7 +104,8 @@ pub fn summation_fixed<R: Real, const D: usize, V: Viscosity<R>>(
         let vr = (vi - cloud.v[j]).dot(&r);
         let pi = cloud.viscosity(viscosity, k, j, vr, r2, hbar);
         let pressure = match form {
-            PressureForm::Symmetric => gravity,
+            // `Blended` is the Riemann scheme's; `Config::from_options` refuses it here.
+            PressureForm::Symmetric | PressureForm::Blended => gravity,
             PressureForm::Difference => {
                 let area_g = mj / aj * g;
                 depth_difference += r * ((aj - ai) * area_g);
@@ -134,6 +135,10 @@ pub enum PressureForm {
     /// particle arrangement, which an absorbing layer needs (its sink flattens A under
     /// particles that are not on a lattice). Does not conserve momentum or energy.
     Difference,
+    /// The Riemann scheme only: the symmetric form at a bore, the difference form in smooth
+    /// flow, weighted per particle by its shock sensor (see [`crate::equations::riemann::force`]).
+    /// Momentum is conserved where a bore is, and its drift elsewhere falls with dx.
+    Blended,
 }
 
 /// Acceleration of the cloud entry `k` in the evolved-depth formulation; `cloud.omega` holds
@@ -170,7 +175,8 @@ pub fn continuity_force<R: Real, const D: usize, V: Viscosity<R>>(
                     * R::of(2.0)
                     / (cloud.omega[k] + cloud.omega[j])
             }
-            PressureForm::Symmetric => half * gravity * (ai / aj + aj / ai),
+            // `Blended` is the Riemann scheme's; `Config::from_options` refuses it here.
+            PressureForm::Symmetric | PressureForm::Blended => half * gravity * (ai / aj + aj / ai),
             PressureForm::Difference => {
                 depth_difference += r * (mj / aj * (aj - ai) * g);
                 R::zero()

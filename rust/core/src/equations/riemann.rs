@@ -52,10 +52,19 @@
 //! smooth flow (zero for a linear field on any arrangement; with the plain corrected gradient
 //! the kernel's O((kh)^2) error showed through, 2.4 % on the 2D Gaussian against 2.05 %), the
 //! whole difference for the grid-scale mode, which the gradients do not see. Its normal part
-//! enters P* (weight [`NORMAL_DAMPING`]); its tangential part, which a 1D Riemann problem
-//! along the pair does not carry but which the grid-scale mode of a stretched lattice lives
-//! in, is a shear stress of the same impedance (weight [`SHEAR_DAMPING`]). Both are pairwise
-//! antisymmetric and only remove energy.
+//! enters P* (weight [`NORMAL_DAMPING`], gated by the sensor, [`NORMAL_GATE`]); its
+//! tangential part, which a 1D Riemann problem along the pair does not carry but which the
+//! grid-scale mode of a stretched lattice lives in, is a shear stress of the same impedance
+//! (weight [`SHEAR_DAMPING`]). Both are pairwise antisymmetric and only remove energy.
+//!
+//! That damping slows the lattice's modes but cannot stop them: the conservative sum's
+//! geometric part is a static stiffness on the positions, and under a positive gauge
+//! pressure the square lattice buckles (rows sliding against each other; the linearised
+//! scheme has a real eigenvalue, 6.9 /s for a lake 0.727 m deep over H0 = 0.5 m at
+//! dx = 0.05). The default therefore blends the conservative form with the consistent one
+//! by each particle's sensor ([`PressureForm::Blended`], see [`force`]): conservative at a
+//! bore, consistent, with nothing that acts on the positions alone, in smooth flow
+//! (docs/scheme.md, finding 9).
 
 use nalgebra::SMatrix;
 
@@ -70,13 +79,20 @@ pub type Matrix<R, const D: usize> = SMatrix<R, D, D>;
 /// Zhang, Hu & Adams (2017)'s limiter coefficient, here the sensor's gain.
 const SENSOR_GAIN: f64 = 3.0;
 
-/// Weight of the reconstructed normal velocity jump in P* (smooth flow). Measured
-/// (docs/scheme.md, finding 8): 1 with the shear term doubles the 2D Gaussian's error; 0.3
-/// keeps a planar 2D dam break planar to round-off, where 0.5 (with shear 0.5) does not.
-pub const NORMAL_DAMPING: f64 = 0.3;
+/// Weight of the reconstructed normal velocity jump in P*, where the gate lets it act.
+/// Measured (docs/scheme.md, findings 8 and 9): with the blended pressure form the damping
+/// is no longer what keeps a lake at rest, only what keeps a bore's profile clean (Stoker
+/// 0.161 % without, 0.114 % with it at dx = 0.01).
+pub const NORMAL_DAMPING: f64 = 1.0;
 
-/// Weight of the reconstructed tangential velocity jump (the shear stress) in smooth flow.
-pub const SHEAR_DAMPING: f64 = 1.0;
+/// The normal damping acts with weight min(1, G s): where the sensor sees a front or its
+/// wake, not on a smooth wave (ungated, weight 1 doubled the 2D Gaussian's error).
+pub const NORMAL_GATE: f64 = 10.0;
+
+/// Weight of the reconstructed tangential velocity jump (the shear stress) in smooth flow,
+/// ungated: it keeps a planar 2D dam break planar to round-off (gated, max |v_y| grew
+/// 1e-15 -> 5e-8 m/s in 6 s).
+pub const SHEAR_DAMPING: f64 = 0.3;
 
 /// What the first pass finds at a particle: its kernel correction, corrected depth gradient
 /// and corrected velocity divergence (split by axis for split layers).
@@ -186,26 +202,45 @@ pub fn continuity<R: Real, const D: usize>(
     (dv * cloud.correction[k], -ai * flux)
 }
 
-/// The corrected depth gradient of entry `k` at the cloud's depths,
-/// B_i^T sum_j V_j (A_j - A_i) grad W_ij.
-pub fn depth_gradient<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> Vector<R, D> {
+/// The kernel correction and corrected depth gradient of entry `k` at the cloud's depths,
+/// B_i = M_i^{-1} and B_i^T sum_j V_j (A_j - A_i) grad W_ij (as [`gradients`]): the force
+/// pass needs both at the depths it reads, since V_j = m_j / A_j enters M_i.
+pub fn depth_gradient<R: Real, const D: usize>(
+    k: usize,
+    sums: Sums<'_, R, D>,
+) -> (Matrix<R, D>, Vector<R, D>) {
     let cloud = sums.cloud;
     let ai = cloud.depth[k];
+    let mut moment = Matrix::<R, D>::zeros();
     let mut da = Vector::<R, D>::zeros();
     sums.each_pair(k, |j, r, _, g| {
-        da += r * (cloud.mass[j] / cloud.depth[j] * g * (cloud.depth[j] - ai));
+        let area_grad = r * (cloud.mass[j] / cloud.depth[j] * g);
+        moment -= area_grad * r.transpose();
+        da += area_grad * (cloud.depth[j] - ai);
     });
-    cloud.correction[k].transpose() * da
+    let correction = moment.try_inverse().unwrap_or_else(Matrix::identity);
+    (correction, correction.transpose() * da)
 }
 
 /// Acceleration of entry `k` with the Riemann pressure P*, from the cloud's corrections and
-/// depth gradients (at the current depths). `Symmetric`: -(1/A_i) sum_j V_j [2 (P* - P0) +
-/// (1 - s) (grad P_j - grad P_i) . (x_i - x_j) / 3] B-bar_ij grad W_ij with B-bar_ij =
-/// (B_i + B_j) / 2, antisymmetric pair by pair; `background` is P0 (see
-/// [`crate::config::Config::background_depth`]). `Difference`: -(1/A_i) B_i^T sum_j V_j
-/// 2 (P* - P_i) grad W_ij, consistent but not conservative. P*'s dissipation is
-/// Z-bar [s (u_L - u_R) + (1 - s) c_n (v_L - v_R)_n] with the reconstructed jump of the
-/// module's text, and both forms add its shear stress
+/// depth gradients (at the current depths). Each pair contributes to two sums:
+/// - conservative: -(1/A_i) sum_j V_j [2 (P* - P0) + (1 - s) (grad P_j - grad P_i) .
+///   (x_i - x_j) / 3] B-bar_ij grad W_ij with B-bar_ij = (B_i + B_j) / 2, antisymmetric pair
+///   by pair; `background` is P0 (see [`crate::config::Config::background_depth`]);
+/// - consistent: -(1/A_i) B_i^T sum_j V_j [2 (P* - P_i) + the same fourth-order term]
+///   grad W_ij, exact for a linear depth on any arrangement, with no part that acts on the
+///   positions alone.
+///
+/// `Symmetric` takes the first, `Difference` the second, `Blended` (the default) weights
+/// them by the particle's largest pair sensor, w_i = max_j s_ij: conservative at a bore,
+/// where Rankine-Hugoniot needs it, consistent in smooth flow, where the conservative sum's
+/// geometric part 2 (P_i - P0) sum_j V_j B-bar_ij grad W_ij buckles the lattice wherever the
+/// gauge pressure is not zero (docs/scheme.md, finding 9). The blend is per particle, not
+/// per pair: a pair weight that varies along a front multiplies the O(1) gauge pressure by
+/// the kernel gradient itself, where the particle weight multiplies only the difference
+/// of the two sums, which is the small geometric residual. Both sums share P*'s
+/// dissipation, Z-bar [s (u_L - u_R) + (1 - s) min(1, G s) c_n (v_L - v_R)_n] with the
+/// reconstructed jump of the module's text, and the shear stress
 /// (1/A_i) sum_j V_j Z-bar (1 - s) c_t (v_R - v_L)_t |grad W_ij|.
 pub fn force<R: Real, const D: usize>(
     k: usize,
@@ -215,13 +250,17 @@ pub fn force<R: Real, const D: usize>(
     background: R,
 ) -> Vector<R, D> {
     let cloud = sums.cloud;
-    let (half, third) = (R::of(0.5), R::one() / R::of(3.0));
+    let (half, third, two) = (R::of(0.5), R::one() / R::of(3.0), R::of(2.0));
     let (vi, ai) = (cloud.v[k], cloud.depth[k]);
     let pi = half * gravity * ai * ai;
     let zi = ai * cloud.sound[k];
     let grad_pi = cloud.grad[k] * (gravity * ai);
     let bi = cloud.correction[k].transpose();
-    let mut sum = Vector::<R, D>::zeros();
+    // Dissipation (shared), the conservative sum, the consistent sum before B_i^T.
+    let mut shared = Vector::<R, D>::zeros();
+    let mut conservative = Vector::<R, D>::zeros();
+    let mut consistent = Vector::<R, D>::zeros();
+    let mut sensor_max = R::zero();
     sums.each_pair(k, |j, r, r2, g| {
         if r2 == R::zero() {
             return;
@@ -236,30 +275,36 @@ pub fn force<R: Real, const D: usize>(
         let c_mean = half * (cloud.sound[k] + cloud.sound[j]);
         let (left, right) = midpoint_states(ai, aj, &cloud.grad[k], &cloud.grad[j], &r);
         let s = sensor(left, right, du, c_mean);
+        sensor_max = sensor_max.max(s);
+        let smooth = R::one() - s;
         // The reconstructed midpoint jump v_L - v_R (x_j - x_i = -r).
         let jump = cloud.v[j] - vi - (cloud.grad_v[k] + cloud.grad_v[j]) * (-r) * half;
-        let (normal, smooth) = (-jump.dot(&n), R::one() - s);
-        let z = R::of(2.0) * zi * zj / (zi + zj);
-        let dissipation = z * (s * du + smooth * R::of(NORMAL_DAMPING) * normal);
+        let normal = -jump.dot(&n);
+        let gate = (R::of(NORMAL_GATE) * s).min(R::one());
+        let z = two * zi * zj / (zi + zj);
+        let dissipation = z * (s * du + smooth * gate * R::of(NORMAL_DAMPING) * normal);
         let area = cloud.mass[j] / aj;
+        let grad_bar = (bi + cloud.correction[j].transpose()) * (r * (half * g));
         // The shear stress, along the tangential jump, with |grad W| = |g| |r|.
         let tangential = jump + n * normal;
-        sum -= tangential * (area * z * smooth * R::of(SHEAR_DAMPING) * g.abs() * dist);
+        shared += grad_bar * (area * dissipation)
+            - tangential * (area * z * smooth * R::of(SHEAR_DAMPING) * g.abs() * dist);
         // 2 P* with P* from the acoustic solver at equal weights Z_R P_L + Z_L P_R.
-        match form {
-            PressureForm::Symmetric => {
-                let high = (cloud.grad[j] * (gravity * aj) - grad_pi).dot(&r) * third;
-                let pressure = R::of(2.0) * ((zj * pi + zi * pj) / (zi + zj) - background)
-                    + dissipation
-                    + high * (R::one() - s);
-                let grad = (bi + cloud.correction[j].transpose()) * (r * (half * g));
-                sum += grad * (area * pressure);
-            }
-            PressureForm::Difference => {
-                let pressure = R::of(2.0) * (zi * (pj - pi)) / (zi + zj) + dissipation;
-                sum += bi * (r * (area * pressure * g));
-            }
+        let p_star = (zj * pi + zi * pj) / (zi + zj);
+        let high = (cloud.grad[j] * (gravity * aj) - grad_pi).dot(&r) * (third * smooth);
+        if form != PressureForm::Difference {
+            conservative += grad_bar * (area * (two * (p_star - background) + high));
+        }
+        if form != PressureForm::Symmetric {
+            consistent += r * (area * g * (two * (p_star - pi) + high));
         }
     });
-    -sum / ai
+    let pressure = match form {
+        PressureForm::Symmetric => conservative,
+        PressureForm::Difference => bi * consistent,
+        PressureForm::Blended => {
+            conservative * sensor_max + bi * consistent * (R::one() - sensor_max)
+        }
+    };
+    -(shared + pressure) / ai
 }

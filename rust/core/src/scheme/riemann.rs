@@ -9,9 +9,10 @@
 //! 1. the corrections B_i and the corrected depth and velocity gradients at the new positions;
 //! 2. the depth rate, and the drift (its fourth-order velocity gradient replaces pass 1's in
 //!    the cloud, for the forces' reconstruction);
-//! 3. the depth gradient at the new depth (the force's fourth-order term reads it: with the
-//!    gradient of the old depth instead, the step is not symmetric and a 2D lake grew its
-//!    wave energy 1e12-fold in 60 s);
+//! 3. the kernel corrections and the depth gradient at the new depth (the force reads both:
+//!    with the old depth's gradient the step is not symmetric and a 2D lake grew its wave
+//!    energy 1e12-fold in 60 s; with the old depth's corrections every wave on a lake above
+//!    the background depth grew, at a rate proportional to dt);
 //! 4. the forces.
 
 use rayon::prelude::*;
@@ -177,17 +178,24 @@ fn isolated_particle<R: Real, const D: usize>(e: &Engine<R, D>, k: usize) -> Err
     })
 }
 
-/// Pass 3: the cloud's depth gradients at the cloud's (new) depths.
+/// Pass 3: the cloud's kernel corrections and depth gradients at the cloud's (new) depths.
+/// The correction B_i depends on the depths through the volumes V_j = m_j / A_j; with pass
+/// 1's (the old depths) the force is evaluated at a mix of two times, and the error, of
+/// first order in dt and proportional to the gauge pressure P - P0, grew every wave on a
+/// lake above the background depth (docs/scheme.md, finding 9).
 fn depth_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) {
+    let mut b = std::mem::take(&mut e.nb.cloud.correction);
     let mut grad = std::mem::take(&mut e.nb.cloud.grad);
     let sums = Sums::of(&e.nb, &e.kernel);
     let flip = &e.nb.cloud.flip;
-    grad.par_iter_mut()
+    b.par_iter_mut()
+        .zip(grad.par_iter_mut())
         .enumerate()
         .filter(|(k, _)| flip[*k] == 0)
-        .for_each(|(k, g)| *g = riemann::depth_gradient(k, sums));
+        .for_each(|(k, (b, g))| (*b, *g) = riemann::depth_gradient(k, sums));
+    mirror_into_images(&e.nb, &mut b, mirrored_gradient);
     mirror_into_images(&e.nb, &mut grad, mirrored);
-    e.nb.cloud.grad = grad;
+    (e.nb.cloud.correction, e.nb.cloud.grad) = (b, grad);
 }
 
 /// Each wall image's entry of the cloud column `column`: its particle's, through `mirror`.
