@@ -111,7 +111,9 @@ def test_run_file_holds_snapshots_gauges_and_the_scene(tmp_path):
         assert ds.attrs["Conventions"].startswith("CF-")
         assert ds.sizes["time"] == 3 and ds.sizes["particle"] == len(sim)
         assert ds["time"].values.tolist() == [0.0, 0.5, 1.0]
-        assert ds["time"].attrs["units"] == "s" and ds["time"].attrs["standard_name"] == "time"
+        # Simulated seconds, not a date: no CF `standard_name: time` (issue 14).
+        assert ds["time"].attrs["units"] == "s" and "standard_name" not in ds["time"].attrs
+        assert ds.attrs["status"] == "complete"
         for name, units in (("x", "m"), ("u", "m s-1"), ("depth", "m"), ("eta", "m"),
                             ("gauge_eta", "m"), ("gauge_u", "m s-1"), ("gauge_x", "m")):
             assert ds[name].attrs["units"] == units
@@ -130,7 +132,7 @@ def test_run_file_holds_snapshots_gauges_and_the_scene(tmp_path):
         assert np.allclose(budget, 0.0, atol=1e-12 * float(ds["total_volume"][0]))
         # Gauge series as recorded.
         assert np.array_equal(ds["gauge_eta"].values, g.eta)
-        assert ds["gauge_name"].values.tolist() == ["a", "b"]
+        assert ds["gauge"].values.tolist() == ["a", "b"]
         # The scene is stored as a scene file and rebuilds the run.
         assert ds.attrs["scene_format"] == "toml"
         again = ss.io.scene_file(ds)

@@ -12,7 +12,8 @@ The main objects:
 """
 
 from ._core import __version__
-from .errors import CheckpointError, SceneFileError, ShallowSphError, SimulationDiverged
+from .errors import (CheckpointError, OutputError, SceneFileError, ShallowSphError,
+                     SimulationDiverged)
 from .layers import AbsorbingLayer
 from .scene import Scene
 from .simulation import Simulation
@@ -35,6 +36,7 @@ __all__ = [
     "SceneFileError",
     "ShallowSphError",
     "CheckpointError",
+    "OutputError",
     "SimulationDiverged",
     "analysis",
     "__version__",

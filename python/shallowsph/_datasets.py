@@ -13,12 +13,13 @@ from __future__ import annotations
 
 import datetime
 import os
+import pathlib
 
 import numpy as np
 
 from . import _toml
 from ._core import __version__
-from .errors import SceneFileError
+from .errors import OutputError, SceneFileError
 
 __all__ = [
     "Recorder",
@@ -32,7 +33,9 @@ __all__ = [
 AXES = ("x", "y")
 VELOCITY = ("u", "v")
 
-TIME_ATTRS = {"standard_name": "time", "long_name": "simulated time", "units": "s", "axis": "T"}
+#: Simulated time: seconds from the scene's initial state, not a date, so the variables carry
+#: no ``standard_name: time`` (CF reserves it for "seconds since <date>").
+TIME_ATTRS = {"long_name": "simulated time since the initial state", "units": "s", "axis": "T"}
 
 
 def require_xarray():
@@ -45,6 +48,19 @@ def require_xarray():
             "pip install 'shallowsph[io]'"
         ) from None
     return xarray
+
+
+def require_netcdf4():
+    """The netCDF4 module (run files are written with it as the run goes), or an ImportError
+    that says how to install it."""
+    require_xarray()
+    try:
+        import netCDF4
+    except ImportError:
+        raise ImportError(
+            "writing run files as the run goes needs netCDF4: pip install 'shallowsph[io]'"
+        ) from None
+    return netCDF4
 
 
 # -- datasets -----------------------------------------------------------------------------
@@ -88,23 +104,142 @@ def _units_power(dim_extra: int) -> str:
     return "m" if dim_extra == 1 else f"m{dim_extra}"
 
 
+#: The diagnostics written per snapshot: key -> (variable, long name, power of m in the unit).
+DIAGNOSTICS = {
+    "volume": ("total_volume", "water volume in the physical domain", 1),
+    "energy": ("energy", "kinetic plus potential energy per unit density (physical domain)", 3),
+    "kinetic": ("kinetic_energy", "kinetic energy per unit density (physical domain)", 3),
+    "potential": ("potential_energy", "potential energy per unit density (physical domain)", 3),
+    "wave_energy": ("wave_energy", "energy of the disturbance per unit density (physical "
+                    "domain)", 3),
+    "volume_exchanged": ("volume_exchanged",
+                         "net volume that entered the domain from the layers", 1),
+    "volume_layers": ("volume_layers", "water volume in the absorbing layers", 1),
+    "volume_sink": ("volume_sink", "net volume the layers' sinks added", 1),
+}
+
+
+def _snapshot_fields(sim) -> dict:
+    """The variables of one snapshot of ``sim``: name -> (dims, values, attrs), the dims
+    without the leading ``time``. The one description of a run file's per-snapshot content:
+    :meth:`Recorder.to_dataset` stacks it, the NetCDF stream appends it."""
+    dim = sim.dim
+    p = sim.particles()
+    d = sim.diagnostics()
+    still = sim.scene.still_depth(np.asarray(p["position"], dtype=np.float64))
+    eta = (p["depth"] - still).astype(p["depth"].dtype)
+    per = ("particle",)
+    out = {}
+    for a in range(dim):
+        out[AXES[a]] = (per, p["position"][:, a], {
+            "long_name": f"particle {AXES[a]} position", "units": "m", "axis": AXES[a].upper(),
+        })
+    for a in range(dim):
+        out[VELOCITY[a]] = (per, p["velocity"][:, a], {
+            "standard_name": f"barotropic_sea_water_{AXES[a]}_velocity",
+            "long_name": f"depth-averaged {AXES[a]} velocity", "units": "m s-1",
+        })
+    out["depth"] = (per, p["depth"], {
+        "standard_name": "sea_floor_depth_below_sea_surface",
+        "long_name": "water depth", "units": "m",
+    })
+    out["eta"] = (per, eta, {
+        "standard_name": "sea_surface_height_above_mean_sea_level",
+        "long_name": "surface elevation above the still water", "units": "m",
+    })
+    out["volume"] = (per, p["volume"], {
+        "long_name": "water volume carried by the particle (per unit width in 1D)",
+        "units": _units_power(dim + 1),
+    })
+    out["smoothing_length"] = (per, p["smoothing_length"], {
+        "long_name": "SPH smoothing length h", "units": "m",
+    })
+    out["in_layer"] = (per, p["in_layer"].astype(np.int8), {
+        "long_name": "particle is in an absorbing layer",
+        "flag_values": np.array([0, 1], dtype=np.int8),
+        "flag_meanings": "physical_domain absorbing_layer",
+    })
+    for key, (name, long_name, power) in DIAGNOSTICS.items():
+        units = _units_power(dim + power) + (" s-2" if "energy" in name else "")
+        out[name] = ((), np.float64(d[key]), {"long_name": long_name, "units": units})
+    momentum = np.asarray(d["momentum"], dtype=np.float64)
+    for a in range(dim):
+        out[f"momentum_{AXES[a]}"] = ((), momentum[a], {
+            "long_name": f"{AXES[a]} momentum in the physical domain per unit density",
+            "units": _units_power(dim + 2) + " s-1",
+        })
+    return out
+
+
+def _run_dataset(sim, times, frames, gauges=(), status: str = "complete"):
+    """The run file's Dataset of the snapshot ``frames`` (lists of :func:`_snapshot_fields`)
+    taken at ``times``, and the series of ``gauges``."""
+    xr = require_xarray()
+    n = len(sim)
+    template = frames[0] if frames else _snapshot_fields(sim)
+    coords = {
+        "time": ("time", np.array(times, dtype=np.float64), TIME_ATTRS),
+        "particle": ("particle", np.arange(n, dtype=np.int32), {
+            "long_name": "particle index, in the lattice order of Scene.lattice()",
+            "cf_role": "trajectory_id",
+        }),
+    }
+    data = {}
+    for name, (dims, value, attrs) in template.items():
+        if frames:
+            stacked = np.stack([f[name][1] for f in frames])
+        else:
+            stacked = np.zeros((0,) + np.shape(value), dtype=np.asarray(value).dtype)
+        (coords if name in AXES else data)[name] = (("time",) + dims, stacked, attrs)
+    attrs = _global_attrs(f"shallowsph run: {sim.dim}D scene of {n} particles")
+    attrs["featureType"] = "trajectory"
+    attrs.update(scene_attributes(sim.scene, sim))
+    attrs["steps"] = _steps_attribute(sim.steps)
+    attrs["status"] = status
+    ds = xr.Dataset(data, coords=coords, attrs=attrs)
+    if gauges:
+        ds = ds.merge(_gauge_series(gauges))
+    return ds
+
+
+def _gauge_series(gauges):
+    """The ``gauge_*`` variables of a run file's gauges (suffixed ``_1``, ``_2``, ... after the
+    first), without global attributes."""
+    xr = require_xarray()
+    parts = [gauges_dataset(g, suffix="" if k == 0 else f"_{k}") for k, g in enumerate(gauges)]
+    ds = xr.merge(parts, combine_attrs="override")
+    ds.attrs = {f"gauge_every{'' if k == 0 else f'_{k}'}": part.attrs["gauge_every"]
+                for k, part in enumerate(parts)}
+    return ds
+
+
 class Recorder:
-    """Collects particle snapshots (and gauges) of a run; builds the Dataset, writes NetCDF.
+    """Collects particle snapshots (and gauges) of a run: in memory for a Dataset, or appended
+    to a NetCDF file as the run goes.
 
     Parameters
     ----------
     sim : Simulation
         The run.
     gauges : list of Gauges, optional
-        Gauge series to add to the Dataset.
+        Gauge series to add to the Dataset (or the file, when it is closed).
+    path : str or PathLike, optional
+        Write each snapshot to this NetCDF file as it is taken (memory stays bounded) instead
+        of keeping it; the folder is checked here, before the run, and the file is written as
+        ``path + ".part"`` and renamed to ``path`` by :meth:`close`.
     """
 
-    def __init__(self, sim, gauges=()):
+    def __init__(self, sim, gauges=(), path=None):
         self.sim = sim
         self.gauges = list(gauges)
         self.times: list = []
         self._frames: list = []
-        self._diag: list = []
+        self._stream = None if path is None else _Stream(path)
+
+    @property
+    def path(self):
+        """The file written (None when recording in memory)."""
+        return None if self._stream is None else self._stream.path
 
     def snapshot(self, sim=None) -> None:
         """Records the particles and totals now (a repeated time is skipped)."""
@@ -112,106 +247,157 @@ class Recorder:
         t = sim.time
         if self.times and t <= self.times[-1]:
             return
-        p = sim.particles()
-        p.pop("alpha", None)  # not written
-        d = sim.diagnostics()
-        still = sim.scene.still_depth(np.asarray(p["position"], dtype=np.float64))
-        p["eta"] = (p["depth"] - still).astype(p["depth"].dtype)
+        fields = _snapshot_fields(sim)
+        if self._stream is not None:
+            self._stream.append(self, t, fields)
+        else:
+            self._frames.append(fields)
         self.times.append(t)
-        self._frames.append(p)
-        self._diag.append(d)
 
     def to_dataset(self):
-        """The snapshots and gauge series as an :class:`xarray.Dataset`."""
-        xr = require_xarray()
-        sim = self.sim
-        dim = sim.dim
-        n = len(sim)
-        stack = {k: np.stack([f[k] for f in self._frames]) if self._frames else None
-                 for k in ("position", "velocity", "depth", "eta", "volume", "smoothing_length", "in_layer")}
-        t = np.array(self.times, dtype=np.float64)
-        shape0 = (0, n)
-        dtype = np.float32 if sim.precision == "float32" else np.float64
-
-        def get(k, shape_tail=()):
-            v = stack[k]
-            return np.zeros(shape0 + shape_tail, dtype=dtype) if v is None else v
-
-        dims = ("time", "particle")
-        coords = {
-            "time": ("time", t, TIME_ATTRS),
-            "particle": ("particle", np.arange(n, dtype=np.int32),
-                         {"long_name": "particle index, in the lattice order of Scene.lattice()"}),
-        }
-        position = get("position", (dim,))
-        velocity = get("velocity", (dim,))
-        for a in range(dim):
-            coords[AXES[a]] = (dims, position[:, :, a], {
-                "long_name": f"particle {AXES[a]} position", "units": "m", "axis": AXES[a].upper(),
-            })
-        data = {}
-        for a in range(dim):
-            data[VELOCITY[a]] = (dims, velocity[:, :, a], {
-                "standard_name": f"barotropic_sea_water_{AXES[a]}_velocity",
-                "long_name": f"depth-averaged {AXES[a]} velocity", "units": "m s-1",
-            })
-        data["depth"] = (dims, get("depth"), {
-            "standard_name": "sea_floor_depth_below_sea_surface",
-            "long_name": "water depth", "units": "m",
-        })
-        data["eta"] = (dims, get("eta"), {
-            "standard_name": "sea_surface_height_above_mean_sea_level",
-            "long_name": "surface elevation above the still water", "units": "m",
-        })
-        data["volume"] = (dims, get("volume"), {
-            "long_name": "water volume carried by the particle (per unit width in 1D)",
-            "units": _units_power(dim + 1),
-        })
-        data["smoothing_length"] = (dims, get("smoothing_length"), {
-            "long_name": "SPH smoothing length h", "units": "m",
-        })
-        in_layer = stack["in_layer"]
-        in_layer = np.zeros(shape0, dtype=np.int8) if in_layer is None else in_layer.astype(np.int8)
-        data["in_layer"] = (dims, in_layer, {
-            "long_name": "particle is in an absorbing layer",
-            "flag_values": np.array([0, 1], dtype=np.int8),
-            "flag_meanings": "physical_domain absorbing_layer",
-        })
-        diag_units = {
-            "volume": ("total_volume", "water volume in the physical domain", dim + 1),
-            "energy": ("energy", "kinetic plus potential energy per unit density", dim + 3),
-            "kinetic": ("kinetic_energy", "kinetic energy per unit density", dim + 3),
-            "potential": ("potential_energy", "potential energy per unit density", dim + 3),
-            "wave_energy": ("wave_energy", "energy of the disturbance per unit density", dim + 3),
-            "volume_exchanged": ("volume_exchanged",
-                                 "net volume that entered the domain from the layers", dim + 1),
-            "volume_layers": ("volume_layers", "water volume in the absorbing layers", dim + 1),
-            "volume_sink": ("volume_sink", "net volume the layers' sinks added", dim + 1),
-        }
-        for key, (name, long_name, power) in diag_units.items():
-            values = np.array([d[key] for d in self._diag], dtype=np.float64)
-            units = _units_power(power) + (" s-2" if "energy" in name else "")
-            data[name] = ("time", values, {"long_name": long_name + " (physical domain)"
-                                           if key in ("volume", "energy", "kinetic", "potential", "wave_energy")
-                                           else long_name, "units": units})
-        momentum = np.array([d["momentum"] for d in self._diag], dtype=np.float64).reshape(len(t), dim)
-        for a in range(dim):
-            data[f"momentum_{AXES[a]}"] = ("time", momentum[:, a], {
-                "long_name": f"{AXES[a]} momentum in the physical domain per unit density",
-                "units": _units_power(dim + 2) + " s-1",
-            })
-        attrs = _global_attrs("shallowsph run")
-        attrs.update(scene_attributes(sim.scene, sim))
-        attrs["steps"] = np.int64(sim.steps)
-        ds = xr.Dataset(data, coords=coords, attrs=attrs)
-        for k, g in enumerate(self.gauges):
-            ds = ds.merge(gauges_dataset(g, suffix="" if k == 0 else f"_{k}"),
-                          combine_attrs="drop_conflicts")
-        return ds
+        """The snapshots and gauge series as an :class:`xarray.Dataset` (a recorder that
+        writes a file holds none: open the file)."""
+        if self._stream is not None:
+            raise ValueError(f"this Recorder writes its snapshots to {self.path}; open that "
+                             "file with xarray.open_dataset")
+        return _run_dataset(self.sim, self.times, self._frames, self.gauges)
 
     def write(self, path) -> None:
         """Writes the Dataset to the NetCDF file ``path`` (replacing it)."""
         write_netcdf(self.to_dataset(), path)
+
+    def close(self, status: str = "complete") -> None:
+        """Finishes the file of a recorder with a ``path``: the gauge series, the step count
+        and ``status`` (``"complete"``, or how the run stopped) as attributes, then the rename
+        from ``.part``. Nothing to do in memory, before the first snapshot or a second time."""
+        if self._stream is not None:
+            self._stream.close(self, status)
+
+
+def check_output(path) -> pathlib.Path:
+    """``path`` as a Path, or an OutputError if its folder is missing or not writable."""
+    path = pathlib.Path(os.fspath(path))
+    folder = path.parent
+    if not folder.is_dir():
+        raise OutputError(
+            f"`output`: the folder {str(folder)!r} of {str(path)!r} does not exist; create it "
+            "or write elsewhere"
+        )
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputError(f"`output`: the folder {str(folder)!r} is not writable")
+    if path.is_dir():
+        raise OutputError(f"`output`: {str(path)!r} is a folder; give a file name")
+    return path
+
+
+#: The format of run files written as the run goes. NetCDF-3 (64-bit offsets) appends each
+#: snapshot as a record, and a write that fails (a full disk) leaves the records synced
+#: before it readable; a NetCDF-4 (HDF5) file whose write fails is unreadable as a whole
+#: (measured under a file-size limit, at five sizes: every NetCDF-4 file lost, every
+#: NetCDF-3 file kept). The price is no compression.
+STREAM_FORMAT = "NETCDF3_64BIT"
+
+
+class _Stream:
+    """A run file written as the run goes: the first snapshot through xarray (the layout, the
+    attributes, an unlimited ``time``), each later one appended with netCDF4 and synced to
+    disk, the gauges added when it is closed."""
+
+    def __init__(self, path):
+        self.path = check_output(path)
+        self.part = self.path.with_name(self.path.name + ".part")
+        self._nc = None
+        self._closed = False
+        require_netcdf4()
+
+    def _failed(self, recorder, action: str, exc: BaseException) -> OutputError:
+        """Closes the file after a failed write and keeps what it holds; the error says what.
+
+        Each snapshot was synced to disk once written, so the file holds the snapshots before
+        the failure even when the library cannot close it cleanly (its state after a write
+        error is not to be trusted in this process: the file is not reopened to check)."""
+        self._closed = True
+        clean = True
+        try:
+            if self._nc is not None:
+                self._nc.close()
+        except Exception:
+            clean = False
+        self._nc = None
+        kept = len(recorder.times)
+        if not self.part.exists():
+            what = "nothing was kept (the file was removed)"
+        elif kept == 0:
+            self.part.unlink()
+            what = "nothing had been written yet"
+        else:
+            if clean:
+                _set_status(self.part, f"write failed {action}: the first {kept} snapshot(s) "
+                            "are complete")
+            os.replace(self.part, self.path)
+            what = (f"{str(self.path)!r} keeps the {kept} snapshot(s) to t = "
+                    f"{recorder.times[-1]:g} s written before it (a snapshot after those may "
+                    "be incomplete, with time NaN)")
+        return OutputError(f"writing the run file {str(self.path)!r} failed {action}: "
+                           f"{type(exc).__name__}: {exc}; {what}")
+
+    def append(self, recorder, t: float, fields: dict) -> None:
+        if self._closed:
+            raise OutputError(f"the run file {str(self.path)!r} is closed")
+        k = len(recorder.times)
+        try:
+            if self._nc is None:
+                self._create(recorder, t, fields)
+            else:
+                if not self.part.exists():
+                    raise FileNotFoundError(f"{str(self.part)!r} was removed during the run "
+                                            "(its folder deleted?)")
+                for name, (_, value, _) in fields.items():
+                    self._nc[name][k, ...] = value
+                self._nc["time"][k] = t  # last: a snapshot cut short may keep time NaN
+                self._nc.sync()
+        except (OSError, RuntimeError) as exc:
+            raise self._failed(recorder, f"at t = {t:g} s", exc) from exc
+
+    def _create(self, recorder, t, fields) -> None:
+        import netCDF4
+
+        ds = _run_dataset(recorder.sim, [t], [fields], status="running")
+        ds.to_netcdf(self.part, engine="netcdf4", format=STREAM_FORMAT, unlimited_dims=["time"])
+        self._nc = netCDF4.Dataset(self.part, "a")
+
+    def close(self, recorder, status: str) -> None:
+        if self._closed or self._nc is None:
+            self._closed = True
+            return
+        try:
+            self._nc.setncattr("steps", _steps_attribute(recorder.sim.steps))
+            self._nc.setncattr("status", status)
+            self._nc.close()
+            self._nc = None
+            if recorder.gauges:
+                _gauge_series(recorder.gauges).to_netcdf(self.part, mode="a", engine="netcdf4",
+                                                         format=STREAM_FORMAT)
+            os.replace(self.part, self.path)
+        except (OSError, RuntimeError) as exc:
+            raise self._failed(recorder, "when closing it", exc) from exc
+        self._closed = True
+
+
+def _steps_attribute(steps: int):
+    """The step count as a NetCDF-3 attribute (which has no 64-bit integers)."""
+    return np.int32(steps) if steps < 2**31 else np.float64(steps)
+
+
+def _set_status(path, status: str) -> None:
+    """Sets the ``status`` attribute of a run file, if it can still be written."""
+    try:
+        import netCDF4
+
+        with netCDF4.Dataset(path, "a") as nc:
+            nc.setncattr("status", status)
+    except Exception:  # a full disk: the file keeps the status it had ("running")
+        pass
 
 
 def gauges_dataset(gauges, suffix: str = ""):
@@ -221,12 +407,12 @@ def gauges_dataset(gauges, suffix: str = ""):
     gt, gg = f"gauge_time{suffix}", f"gauge{suffix}"
     coords = {
         gt: (gt, gauges.t, dict(TIME_ATTRS, long_name="gauge sample time")),
-        gg: (gg, np.arange(m, dtype=np.int32), {"long_name": "gauge index"}),
-        f"gauge_name{suffix}": (gg, np.array(gauges.names, dtype=str), {"long_name": "gauge name"}),
+        gg: (gg, np.array(gauges.names, dtype=str),
+             {"long_name": "gauge name", "cf_role": "timeseries_id"}),
     }
     for a in range(dim):
         coords[f"gauge_{AXES[a]}{suffix}"] = (gg, gauges.points[:, a], {
-            "long_name": f"gauge {AXES[a]} position", "units": "m",
+            "long_name": f"gauge {AXES[a]} position", "units": "m", "axis": AXES[a].upper(),
         })
     dims = (gt, gg)
     data = {
@@ -253,7 +439,8 @@ def gauges_dataset(gauges, suffix: str = ""):
         })
     attrs = {"gauge_every": "every step" if gauges.every is None else f"{gauges.every:g} s"}
     if not suffix:
-        attrs = dict(_global_attrs("shallowsph gauges"), **attrs)
+        attrs = dict(_global_attrs("shallowsph gauge series"), featureType="timeSeries",
+                     **attrs)
         if gauges._sim is not None:
             attrs.update(scene_attributes(gauges._sim.scene, gauges._sim))
     return xr.Dataset(data, coords=coords, attrs=attrs)
@@ -317,14 +504,27 @@ def _engine():
 
 def write_netcdf(ds, path) -> None:
     """Writes ``ds`` to ``path`` (NetCDF4, compressed, with netCDF4 or h5netcdf; NetCDF3
-    with scipy), replacing the file."""
+    with scipy), replacing the file only once the new one is complete.
+
+    Raises
+    ------
+    shallowsph.OutputError
+        If the folder is missing or not writable, or the write fails (no ``.part`` file is
+        left behind).
+    """
     engine = _engine()
     encoding = {}
     if engine in ("netcdf4", "h5netcdf"):
         for name, var in ds.variables.items():
             if var.ndim >= 2 and var.dtype.kind == "f":
                 encoding[name] = {"zlib": True, "complevel": 4}
-    path = os.fspath(path)
-    tmp = path + ".part"
-    ds.to_netcdf(tmp, engine=engine, encoding=encoding)
-    os.replace(tmp, path)
+    path = check_output(path)
+    tmp = path.with_name(path.name + ".part")
+    try:
+        ds.to_netcdf(tmp, engine=engine, encoding=encoding)
+        os.replace(tmp, path)
+    except (OSError, RuntimeError) as exc:
+        if tmp.exists():
+            tmp.unlink()
+        raise OutputError(f"writing {str(path)!r} failed: {type(exc).__name__}: {exc}; the "
+                          "Dataset is unchanged, write it elsewhere") from exc

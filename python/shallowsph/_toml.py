@@ -222,19 +222,78 @@ def _run(table: Mapping, dim: int) -> dict:
     return out
 
 
+def _read_file(path: pathlib.Path) -> str:
+    if not path.exists():
+        raise FileNotFoundError(f"no scene file {str(path)!r}")
+    if path.is_dir():
+        raise SceneFileError(f"{path}: is a folder, not a scene file")
+    try:
+        return path.read_text(encoding="utf-8")
+    except UnicodeDecodeError as exc:
+        raise SceneFileError(
+            f"{path}: not a text (UTF-8) file, so not a TOML scene file: byte {exc.start} is "
+            f"{exc.object[exc.start:exc.start + 1]!r}"
+        ) from None
+
+
 def read_source(source) -> tuple:
-    """(text, path) from a path or TOML text."""
+    """(text, path) from a path or TOML text. A string is a path if it has no newline and
+    either has no ``=`` or names an existing file (``"runs/a=b/scene.toml"``), or ends in
+    ``.toml``."""
     if isinstance(source, os.PathLike):
         path = pathlib.Path(source)
-        return path.read_text(encoding="utf-8"), path
+        return _read_file(path), path
     if not isinstance(source, str):
         raise TypeError(f"expected a path or TOML text, got {type(source).__name__}")
-    if "\n" not in source and "=" not in source:
+    if "\n" not in source and ("=" not in source or source.strip().endswith(".toml")
+                               or os.path.isfile(source)):
         path = pathlib.Path(source)
-        if not path.exists():
-            raise FileNotFoundError(f"no scene file {source!r}")
-        return path.read_text(encoding="utf-8"), path
+        return _read_file(path), path
     return source, None
+
+
+def parse_value(text: str):
+    """A TOML value from its text (``0.05``, ``[1.0]``, ``"wall"``, ``{ width = 3.0 }``); a
+    bare word that is not TOML is that string (``cubic_spline``)."""
+    tomllib = _tomllib()
+    try:
+        return tomllib.loads(f"value = {text}")["value"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def _override(doc: dict, key: str, value) -> None:
+    """Sets the dotted ``key`` of ``doc`` to ``value`` (tables made as needed; a numeric
+    part indexes a list)."""
+    parts = key.split(".")
+    node = doc
+    for i, part in enumerate(parts):
+        last = i == len(parts) - 1
+        if isinstance(node, list):
+            if not part.isdigit() or int(part) >= len(node):
+                raise SceneFileError(f"override `{key}`: `{'.'.join(parts[:i])}` is a list of "
+                                     f"{len(node)}; index it with 0 to {len(node) - 1}")
+            part = int(part)
+        elif not isinstance(node, dict):
+            raise SceneFileError(f"override `{key}`: `{'.'.join(parts[:i])}` is "
+                                 f"{node!r}, not a table")
+        if last:
+            node[part] = value
+        else:
+            if isinstance(node, dict) and part not in node:
+                node[part] = {}
+            node = node[part]
+
+
+def _load_toml(text: str, where: str) -> dict:
+    tomllib = _tomllib()
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise SceneFileError(f"{where}invalid TOML: {exc}") from None
+    except RecursionError:
+        raise SceneFileError(f"{where}invalid scene file: arrays or tables nested too deeply "
+                             "to read") from None
 
 
 def _tomllib():
@@ -248,17 +307,16 @@ def _tomllib():
     return tomllib
 
 
-def read(text: str, scene_class, *, path=None) -> tuple:
+def read(text: str, scene_class, *, path=None, overrides=None) -> tuple:
     """Parses scene-file TOML text into ``(scene, simulation, run)``: the scene built with
     ``scene_class`` (:class:`~shallowsph.Scene`), the ``[simulation]`` keyword arguments and the
-    ``[run]`` table, each checked against the schema. Errors name ``path`` when given."""
+    ``[run]`` table, each checked against the schema, after the dotted-key ``overrides``
+    (``{"scene.dx": 0.05}``) are set. Errors name ``path`` when given."""
     where = f"{path}: " if path else ""
-    tomllib = _tomllib()
+    doc = _load_toml(text, where)
     try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise SceneFileError(f"{where}invalid TOML: {exc}") from None
-    try:
+        for key, value in (overrides or {}).items():
+            _override(doc, key, value)
         _unknown("(top level)", doc, TABLES)
         if "scene" not in doc:
             raise SceneFileError("a scene file needs a [scene] table (with lo, hi and dx)")

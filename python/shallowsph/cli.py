@@ -15,7 +15,7 @@ import sys
 import time
 
 from ._core import __version__
-from .errors import SceneFileError, SimulationDiverged
+from .errors import OutputError, SceneFileError, SimulationDiverged
 
 DEFAULT_UNTIL = 37.0  # five of the paper's 7.4 s frames
 DEFAULT_EVERY = 7.4
@@ -47,6 +47,19 @@ def _optional_output(path, write, what: str, hint: str) -> None:
         print(f"  {what}: {path}")
 
 
+def _check_output(path) -> None:
+    """A usage error (exit 2) before running if the folder of an output file is missing or
+    not writable."""
+    if not path:
+        return
+    from ._datasets import check_output as check
+
+    try:
+        check(path)
+    except OutputError as exc:
+        raise _UsageError(f"{exc} (--out)") from None
+
+
 def _save_figure(fig, path) -> None:
     from .plot import save
 
@@ -70,6 +83,8 @@ def _run_default(args) -> int:
     every = DEFAULT_EVERY if args.every is None else args.every
     if args.frames is not None and args.until is None:
         until = args.frames * every
+    out = "shallowsph_default.nc" if args.out is None else args.out
+    _check_output(out)  # before the three runs, not after
     frames = max(1, math.ceil(until / every - 1e-9))
     interval = until / frames
     start = time.perf_counter()
@@ -83,7 +98,6 @@ def _run_default(args) -> int:
     print(f"  layer reflection: {100 * result.reflection:.3f} % of the incident amplitude")
     print(f"  wave energy left in the domain: {result.energy_left:.2e} of the initial")
     print(f"  water budget error (volume - initial - exchanged): {result.volume_budget_error:.1e}")
-    out = "shallowsph_default.nc" if args.out is None else args.out
     plot = "shallowsph_default.png" if args.plot is None else args.plot
 
     def write_nc(path):
@@ -129,16 +143,40 @@ def _scene_figure(ds, gauges):
     return fig
 
 
-def _load(path):
+def _load(path, overrides=()):
     from .scenefile import load
 
-    return load(pathlib.Path(path))
+    return load(pathlib.Path(path), overrides=_overrides(overrides))
+
+
+def _overrides(pairs) -> dict:
+    """``--set KEY=VALUE`` pairs as {"scene.dx": 0.05, ...}: each VALUE read as a TOML value
+    (``0.05``, ``[1.0, 2.0]``, ``"wall"``, ``{ width = 3.0 }``), a bare word as a string."""
+    from ._toml import parse_value
+
+    out = {}
+    for pair in pairs:
+        key, sep, text = pair.partition("=")
+        key = key.strip()
+        if not sep or not key:
+            raise _UsageError(f"--set needs KEY=VALUE (e.g. scene.dx=0.05), got {pair!r}")
+        out[key] = parse_value(text.strip())
+    return out
+
+
+def _prepare(args):
+    """The scene file of ``args`` with every check ``run`` makes before its first step: the
+    scene, its initial state, the options (the simulation is built) and the gauges."""
+    sf = _load(args.scene, getattr(args, "set", None) or ())
+    sim = sf.make_simulation(**({"threads": args.threads} if getattr(args, "threads", None)
+                                else {}))
+    return sf, sim, sf.make_gauges(sim)
 
 
 def _run_scene(args) -> int:
-    from .io import Recorder, write_netcdf
+    from .io import Recorder
 
-    sf = _load(args.scene)
+    sf, sim, gauges = _prepare(args)
     until = args.until if args.until is not None else sf.run.get("until")
     if until is None:
         raise _UsageError(f"{args.scene}: give the end time, with --until T or [run] until = T")
@@ -147,15 +185,30 @@ def _run_scene(args) -> int:
     out = args.out if args.out is not None else sf.run.get("output", f"{stem}.nc")
     plot = args.plot if args.plot is not None else sf.run.get("plot", f"{stem}.png")
     progress = args.progress if args.progress is not None else sf.run.get("progress")
-    sim = sf.make_simulation(**({"threads": args.threads} if args.threads else {}))
+    _check_output(out)
+    if out:
+        try:
+            from ._datasets import require_netcdf4
+
+            require_netcdf4()
+        except ImportError as exc:
+            _note(f"no output: {exc}")
+            out = None
     scene = sim.scene
-    gauges = sf.make_gauges()
     layers = ", ".join(f"{s}: {l.width:g} m {l.profile}" for s, l in scene.layers.items()) or "none"
     print(f"shallowsph: {args.scene}")
     print(f"  scene: {scene.dim}D, {len(sim)} particles, layers: {layers}")
-    recorder = Recorder(sim, [] if gauges is None else [gauges])
+    # The run writes `out` as it goes (and keeps it if it diverges or is interrupted); a
+    # figure without a file is drawn from snapshots kept in memory.
+    recorder = Recorder(sim, [] if gauges is None else [gauges]) if plot and not out else None
     start = time.perf_counter()
-    sim.run(until, every=every, callback=recorder.snapshot, gauges=gauges, progress=progress)
+    try:
+        sim.run(until, every=every, output=out or None, gauges=gauges, progress=progress,
+                callback=None if recorder is None else recorder.snapshot)
+    except (SimulationDiverged, KeyboardInterrupt):
+        if out and pathlib.Path(out).is_file():
+            print(f"  output (up to t = {sim.time:g} s): {out}")
+        raise
     seconds = time.perf_counter() - start
     d, d0 = sim.diagnostics(), sim.initial_diagnostics
     print(f"  until t = {until:g} s" + (f", snapshots every {every:g} s" if every else ""))
@@ -179,27 +232,29 @@ def _run_scene(args) -> int:
             r = reflection(scene, until=until, **sf.simulation)
             print(f"  layer reflection: R_A = {100 * r.amplitude:.3f} % of the incident "
                   f"amplitude, R_E = {r.energy:.1e}")
-    ds = None
+    if out:
+        print(f"  output: {out}")
 
-    def dataset():
-        nonlocal ds
-        if ds is None:
-            ds = recorder.to_dataset()
-        return ds
+    def figure(path):
+        if recorder is not None:
+            _save_figure(_scene_figure(recorder.to_dataset(), gauges), path)
+            return
+        from ._datasets import require_xarray
 
-    _optional_output(out, lambda p: write_netcdf(dataset(), p), "output",
-                     "install it with pip install 'shallowsph[io]'")
-    _optional_output(plot, lambda p: _save_figure(_scene_figure(dataset(), gauges), p), "figure",
-                     "install it with pip install 'shallowsph[plot]'")
+        with require_xarray().open_dataset(out) as ds:
+            _save_figure(_scene_figure(ds, gauges), path)
+
+    _optional_output(plot, figure, "figure", "install it with pip install 'shallowsph[plot]'")
     return 0
 
 
 def _check(args) -> int:
-    sf = _load(args.scene)
+    sf, sim, gauges = _prepare(args)
     scene = sf.scene
     sides = ", ".join(f"{s}: {k if isinstance(k, str) else 'layer'}"
                       for s, k in scene.boundaries.items())
-    print(f"{args.scene}: ok, a {scene.dim}D scene of {scene.n_particles} particles ({sides})")
+    extra = f", {len(gauges)} gauges" if gauges is not None else ""
+    print(f"{args.scene}: ok, a {scene.dim}D scene of {len(sim)} particles ({sides}){extra}")
     return 0
 
 
@@ -246,8 +301,18 @@ def main(argv=None) -> int:
     run.add_argument("--dx", type=_positive, default=0.1,
                      help="built-in scene: particle spacing [m] (default: %(default)s)")
     run.add_argument("--frames", type=int, default=None, help=argparse.SUPPRESS)
-    check = sub.add_parser("check", help="validate a scene file without running it")
+    check = sub.add_parser(
+        "check", help="validate a scene file without running it",
+        description="Makes every check 'run' makes before its first step (the scene, its "
+                    "initial state, the [simulation] options, the gauges) without stepping.",
+    )
     check.add_argument("scene", metavar="SCENE.toml")
+    for command in (run, check):
+        command.add_argument(
+            "--set", action="append", metavar="KEY=VALUE", default=[],
+            help="override a key of the scene file, e.g. --set scene.dx=0.05 or --set "
+                 "simulation.kernel=cubic_spline or --set 'scene.boundaries.x+={ width = 3.0 }' "
+                 "(the value is TOML; a bare word is a string); repeatable")
     args = parser.parse_args(argv)
     if args.command is None:
         parser.print_help()
@@ -256,6 +321,8 @@ def main(argv=None) -> int:
         if args.command == "check":
             return _check(args)
         if args.scene is None:
+            if args.set:
+                raise _UsageError("--set overrides keys of a scene file; give SCENE.toml")
             return _run_default(args)
         return _run_scene(args)
     except (SceneFileError, FileNotFoundError, _UsageError) as exc:
@@ -263,6 +330,9 @@ def main(argv=None) -> int:
         return 2
     except SimulationDiverged as exc:
         print(f"shallowsph: the simulation diverged: {exc}", file=sys.stderr)
+        return 1
+    except OutputError as exc:
+        print(f"shallowsph: error: {exc}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("shallowsph: interrupted", file=sys.stderr)

@@ -9,7 +9,8 @@ from __future__ import annotations
 
 from ._core import ShallowSphError, SimulationDiverged
 
-__all__ = ["ShallowSphError", "SimulationDiverged", "CheckpointError", "SceneFileError"]
+__all__ = ["ShallowSphError", "SimulationDiverged", "CheckpointError", "SceneFileError",
+           "OutputError"]
 
 
 class CheckpointError(ShallowSphError):
@@ -21,4 +22,13 @@ class SceneFileError(ShallowSphError, ValueError):
 
     The message names the offending key (``[scene] dx``, ``scene.eta[1].center``, ...) and says
     what is allowed there.
+    """
+
+
+class OutputError(ShallowSphError, OSError):
+    """A run's output file cannot be written: its folder is missing or not writable (checked
+    before the first step), or a write failed during the run (a full disk, a deleted folder).
+
+    The message names the file and says what it holds of the run. An ``OSError`` too, so
+    ``except OSError`` still catches it.
     """

@@ -171,9 +171,9 @@ class Gauges:
     def to_dataset(self):
         """The series as an :class:`xarray.Dataset` (the ``gauge_*`` variables of a run file).
 
-        Dimensions ``gauge_time`` and ``gauge``; variables ``gauge_eta``, ``gauge_depth``,
-        ``gauge_u`` (and ``gauge_v`` in 2D); coordinates ``gauge_x`` (``gauge_y``) and
-        ``gauge_name``.
+        Dimensions ``gauge_time`` and ``gauge`` (the gauge names: ``ds.gauge_eta.sel(gauge=
+        "west")``); variables ``gauge_eta``, ``gauge_depth``, ``gauge_u`` (and ``gauge_v`` in
+        2D); coordinates ``gauge_x`` (``gauge_y``). CF ``featureType = "timeSeries"``.
         """
         return gauges_dataset(self)
 

@@ -1,11 +1,16 @@
 """Recorded runs: particle snapshots and gauge series as xarray Datasets and NetCDF files.
 
 :meth:`Simulation.run(until, every=..., output="run.nc") <shallowsph.Simulation.run>` records
-the snapshots with a :class:`Recorder` and writes the file through xarray at the end.
+the snapshots with a :class:`Recorder`, which appends each to the file as it is taken
+(NetCDF-3, 64-bit offsets: a failed write keeps the snapshots before it) and closes it with
+the gauge series at the end, or when the run stops.
 
-A run file (CF-1.10 conventions) has
+A run file (CF-1.10 conventions, ``featureType = "trajectory"``) has
 
-- dimensions ``time`` (snapshots), ``particle``, and for gauges ``gauge_time``, ``gauge``;
+- dimensions ``time`` (snapshots; seconds of simulated time, ``axis = "T"``, no
+  ``standard_name``: they are not dates), ``particle`` (``cf_role = "trajectory_id"``), and
+  for gauges ``gauge_time`` and ``gauge`` (the gauge names, ``cf_role = "timeseries_id"``:
+  ``ds.gauge_eta.sel(gauge="west")``);
 - per snapshot and particle: coordinates ``x`` (``y``) [m] and variables ``u`` (``v``)
   [m s-1], ``depth`` [m], ``eta`` [m] (depth above the still-water depth there),
   ``volume`` [m^(dim+1)], ``smoothing_length`` [m], ``in_layer`` (0/1);
@@ -15,7 +20,9 @@ A run file (CF-1.10 conventions) has
 - per gauge sample: ``gauge_eta``, ``gauge_depth``, ``gauge_u`` (``gauge_v``);
 - global attributes: ``scene`` (the scene file's TOML text, with the ``[simulation]``
   options, or the scene's repr when it was built from Python functions), ``scene_format``
-  (``"toml"`` or ``"repr"``), ``lo``, ``hi``, ``box_lo``, ``box_hi``, ``gravity``, ``dim``.
+  (``"toml"`` or ``"repr"``), ``lo``, ``hi``, ``box_lo``, ``box_hi``, ``gravity``, ``dim``,
+  ``steps``, ``title`` and ``status``: ``"complete"``, or how the run stopped (``"diverged:
+  ..."``, ``"interrupted at t = ... s"``; ``"running"`` if the writer could not close it).
 
 Read one with ``xarray.open_dataset("run.nc")``; :func:`scene_file` rebuilds its scene.
 """

@@ -243,7 +243,9 @@ def gauge_series(gauges, *, ax=None, variable: str = "eta", names: Optional[Sequ
             raise ValueError("the Dataset has no gauge series (gauge_* variables)")
         t = ds["gauge_time"].values
         values = ds[f"gauge_{variable}"].values
-        gauge_names = [str(n) for n in ds["gauge_name"].values]
+        # The names are the gauge coordinate (older run files: `gauge_name`).
+        names_var = "gauge_name" if "gauge_name" in ds else "gauge"
+        gauge_names = [str(n) for n in ds[names_var].values]
         points = np.stack([ds[f"gauge_{a}"].values for a in "xy" if f"gauge_{a}" in ds], axis=1)
     ax = _axes(ax, figsize=(7, 3.6))
     for k, n in enumerate(gauge_names):

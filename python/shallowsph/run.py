@@ -14,11 +14,12 @@ from __future__ import annotations
 import os
 import sys
 import time
+import warnings
 from typing import Callable, Optional
 
 from ._checks import integer, number
-from ._datasets import Recorder, require_xarray
-from .errors import SimulationDiverged
+from ._datasets import Recorder
+from .errors import OutputError, SimulationDiverged
 from .gauges import Gauges, grid_times, interval
 from .progress import RunProgress
 
@@ -114,15 +115,14 @@ def drive(
                                 low_open=True, optional=True)
     if checkpoint is None and (checkpoint_steps is not None or checkpoint_seconds is not None):
         raise ValueError("`checkpoint_steps` and `checkpoint_seconds` need a `checkpoint` file")
-    if output is not None:
-        require_xarray()  # fail before running, not after
     for g in gauge_list:
         g._bind(sim)
     end = NO_END if until is None else until
     if steps == 0:
         return
+    # Checks the output's folder (and that netCDF4 is there) before the first step.
+    recorder = Recorder(sim, gauge_list, path=output) if output is not None else None
     bar = RunProgress(sim, until, progress, steps=steps)
-    recorder = Recorder(sim, gauge_list) if output is not None else None
     snapshots = recorder is not None or callback is not None or every is not None
     if not (snapshots or gauge_list or bar.active or checkpoint is not None):
         core.advance(end, steps=steps)
@@ -180,14 +180,33 @@ def drive(
                 saved_step, saved_clock = sim.steps, time.monotonic()
         if snapshots and last_snapshot != sim.time:
             take_snapshot()  # a run of `steps` that ended off the snapshot grid
-    except (KeyboardInterrupt, SimulationDiverged):
-        # Keep what was recorded: the file shows the run up to the interrupt or divergence.
-        if recorder is not None and recorder.times:
-            recorder.write(output)
+        if checkpoint is not None:
+            sim.save(checkpoint)
+    except BaseException as exc:
+        # Keep what was recorded: the file shows the run up to the interrupt, divergence or
+        # error, and says so in its `status` attribute.
+        if recorder is not None:
+            _close_after(recorder, exc, sim)
         raise
     finally:
         bar.close()
-    if checkpoint is not None:
-        sim.save(checkpoint)
     if recorder is not None:
-        recorder.write(output)
+        recorder.close("complete")
+
+
+def _close_after(recorder, exc: BaseException, sim) -> None:
+    """Closes the run file after ``exc`` stopped the run; a failure to close is noted on
+    ``exc`` (which the caller re-raises) rather than hiding it."""
+    if isinstance(exc, KeyboardInterrupt):
+        status = f"interrupted at t = {sim.time:g} s"
+    elif isinstance(exc, SimulationDiverged):
+        status = f"diverged: {exc}"
+    else:
+        status = f"stopped at t = {sim.time:g} s by {type(exc).__name__}: {exc}"
+    try:
+        recorder.close(status)
+    except OutputError as failed:
+        if hasattr(exc, "add_note"):  # Python >= 3.11
+            exc.add_note(str(failed))
+        else:
+            warnings.warn(str(failed), RuntimeWarning, stacklevel=3)

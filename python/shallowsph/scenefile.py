@@ -90,30 +90,71 @@ class SceneFile:
     text: str
     path: Optional[pathlib.Path] = None
 
+    def _error(self, table: str, exc: Exception) -> SceneFileError:
+        where = f"{self.path}: " if self.path is not None else ""
+        return SceneFileError(f"{where}`{table}`: {exc}")
+
     def make_simulation(self, **overrides):
-        """A :class:`~shallowsph.Simulation` of the scene with the file's options."""
+        """A :class:`~shallowsph.Simulation` of the scene with the file's options.
+
+        Raises
+        ------
+        SceneFileError
+            If the scene's initial state is invalid (``[scene]``: a non-positive initial
+            depth, ...) or an option is (``[simulation]``).
+        """
+        try:
+            self.scene.initial_state()  # blame the scene's fields on `scene`, not the options
+        except (TypeError, ValueError) as exc:
+            raise self._error("scene", exc) from None
         try:
             return Simulation(self.scene, **{**self.simulation, **overrides})
         except (TypeError, ValueError) as exc:
             if isinstance(exc, SceneFileError):
                 raise
-            raise SceneFileError(f"`simulation`: {exc}") from None
+            raise self._error("simulation", exc) from None
 
-    def make_gauges(self):
-        """The ``[run.gauges]`` as :class:`~shallowsph.Gauges`, or None."""
+    def make_gauges(self, sim=None):
+        """The ``[run.gauges]`` as :class:`~shallowsph.Gauges`, or None; checked against
+        ``sim`` (the gauges lie in its domain) when given.
+
+        Raises
+        ------
+        SceneFileError
+            If the gauges are invalid or lie outside the domain (``run.gauges``).
+        """
         g = self.run.get("gauges")
-        return None if g is None else Gauges(**g)
+        if g is None:
+            return None
+        try:
+            gauges = Gauges(**g)
+            if sim is not None:
+                gauges._bind(sim)
+        except (TypeError, ValueError) as exc:
+            raise self._error("run.gauges", exc) from None
+        return gauges
 
 
-def loads(text: str, *, path=None) -> SceneFile:
+def loads(text: str, *, path=None, overrides=None) -> SceneFile:
     """Parses scene-file TOML text; see :func:`load`."""
-    scene, simulation, run = _toml.read(text, Scene, path=path)
+    scene, simulation, run = _toml.read(text, Scene, path=path, overrides=overrides)
     return SceneFile(scene=scene, simulation=simulation, run=run, text=text,
                      path=None if path is None else pathlib.Path(path))
 
 
-def load(source) -> SceneFile:
+def load(source, *, overrides=None) -> SceneFile:
     """Reads a scene file: a path (str or PathLike) or TOML text.
+
+    Parameters
+    ----------
+    source : str or PathLike
+        A path, or TOML text (a string with a newline, or with ``=`` that does not name an
+        existing file).
+    overrides : dict, optional
+        Dotted keys and values set after parsing, before the checks: ``{"scene.dx": 0.05,
+        "simulation.kernel": "cubic_spline"}`` (what ``shallowsph run --set`` passes). A
+        numeric part indexes a list: ``"scene.eta.0.amplitude"``. :attr:`SceneFile.text`
+        stays the text as read.
 
     Returns
     -------
@@ -126,7 +167,7 @@ def load(source) -> SceneFile:
         If the text is not TOML or breaks the schema; the message names the key.
     """
     text, path = _toml.read_source(source)
-    return loads(text, path=path)
+    return loads(text, path=path, overrides=overrides)
 
 
 def scene_from_toml(source) -> Scene:

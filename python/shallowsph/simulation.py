@@ -203,10 +203,13 @@ class Simulation:
             snapshot to ``output`` and call ``callback``. Without it, snapshots are taken at
             the start and at ``until`` only.
         output : str or PathLike, optional
-            NetCDF file to write at the end (through xarray, CF conventions): particle
-            snapshots, the domain totals, the ``gauges`` series and the scene as an
-            attribute; see :mod:`shallowsph.io`. Also written, up to where it stopped, if
-            the run is interrupted or diverges.
+            NetCDF run file (CF conventions): particle snapshots, the domain totals, the
+            ``gauges`` series and the scene as an attribute; see :mod:`shallowsph.io`. Its
+            folder is checked before the first step; each snapshot is appended (and synced)
+            as it is taken, so memory stays bounded, to ``output + ".part"``, renamed to
+            ``output`` at the end. A run that is interrupted, diverges or raises keeps its
+            file up to where it stopped, with the reason in the ``status`` attribute
+            (``"complete"`` otherwise). Needs netCDF4 (``pip install 'shallowsph[io]'``).
         callback : callable, optional
             ``callback(sim)`` at each snapshot time, for in-process recording.
         gauges : Gauges or list of Gauges, optional
@@ -223,6 +226,14 @@ class Simulation:
         checkpoint_steps : int, optional
         checkpoint_seconds : float, optional
             How often ``checkpoint`` is written; without either, only at the end.
+
+        Raises
+        ------
+        shallowsph.OutputError
+            If ``output``'s folder is missing or not writable (before any step), or a write
+            fails during the run: the message says what the file kept.
+        shallowsph.SimulationDiverged
+            See :class:`~shallowsph.SimulationDiverged`; ``output`` keeps the run up to it.
 
         Examples
         --------

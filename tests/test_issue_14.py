@@ -1,0 +1,288 @@
+"""Issue 14: nothing computed is lost, every error is a documented one, runs cross process
+and thread boundaries. Tiny scenes only: the whole file runs in seconds."""
+
+import os
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import shallowsph as ss
+from shallowsph.cli import main
+
+xr = pytest.importorskip("xarray")
+pytest.importorskip("netCDF4")
+
+
+def pulse(dx=0.2, length=10.0):
+    return ss.Scene(lo=(0.0,), hi=(length,), dx=dx,
+                    eta=ss.shape("gaussian", center=[length / 2], width=1.0, amplitude=0.01))
+
+
+def diverging():
+    """A dam break the summation scheme without viscosity blows up within a second."""
+    scene = ss.Scene(lo=(0.0,), hi=(10.0,), dx=0.1, depth=0.1,
+                     eta=ss.shape("dam_break", position=5.0, left=5.0, right=0.0))
+    return scene, dict(cfl=1.0, formulation="summation", viscosity="none")
+
+
+# -- run files: checked up front, written as the run goes, kept when it stops ---------------
+def test_a_missing_output_folder_is_refused_before_the_first_step(tmp_path):
+    sim = ss.Simulation(pulse())
+    with pytest.raises(ss.OutputError, match=r"folder .*nowhere.* does not exist") as info:
+        sim.run(until=1.0, every=0.5, output=tmp_path / "nowhere" / "run.nc")
+    assert isinstance(info.value, OSError)
+    assert sim.steps == 0 and sim.time == 0.0
+    with pytest.raises(ss.OutputError, match="is a folder"):
+        sim.run(until=1.0, output=tmp_path)
+
+
+@pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0,
+                    reason="root writes into read-only folders")
+def test_a_read_only_output_folder_is_refused_before_the_first_step(tmp_path):
+    folder = tmp_path / "ro"
+    folder.mkdir()
+    folder.chmod(0o500)
+    try:
+        sim = ss.Simulation(pulse())
+        with pytest.raises(ss.OutputError, match="not writable"):
+            sim.run(until=1.0, output=folder / "run.nc")
+        assert sim.steps == 0
+    finally:
+        folder.chmod(0o700)
+
+
+def test_snapshots_are_on_disk_while_the_run_goes(tmp_path):
+    path = tmp_path / "run.nc"
+    seen = []
+
+    def look(sim):
+        # Each snapshot is synced as it is taken: the file in progress holds all so far.
+        part = tmp_path / "run.nc.part"
+        with xr.open_dataset(part) as ds:
+            seen.append(ds.sizes["time"])
+            assert ds.attrs["status"] == "running"
+
+    sim = ss.Simulation(pulse())
+    sim.run(until=1.0, every=0.25, output=path, callback=look)
+    assert seen == [1, 2, 3, 4, 5]
+    assert sorted(os.listdir(tmp_path)) == ["run.nc"]
+    with xr.open_dataset(path) as ds:
+        assert ds["time"].values.tolist() == [0.0, 0.25, 0.5, 0.75, 1.0]
+        assert ds.attrs["status"] == "complete" and ds.attrs["steps"] == sim.steps
+        assert np.array_equal(ds["depth"].values[-1], sim.particles()["depth"])
+
+
+def test_a_diverged_run_keeps_its_file_with_the_reason(tmp_path):
+    scene, options = diverging()
+    sim = ss.Simulation(scene, **options)
+    path = tmp_path / "run.nc"
+    g = ss.Gauges([[2.0], [8.0]], every=0.05)
+    with pytest.raises(ss.SimulationDiverged):
+        sim.run(until=50.0, every=0.02, output=path, gauges=g)
+    with xr.open_dataset(path) as ds:
+        assert ds.attrs["status"].startswith("diverged: ")
+        assert ds["time"].values[-1] <= sim.time and ds.sizes["time"] >= 2
+        assert ds.sizes["gauge_time"] == len(g.t)
+    assert not (tmp_path / "run.nc.part").exists()
+
+
+def test_an_interrupted_or_failing_callback_keeps_the_file(tmp_path):
+    def stop(sim):
+        if sim.time >= 0.5:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        ss.Simulation(pulse()).run(until=2.0, every=0.25, output=tmp_path / "a.nc", callback=stop)
+    with xr.open_dataset(tmp_path / "a.nc") as ds:
+        assert ds["time"].values.tolist() == [0.0, 0.25, 0.5]
+        assert ds.attrs["status"] == "interrupted at t = 0.5 s"
+
+    def fail(sim):
+        if sim.time >= 0.25:
+            raise ZeroDivisionError("in the user's callback")
+
+    with pytest.raises(ZeroDivisionError):
+        ss.Simulation(pulse()).run(until=2.0, every=0.25, output=tmp_path / "b.nc", callback=fail)
+    with xr.open_dataset(tmp_path / "b.nc") as ds:
+        assert ds.sizes["time"] == 2 and "ZeroDivisionError" in ds.attrs["status"]
+    assert sorted(os.listdir(tmp_path)) == ["a.nc", "b.nc"]
+
+
+def test_a_folder_deleted_during_the_run_stops_it_at_the_next_snapshot(tmp_path):
+    folder = tmp_path / "out"
+    folder.mkdir()
+
+    def remove(sim):
+        if sim.time >= 0.25:
+            for f in folder.iterdir():
+                f.unlink()
+            folder.rmdir()
+
+    sim = ss.Simulation(pulse())
+    with pytest.raises(ss.OutputError, match="removed during the run"):
+        sim.run(until=5.0, every=0.25, output=folder / "run.nc", callback=remove)
+    assert sim.time == 0.5  # not 5 s of computing into a file that is gone
+
+
+def test_a_full_disk_keeps_the_snapshots_written_before(tmp_path):
+    # A file-size limit makes writes fail as a full disk does (EFBIG instead of ENOSPC).
+    script = textwrap.dedent(f"""
+        import resource, signal
+        import shallowsph as ss
+        signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+        scene = ss.Scene(lo=(0.0,), hi=(20.0,), dx=0.02,
+                         eta=ss.shape("gaussian", center=[10.0], width=1.0, amplitude=0.01))
+        sim = ss.Simulation(scene)
+        resource.setrlimit(resource.RLIMIT_FSIZE,
+                           (150_000, resource.getrlimit(resource.RLIMIT_FSIZE)[1]))
+        try:
+            sim.run(until=2.0, every=0.05, output={str(tmp_path / "run.nc")!r})
+        except ss.OutputError as exc:
+            print("OutputError:", exc)
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=60)
+    assert "OutputError:" in done.stdout, done.stdout + done.stderr
+    assert "keeps the" in done.stdout
+    kept = int(done.stdout.split("keeps the ")[1].split()[0])
+    assert kept >= 2
+    assert os.listdir(tmp_path) == ["run.nc"]  # no .part left behind
+    with xr.open_dataset(tmp_path / "run.nc") as ds:
+        t = ds["time"].values
+        assert t[:kept].tolist() == pytest.approx([0.05 * k for k in range(kept)])
+        assert np.all(np.isfinite(ds["depth"].values[:kept]))
+
+
+def test_memory_stays_bounded_with_many_snapshots(tmp_path):
+    import tracemalloc
+
+    sim = ss.Simulation(pulse(dx=0.01))  # 1000 particles: a snapshot is about 70 kB
+    tracemalloc.start()
+    try:
+        sim.run(until=0.5, every=0.01, output=tmp_path / "run.nc")
+        _, peak = tracemalloc.get_traced_memory()
+    finally:
+        tracemalloc.stop()
+    with xr.open_dataset(tmp_path / "run.nc") as ds:
+        assert ds.sizes["time"] == 51
+        frame = sum(v.nbytes for v in ds.isel(time=0).variables.values())
+    assert peak < 12 * frame  # held in memory it would be 51 frames
+
+
+def test_write_netcdf_leaves_no_part_file_when_it_fails(tmp_path, monkeypatch):
+    sim = ss.Simulation(pulse())
+    rec = ss.io.Recorder(sim)
+    rec.snapshot()
+    ds = rec.to_dataset()
+
+    def broken(self, path, *args, **kwargs):
+        with open(path, "wb") as f:
+            f.write(b"half")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", broken)
+    with pytest.raises(ss.OutputError, match="No space left"):
+        ss.io.write_netcdf(ds, tmp_path / "run.nc")
+    assert os.listdir(tmp_path) == []
+
+
+# -- the CLI -----------------------------------------------------------------------------
+SCENE = """
+[scene]
+lo = [0.0]
+hi = [10.0]
+dx = 0.2
+
+[scene.eta]
+shape = "gaussian"
+center = [5.0]
+width = 1.0
+amplitude = 0.01
+
+[run]
+until = 0.5
+every = 0.25
+gauges = { points = [[2.0], [8.0]], names = ["west", "east"] }
+"""
+
+DIVERGING = """
+[scene]
+lo = [0.0]
+hi = [10.0]
+dx = 0.1
+depth = 0.1
+eta = { shape = "dam_break", position = 5.0, left = 5.0, right = 0.0 }
+
+[simulation]
+cfl = 1.0
+formulation = "summation"
+viscosity = "none"
+
+[run]
+until = 50.0
+every = 0.02
+"""
+
+
+def test_cli_keeps_the_output_of_a_diverged_run(tmp_path, capsys):
+    scene = tmp_path / "bad.toml"
+    scene.write_text(DIVERGING)
+    out = tmp_path / "bad.nc"
+    assert main(["run", str(scene), "--out", str(out), "--plot", "", "--no-progress"]) == 1
+    captured = capsys.readouterr()
+    assert "diverged" in captured.err and str(out) in captured.out
+    with xr.open_dataset(out) as ds:
+        assert ds.attrs["status"].startswith("diverged") and ds.sizes["time"] >= 2
+
+
+def test_cli_refuses_a_missing_output_folder_before_running(tmp_path, capsys):
+    scene = tmp_path / "a.toml"
+    scene.write_text(SCENE)
+    assert main(["run", str(scene), "--out", str(tmp_path / "no" / "a.nc")]) == 2
+    err = capsys.readouterr().err
+    assert "does not exist" in err and "no" in err
+    assert main(["run", "--out", str(tmp_path / "no" / "a.nc")]) == 2  # the built-in scene
+
+
+def test_cli_set_overrides_any_key(tmp_path, capsys):
+    scene = tmp_path / "a.toml"
+    scene.write_text(SCENE)
+    out = tmp_path / "a.nc"
+    assert main(["run", str(scene), "--set", "scene.dx=0.1", "--set", "run.every=0.5",
+                 "--set", "scene.eta.amplitude=0.02", "--set", "simulation.kernel=cubic_spline",
+                 "--set", "scene.boundaries.x+={ width = 1.0 }",
+                 "--out", str(out), "--plot", "", "--no-progress"]) == 0
+    with xr.open_dataset(out) as ds:
+        assert ds["time"].values.tolist() == [0.0, 0.5]
+        assert ds.sizes["particle"] == 110  # 100 + a 1 m layer at dx = 0.1
+        assert ds["eta"].values[0].max() == pytest.approx(0.02, rel=1e-2)
+        again = ss.io.scene_file(ds)
+        assert again.simulation["kernel"] == "cubic_spline"
+        # The gauge names are the gauge coordinate.
+        assert ds.gauge_eta.sel(gauge="west").shape == (ds.sizes["gauge_time"],)
+    capsys.readouterr()
+    assert main(["check", str(scene), "--set", "scene.dx"]) == 2
+    assert "KEY=VALUE" in capsys.readouterr().err
+    assert main(["check", str(scene), "--set", "scene.lo.3=1.0"]) == 2
+    assert "index it with 0 to 0" in capsys.readouterr().err
+    assert main(["run", "--set", "scene.dx=0.1"]) == 2
+
+
+@pytest.mark.parametrize("change, key", [
+    ("--set=run.gauges.points=[[50.0]]", "run.gauges"),
+    ("--set=scene.eta.amplitude=-1.5", "scene"),
+    ("--set=simulation.threads=two", "threads"),
+    ("--set=simulation.kernel=wendland", "kernel"),
+])
+def test_check_makes_every_check_run_makes(tmp_path, capsys, change, key):
+    scene = tmp_path / "a.toml"
+    scene.write_text(SCENE)
+    assert main(["check", str(scene)]) == 0
+    capsys.readouterr()
+    assert main(["check", str(scene), change]) == 2
+    err = capsys.readouterr().err
+    assert "a.toml" in err and key in err and "Traceback" not in err
+    assert main(["run", str(scene), change, "--out", "", "--plot", ""]) == 2
