@@ -286,3 +286,131 @@ def test_check_makes_every_check_run_makes(tmp_path, capsys, change, key):
     err = capsys.readouterr().err
     assert "a.toml" in err and key in err and "Traceback" not in err
     assert main(["run", str(scene), change, "--out", "", "--plot", ""]) == 2
+
+
+# -- checkpoints: a damaged file is always a CheckpointError ------------------------------
+@pytest.fixture
+def checkpoint(tmp_path):
+    sim = ss.Simulation(ss.Scene(lo=(0.0,), hi=(2.0,), dx=0.1))
+    sim.run(until=0.1)
+    path = tmp_path / "run.ckpt"
+    sim.save(path)
+    return path
+
+
+def _rewrite(src, dst, change):
+    """A copy of the checkpoint archive ``src`` with ``change(name, bytes) -> (name, bytes)``
+    applied to each member, as a valid zip (so only the shallowsph checks can refuse it)."""
+    import zipfile
+
+    with zipfile.ZipFile(src) as a, zipfile.ZipFile(dst, "w") as b:
+        for info in a.infolist():
+            name, data = change(info.filename, a.read(info))
+            if name is not None:
+                b.writestr(name, data)
+
+
+def test_every_flipped_header_byte_is_a_checkpoint_error(checkpoint, tmp_path):
+    import zipfile
+
+    data = checkpoint.read_bytes()
+    with zipfile.ZipFile(checkpoint) as archive:
+        members = archive.infolist()
+    # Each member's zip header and npy header, and the central directory at the end.
+    offsets = {o for info in members[:4]
+               for o in range(info.header_offset, info.header_offset + 30 + 9 + 128)}
+    offsets |= set(range(data.find(b"PK\x01\x02"), len(data), 3))
+    bad = tmp_path / "bad.ckpt"
+    reference = ss.Simulation.load(checkpoint).particles()
+    outcomes = set()
+    for i in sorted(offsets):
+        flipped = bytearray(data)
+        flipped[i] ^= 0xFF
+        bad.write_bytes(bytes(flipped))
+        try:
+            loaded = ss.Simulation.load(bad)
+        except ss.CheckpointError:
+            outcomes.add("refused")
+            continue
+        # A flip the formats ignore (a timestamp, a comment length) loads the same state.
+        p = loaded.particles()
+        assert all(np.array_equal(p[k], reference[k]) for k in p), i
+        outcomes.add("same")
+    assert "refused" in outcomes
+
+
+@pytest.mark.parametrize("case, match", [
+    ("huge", r"claims \(100000000000,\)"),
+    ("header", "corrupt"),
+    ("objects", "Python objects"),
+    ("missing", "still_depth"),
+    ("nan time", "time must be a finite number"),
+    ("steps", "step count"),
+])
+def test_forged_archives_are_refused_before_allocating(checkpoint, tmp_path, case, match):
+    import json
+
+    def change(name, data):
+        if case == "huge" and name == "depth.npy":
+            header = np.lib.format.header_data_from_array_1_0(np.zeros(20))
+            header["shape"] = (10**11,)
+            buffer = __import__("io").BytesIO()
+            np.lib.format.write_array_header_1_0(buffer, header)
+            return name, buffer.getvalue() + data[-160:]
+        if case == "header" and name == "depth.npy":
+            return name, data.replace(b"'descr'", b"'descr", 1)  # an unterminated string
+        if case == "objects" and name == "depth.npy":
+            return name, data.replace(b"'<f8'", b"'|O' ", 1)
+        if case == "missing" and name == "still_depth.npy":
+            return None, None
+        if name == "meta.npy" and case in ("nan time", "steps"):
+            array = np.lib.format.read_array(__import__("io").BytesIO(data))
+            meta = json.loads(array.tobytes())
+            if case == "nan time":
+                meta["scalars"]["time"] = float("nan")
+            else:
+                meta["scalars"]["steps"] = 2.5
+            buffer = __import__("io").BytesIO()
+            np.lib.format.write_array(buffer, np.frombuffer(json.dumps(meta).encode(), np.uint8))
+            return name, buffer.getvalue()
+        return name, data
+
+    bad = tmp_path / "forged.ckpt"
+    _rewrite(checkpoint, bad, change)
+    with pytest.raises(ss.CheckpointError, match=match):
+        ss.Simulation.load(bad)
+
+
+def test_a_npy_file_is_refused_with_what_a_checkpoint_is(tmp_path):
+    np.save(tmp_path / "state.npy", np.zeros(3))
+    with pytest.raises(ss.CheckpointError, match=r"single NumPy array \(\.npy\)"):
+        ss.Simulation.load(tmp_path / "state.npy")
+
+
+def test_a_diverged_state_without_rollback_is_not_saved(tmp_path):
+    scene, options = diverging()
+    sim = ss.Simulation(scene, rollback=False, **options)
+    with pytest.raises(ss.SimulationDiverged):
+        sim.run(until=50.0)
+    with pytest.raises(ss.CheckpointError, match="rollback=False.*diverged"):
+        sim.save(tmp_path / "run.ckpt")
+    assert not (tmp_path / "run.ckpt").exists()
+    # With the rollback copy the last good state saves and loads.
+    kept = ss.Simulation(scene, **options)
+    with pytest.raises(ss.SimulationDiverged):
+        kept.run(until=50.0)
+    kept.save(tmp_path / "good.ckpt")
+    assert ss.Simulation.load(tmp_path / "good.ckpt").time == kept.time
+
+
+def test_load_refuses_a_scene_of_another_dimension_or_size(checkpoint):
+    with pytest.raises(ss.CheckpointError, match="1D run of 20 particles, the scene has 2D"):
+        ss.Simulation.load(checkpoint, scene=ss.Scene(lo=(0.0, 0.0), hi=(2.0, 2.0), dx=0.1))
+    with pytest.raises(ss.CheckpointError, match="20 particles.*40 particles"):
+        ss.Simulation.load(checkpoint, scene=ss.Scene(lo=(0.0,), hi=(2.0,), dx=0.05))
+    with pytest.raises(ss.CheckpointError, match="gravity"):
+        ss.Simulation.load(checkpoint, scene=ss.Scene(lo=(0.0,), hi=(2.0,), dx=0.1, gravity=1.6))
+    with pytest.raises(TypeError, match="scene"):
+        ss.Simulation.load(checkpoint, scene="scene.toml")
+    same = ss.Scene(lo=(0.0,), hi=(2.0,), dx=0.1, depth=lambda p: np.ones(len(p)))
+    assert ss.Simulation.load(checkpoint, scene=same).time == 0.1

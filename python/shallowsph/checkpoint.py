@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import os
 import pathlib
 import tempfile
@@ -11,6 +12,7 @@ import zipfile
 
 import numpy as np
 
+from . import _checks
 from ._core import CoreSimulation, __version__
 from .errors import CheckpointError, ShallowSphError
 from .layers import AbsorbingLayer
@@ -30,6 +32,12 @@ def save(sim, path) -> pathlib.Path:
     """Writes ``sim`` to ``path`` atomically (a temporary file in the same folder, then a
     rename), so a crash mid-write never leaves a half-written checkpoint under ``path``."""
     path = pathlib.Path(path)
+    if sim._diverged is not None:
+        raise CheckpointError(
+            f"not saving to {str(path)!r}: this simulation was made with rollback=False and "
+            f"its run diverged ({sim._diverged}), so it holds the diverged state, which no "
+            "run can resume; keep the rollback copy (the default) to save the last good state"
+        )
     scene = sim.scene
     data = sim._sim.checkpoint()
     boundaries = {
@@ -78,34 +86,113 @@ def _plain(d):
     return {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in d.items()}
 
 
+#: The arrays a checkpoint holds besides the core's.
+OWN_ARRAYS = ("meta", "still_depth")
+
+
+def _corrupt(path, why: str) -> CheckpointError:
+    return CheckpointError(
+        f"{str(path)!r} is not a readable shallowsph checkpoint (truncated or corrupt?): {why}"
+    )
+
+
+def _arrays(path: pathlib.Path) -> dict:
+    """The arrays of the ``.npz`` archive at ``path``, each header checked before its array
+    is allocated: a dtype without objects, and no more bytes than the archive member holds (a
+    flipped bit in a header once claimed a 1.46 TiB array)."""
+    with open(path, "rb") as f:
+        if f.read(6) == b"\x93NUMPY":
+            raise CheckpointError(
+                f"{str(path)!r} is a single NumPy array (.npy), not a checkpoint: those are "
+                "written by Simulation.save (an .npz archive with metadata)"
+            )
+    arrays = {}
+    with zipfile.ZipFile(path) as archive:
+        for info in archive.infolist():
+            name = info.filename
+            if not name.endswith(".npy"):
+                raise _corrupt(path, f"unexpected member {name!r}")
+            member = io.BytesIO(archive.read(info))  # whole, so that its CRC is checked
+            version = np.lib.format.read_magic(member)
+            if version == (1, 0):
+                shape, fortran, dtype = np.lib.format.read_array_header_1_0(member)
+            else:
+                shape, fortran, dtype = np.lib.format.read_array_header_2_0(member)
+            if dtype.hasobject:
+                raise _corrupt(path, f"{name!r} holds Python objects")
+            nbytes = math.prod(shape) * dtype.itemsize
+            size = len(member.getbuffer()) - member.tell()
+            if nbytes != size:
+                raise _corrupt(path, f"{name!r} claims {shape} of {dtype} ({nbytes:,} bytes) "
+                                     f"in {size:,} bytes")
+            member.seek(0)
+            arrays[name[: -len(".npy")]] = np.lib.format.read_array(member, allow_pickle=False)
+    return arrays
+
+
 def read(path):
     """The metadata and arrays of a checkpoint file, checked."""
     path = pathlib.Path(path)
     if not path.is_file():
         raise CheckpointError(f"no checkpoint file at {str(path)!r}")
     try:
-        with open(path, "rb") as f, np.load(f, allow_pickle=False) as npz:
-            arrays = {k: npz[k] for k in npz.files}
-    except (zipfile.BadZipFile, ValueError, OSError, EOFError, KeyError) as exc:
-        raise CheckpointError(
-            f"{str(path)!r} is not a readable shallowsph checkpoint (truncated or corrupt?): {exc}"
-        ) from exc
+        arrays = _arrays(path)
+    except CheckpointError:
+        raise
+    except Exception as exc:  # a damaged zip or npy header raises about anything (zipfile's
+        # BadZipFile, NotImplementedError for a "version", RuntimeError for "encrypted",
+        # numpy's ValueError or tokenize.TokenError, EOFError, OSError ...): all mean corrupt
+        raise _corrupt(path, f"{type(exc).__name__}: {exc}") from exc
     if "meta" not in arrays:
         raise CheckpointError(f"{str(path)!r} is not a shallowsph checkpoint (no metadata)")
     try:
         meta = json.loads(arrays.pop("meta").tobytes().decode())
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise CheckpointError(f"{str(path)!r} has corrupt metadata: {exc}") from exc
-    if meta.get("format") != FORMAT:
+    if not isinstance(meta, dict) or meta.get("format") != FORMAT:
         raise CheckpointError(f"{str(path)!r} is not a shallowsph checkpoint")
     if meta.get("version") not in READS:
         raise CheckpointError(
             f"{str(path)!r} is checkpoint format version {meta.get('version')}; this shallowsph "
             f"({__version__}) reads versions {', '.join(map(str, READS))}"
         )
-    if meta["version"] == 1:
-        meta = _from_version_1(meta)
+    try:
+        if meta["version"] == 1:
+            meta = _from_version_1(meta)
+        _check_meta(meta, arrays)
+    except CheckpointError as exc:
+        raise CheckpointError(f"{str(path)!r}: {exc}") from None
+    except (KeyError, TypeError, ValueError, IndexError, AttributeError) as exc:
+        raise CheckpointError(f"{str(path)!r} has corrupt metadata: {type(exc).__name__}: "
+                              f"{exc}") from exc
     return meta, arrays
+
+
+def _check_meta(meta: dict, arrays: dict) -> None:
+    """The metadata's keys and the state's scalars and arrays, as far as Python knows them
+    (the core's restore checks the particle state itself)."""
+    for key in ("precision", "dim", "layout", "preset", "user_options", "scene", "scalars"):
+        if key not in meta:
+            raise CheckpointError(f"the metadata has no `{key}`")
+    if "still_depth" not in arrays:
+        raise CheckpointError("the arrays have no `still_depth`")
+    scalars = meta["scalars"]
+    time = scalars.get("time")
+    if not _checks.is_number(time) or not (math.isfinite(time) and time >= 0):
+        raise CheckpointError(f"the time must be a finite number >= 0, got {time!r}")
+    steps = scalars.get("steps")
+    if not isinstance(steps, int) or isinstance(steps, bool) or steps < 0:
+        raise CheckpointError(f"the step count must be a whole number >= 0, got {steps!r}")
+    for key, value in scalars.items():
+        if not _checks.is_number(value) or not math.isfinite(value):
+            raise CheckpointError(f"the scalar `{key}` must be a finite number, got {value!r}")
+    n = len(arrays["still_depth"])
+    for key in ("x", "v", "depth"):
+        if key in arrays and len(arrays[key]) != n:
+            raise CheckpointError(f"`{key}` has {len(arrays[key])} particles, `still_depth` {n}")
+    if meta["dim"] not in (1, 2) or arrays.get("x", np.empty((0, meta["dim"]))).shape[1:] != (
+            meta["dim"],):
+        raise CheckpointError(f"the positions are not those of a {meta['dim']}D run")
 
 
 def _from_version_1(meta: dict) -> dict:
@@ -138,13 +225,22 @@ def load(cls, path, scene=None):
     """Resumes the simulation saved at ``path`` as a ``cls`` (see :meth:`Simulation.load`)."""
     meta, arrays = read(path)
     layout = meta["layout"]
+    n = len(arrays["still_depth"])
     if scene is None:
         scene = _scene(meta["scene"])
+    elif not isinstance(scene, Scene):
+        raise TypeError(f"`scene` must be a shallowsph.Scene or None, got {type(scene).__name__}")
+    elif scene.dim != meta["dim"] or scene.n_particles != n:
+        raise CheckpointError(
+            f"`scene` is not the one {str(path)!r} was made with: the checkpoint holds a "
+            f"{meta['dim']}D run of {n} particles, the scene has {scene.dim}D and "
+            f"{scene.n_particles} particles"
+        )
     elif (json.loads(json.dumps(core_layout(scene))) != layout
           or scene.gravity != meta["scene"]["gravity"]):
         raise CheckpointError(
-            f"the scene given is not the one {str(path)!r} was made with (its box, sides, "
-            "layers or gravity differ)"
+            f"`scene` is not the one {str(path)!r} was made with (its box, sides, layers or "
+            "gravity differ)"
         )
     still = arrays.pop("still_depth")
     data = dict(arrays, **meta["scalars"])

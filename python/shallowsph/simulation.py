@@ -11,6 +11,7 @@ from . import checkpoint as _checkpoint
 from . import options as _options
 from . import run as _run
 from ._core import CoreSimulation
+from .errors import SimulationDiverged
 from .scene import Scene
 
 __all__ = ["Simulation"]
@@ -155,6 +156,8 @@ class Simulation:
         self._layout = layout
         self._still_depth = still_depth
         self._sim = core
+        #: Set when a run without the rollback copy diverged (its message).
+        self._diverged = None
         #: Diagnostics at t = 0, for water budgets.
         self.initial_diagnostics = (
             self.diagnostics() if initial_diagnostics is None else initial_diagnostics
@@ -247,9 +250,15 @@ class Simulation:
         >>> frames, g.eta.shape
         ([0.0, 0.5, 1.0], (11, 2))
         """
-        _run.drive(self, self._sim, until, steps=steps, every=every, output=output,
-                   callback=callback, gauges=gauges, progress=progress, checkpoint=checkpoint,
-                   checkpoint_steps=checkpoint_steps, checkpoint_seconds=checkpoint_seconds)
+        try:
+            _run.drive(self, self._sim, until, steps=steps, every=every, output=output,
+                       callback=callback, gauges=gauges, progress=progress,
+                       checkpoint=checkpoint, checkpoint_steps=checkpoint_steps,
+                       checkpoint_seconds=checkpoint_seconds)
+        except SimulationDiverged as exc:
+            if not self.user_options["rollback"]:
+                self._diverged = str(exc)  # the state is the diverged one: save() refuses it
+            raise
 
     @property
     def time(self) -> float:
@@ -288,6 +297,12 @@ class Simulation:
 
         The file (NumPy ``.npz`` with versioned JSON metadata) holds the whole state, rates
         included, so :meth:`load` continues bitwise identically to a run that never stopped.
+
+        Raises
+        ------
+        shallowsph.CheckpointError
+            If a run of this simulation, made with ``rollback=False``, diverged: it holds the
+            diverged state, which :meth:`load` could not resume.
         """
         _checkpoint.save(self, path)
 
@@ -305,8 +320,9 @@ class Simulation:
         Raises
         ------
         shallowsph.CheckpointError
-            If the file is missing, truncated, corrupt, or of another format version, or
-            ``scene`` is not the one the run was made with.
+            If the file is missing, truncated, corrupt (its time not finite, ...), a single
+            ``.npy`` array, or of another format version, or ``scene`` is not the one the run
+            was made with (another dimension, particle count, box, sides, layers or gravity).
         """
         return _checkpoint.load(cls, path, scene)
 
