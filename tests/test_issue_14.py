@@ -414,3 +414,135 @@ def test_load_refuses_a_scene_of_another_dimension_or_size(checkpoint):
         ss.Simulation.load(checkpoint, scene="scene.toml")
     same = ss.Scene(lo=(0.0,), hi=(2.0,), dx=0.1, depth=lambda p: np.ones(len(p)))
     assert ss.Simulation.load(checkpoint, scene=same).time == 0.1
+
+
+# -- bad input: refused up front, the argument named ---------------------------------------
+def line(**kwargs):
+    return ss.Scene(**{**dict(lo=(0.0,), hi=(2.0,), dx=0.1), **kwargs})
+
+
+def plane(**kwargs):
+    return ss.Scene(**{**dict(lo=(0.0, 0.0), hi=(1.0, 1.0), dx=0.1), **kwargs})
+
+
+@pytest.mark.parametrize("make, error, match", [
+    (lambda: line(eta=0.1 + 0.1j).initial_state(), TypeError, "`eta` gave complex"),
+    (lambda: line(eta=lambda p: (1 + 1j) * 0.01 * p[:, 0]).initial_state(), TypeError,
+     "`eta` gave complex"),
+    (lambda: line(velocity=lambda p: np.ones((len(p), 1)) * 1j).initial_state(), TypeError,
+     "`velocity` gave complex"),
+    (lambda: line(eta="0.1").initial_state(), TypeError, "`eta` must be real numbers.*string"),
+    (lambda: line(eta=lambda p: np.array(["a"] * len(p))).initial_state(), TypeError,
+     "`eta` must give real numbers"),
+    (lambda: line(lo="0", hi="2"), TypeError, "`lo` must be a sequence of numbers"),
+    (lambda: line(lo=("0",)), TypeError, "`lo` must be a sequence of numbers"),
+    (lambda: line(hi=(10**400,)), ValueError, r"`hi\[0\]` must be a finite number"),
+    (lambda: ss.AbsorbingLayer("3"), TypeError, "`width` must be a number"),
+    (lambda: ss.AbsorbingLayer(True), TypeError, "`width` must be a number"),
+    (lambda: ss.AbsorbingLayer(1.0, depth_out="1"), TypeError, "`depth_out`"),
+    (lambda: ss.AbsorbingLayer(1.0, velocity_out="00"), TypeError, "`velocity_out` must be a "
+     "sequence"),
+    (lambda: ss.AbsorbingLayer(1.0, velocity_out=("0", 1.0)), TypeError, r"`velocity_out\[0\]`"),
+    (lambda: plane(velocity=lambda p: np.ones((len(p), 1))).initial_state(), ValueError,
+     r"`velocity` must return an array of shape \(100, 2\).*got \(100, 1\)"),
+    (lambda: line(velocity=lambda p: np.zeros(len(p))).initial_state(), ValueError,
+     "one column per axis"),
+    (lambda: line(eta=lambda p: 0.01).initial_state(), ValueError,
+     r"`eta` must return an array of shape \(20,\).*got \(\)"),
+    (lambda: line(eta=lambda p: 0.01 * np.exp(-p[0] ** 2)).initial_state(), ValueError,
+     r"got \(1,\).*p\[:, 0\]"),
+    (lambda: ss.Simulation(line(eta=1.7e308)), ValueError, "too large for float64.*`eta`"),
+    (lambda: ss.Simulation(line(eta=lambda p: np.full(len(p), 1e300))), ValueError,
+     "too large for float64"),
+    (lambda: ss.Simulation(line(velocity=lambda p: np.full((len(p), 1), 1e200))), ValueError,
+     r"velocity \(1e\+200 m/s"),
+    (lambda: ss.Simulation(plane(velocity=lambda p: np.full((len(p), 2), 1e200))), ValueError,
+     "too large for float64"),
+    (lambda: ss.Simulation(line(gravity=1e300)), ValueError, r"`gravity` \(1e\+300\)"),
+    (lambda: ss.Simulation(line(gravity=1e30), precision="float32"), ValueError,
+     "too large for float32"),
+    (lambda: ss.Simulation(line(boundaries={"x+": ss.AbsorbingLayer(0.5, depth_out=1e300)})),
+     ValueError, "depth_out"),
+    (lambda: ss.Simulation(line(), threads=10**6), ValueError, "`threads` = 1000000 is more"),
+    (lambda: ss.Simulation(line(), threads=2**64), ValueError, "`threads` = 1844"),
+    (lambda: ss.Scene(lo=(0.0,), hi=(1.0,), dx=1e-300), ValueError,
+     r"`dx` = 1e-300 m would put 1e\+300 particles"),
+    (lambda: ss.Scene(lo=(-1e308,), hi=(1e308,), dx=1.0), ValueError, "inf particles"),
+    (lambda: ss.Scene(lo=(0.0, 0.0), hi=(1e6, 1e6), dx=1e-3), ValueError,
+     r"1e\+18 particles"),
+])
+def test_bad_input_is_refused_naming_the_argument(make, error, match):
+    with pytest.raises(error, match=match) as info:
+        make()
+    assert len(str(info.value)) < 600  # no 300-digit numbers
+
+
+@pytest.mark.parametrize("until, options", [(1.0, dict(cfl=1e-300)), (1.0, {})])
+def test_a_run_that_could_never_end_is_refused(until, options):
+    gravity = 1e39 if not options else 9.81
+    sim = ss.Simulation(line(gravity=gravity), **options)
+    with pytest.raises(ValueError, match=r"would take about .* steps.*run\(steps=N\)"):
+        sim.run(until=until)
+    assert sim.steps == 0
+    sim.run(steps=2)  # a bounded number still runs
+    assert sim.steps == 2
+
+
+def test_run_arguments_of_the_wrong_type():
+    sim = ss.Simulation(line())
+    with pytest.raises(TypeError, match="`checkpoint_steps` must be an int"):
+        sim.run(until=0.1, checkpoint="x.ckpt", checkpoint_steps=2.7)
+    with pytest.raises(TypeError, match="`checkpoint_seconds` must be a number"):
+        sim.run(until=0.1, checkpoint="x.ckpt", checkpoint_seconds="5")
+    assert sim.steps == 0
+
+
+BASE = SCENE
+
+
+@pytest.mark.parametrize("old, new, match", [
+    ("dx = 0.2", "dx = " + "9" * 400, "`dx` must be a finite number, got an integer of about"),
+    ("dx = 0.2", "dx = " + "9" * 5000, "invalid TOML"),
+    ("lo = [0.0]", "lo = [" + "9" * 400 + "]", r"`scene.lo` .*\.\.\."),
+    ("lo = [0.0]", 'lo = ["0.0"]', "`scene.lo` must be a list of numbers"),
+    ("lo = [0.0]", "lo = 0.0", "`scene.lo` must be a list of 1 or 2 numbers"),
+    ("hi = [10.0]", "hi = [10.0, 5.0]", "`scene.lo` has 1 entry and `scene.hi` 2"),
+    ("amplitude = 0.01", "amplitude = 1.7e308", "`scene`: the initial state is too large"),
+    ("dx = 0.2", "dx = 0.2\ngravity = 1e300", "`scene`: the initial state is too large"),
+    ("dx = 0.2", "dx = 1e-300", r"1e\+301 particles"),
+    ("[run]", '[scene.boundaries]\n"x+" = { width = true }\n\n[run]', "`width` must be a number"),
+    ("[run]", "[simulation]\nthreads = 4000\n\n[run]", "`simulation`: `threads` = 4000"),
+    ("lo = [0.0]", "lo = " + "[" * 2000 + "]" * 2000, "nested too deeply"),
+])
+def test_scene_file_mistakes_are_scene_file_errors(tmp_path, capsys, old, new, match):
+    assert old in BASE
+    path = tmp_path / "bad.toml"
+    path.write_text(BASE.replace(old, new, 1))
+    assert main(["check", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("shallowsph: error: ") and "bad.toml" in err
+    assert len(err) < 800
+    import re
+
+    assert re.search(match, err), err
+
+
+def test_a_binary_file_is_a_scene_file_error(tmp_path, capsys):
+    path = tmp_path / "figure.toml"
+    path.write_bytes(b"\x89PNG\r\n\x1a\n\x00\xff")
+    with pytest.raises(ss.SceneFileError, match="not a text"):
+        ss.Scene.from_toml(path)
+    assert main(["check", str(path)]) == 2
+    assert "figure.toml" in capsys.readouterr().err
+
+
+def test_a_path_with_an_equals_sign_is_a_path(tmp_path, monkeypatch):
+    folder = tmp_path / "runs" / "dx=0.2"
+    folder.mkdir(parents=True)
+    (folder / "scene.toml").write_text(SCENE)
+    monkeypatch.chdir(tmp_path)
+    assert ss.Scene.from_toml("runs/dx=0.2/scene.toml").n_particles == 50
+    assert ss.scenefile.load(str(folder / "scene.toml")).path == folder / "scene.toml"
+    with pytest.raises(FileNotFoundError, match="no scene file"):
+        ss.Scene.from_toml("runs/dx=0.1/scene.toml")
+    assert ss.Scene.from_toml("[scene]\nlo = [0.0]\nhi = [1.0]\ndx = 0.1").n_particles == 10

@@ -49,7 +49,11 @@ def number(
     if not is_number(value):
         what = "a number or None" if optional else "a number"
         raise (error or TypeError)(f"`{name}` must be {what}, got {value!r}")
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:  # an int beyond any float (a scene file's 1000-digit integer)
+        raise (error or ValueError)(f"`{name}` must be a finite number, got an integer of "
+                                    f"about {int(value.bit_length() * 0.30103)} digits") from None
     ok = math.isfinite(value)
     if ok and low is not None:
         ok = value > low if low_open else value >= low

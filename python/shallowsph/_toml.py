@@ -12,6 +12,7 @@ import inspect
 import math
 import os
 import pathlib
+import reprlib
 from typing import Mapping, Optional
 
 import numpy as np
@@ -45,6 +46,15 @@ def _layer_keys() -> dict:
 RUN_KEYS = ("until", "every", "output", "plot", "gauges", "progress")
 GAUGE_KEYS = ("points", "every", "names")
 TABLES = ("scene", "simulation", "run")
+
+
+def _short(value) -> str:
+    """``repr(value)``, shortened for a message (a 400-digit number, a long list)."""
+    return _SHORT.repr(value)
+
+
+_SHORT = reprlib.Repr()
+_SHORT.maxlong = _SHORT.maxstring = _SHORT.maxother = 40
 
 
 def _unknown(where: str, keys, allowed) -> None:
@@ -141,13 +151,25 @@ def _scene(table: Mapping, scene_class):
     for key in ("lo", "hi", "dx"):
         if key not in table:
             raise SceneFileError(f"`scene` needs `{key}` (keys: {', '.join(keys)})")
+    for key in ("lo", "hi"):
+        if not isinstance(table[key], list):
+            raise SceneFileError(
+                f"`scene.{key}` must be a list of 1 or 2 numbers (one per axis: [0.0] in 1D, "
+                f"[0.0, 0.0] in 2D), got {_short(table[key])}"
+            )
     lo = _vector("scene.lo", table["lo"])
     if len(lo) not in (1, 2):
         raise SceneFileError(f"`scene.lo` must have 1 or 2 entries (the dimension), got {list(lo)}")
     dim = len(lo)
+    hi = _vector("scene.hi", table["hi"])
+    if len(hi) != dim:
+        raise SceneFileError(
+            f"`scene.lo` has {dim} entr{'y' if dim == 1 else 'ies'} and `scene.hi` {len(hi)}: "
+            "both need one per axis"
+        )
     args = dict(table)
     args["lo"] = tuple(float(v) for v in lo)
-    args["hi"] = tuple(float(v) for v in _vector("scene.hi", table["hi"], dim))
+    args["hi"] = tuple(float(v) for v in hi)
     if "depth" in args:
         args["depth"] = _field("scene.depth", args["depth"], dim, vector=False)
     if "eta" in args:
@@ -289,7 +311,8 @@ def _load_toml(text: str, where: str) -> dict:
     tomllib = _tomllib()
     try:
         return tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
+    except (tomllib.TOMLDecodeError, ValueError) as exc:  # ValueError: an integer of more
+        # digits than Python converts (4300)
         raise SceneFileError(f"{where}invalid TOML: {exc}") from None
     except RecursionError:
         raise SceneFileError(f"{where}invalid scene file: arrays or tables nested too deeply "

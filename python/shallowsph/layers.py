@@ -96,9 +96,11 @@ class AbsorbingLayer:
         self.sigma_max = number("sigma_max", sigma_max, low=0.0, optional=True)
         self.depth_out = number("depth_out", depth_out, low=0.0, low_open=True, optional=True)
         if velocity_out is not None:
-            velocity_out = tuple(float(v) for v in velocity_out)
-            if not all(math.isfinite(v) for v in velocity_out):
-                raise ValueError(f"`velocity_out` must be finite, got {velocity_out}")
+            if isinstance(velocity_out, (str, bytes)) or not hasattr(velocity_out, "__iter__"):
+                raise TypeError(f"`velocity_out` must be a sequence of numbers such as "
+                                f"(0.0, 0.5), got {velocity_out!r}")
+            velocity_out = tuple(number(f"velocity_out[{i}]", v)
+                                 for i, v in enumerate(velocity_out))
         self.velocity_out = velocity_out
         self.split = boolean("split", split)
         self.tangential = number("tangential", tangential, low=0.0, high=1.0)

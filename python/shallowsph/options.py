@@ -13,6 +13,7 @@ place that knows how the Python side passes a scene and its options to Rust.
 from __future__ import annotations
 
 import dataclasses
+import os
 from typing import Any, Mapping, Optional
 
 from . import _checks
@@ -121,6 +122,13 @@ def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0) 
             if values[key] == DEFAULTS[key]:
                 values[key] = value
     out = {name: BY_NAME[name].check(value) for name, value in values.items()}
+    cores = available_cores()
+    if out["threads"] is not None and out["threads"] > THREADS_PER_CORE * cores:
+        raise ValueError(
+            f"`threads` = {out['threads']} is more than {THREADS_PER_CORE} per core on this "
+            f"machine's {cores} core(s); results are bitwise identical for any count, so extra "
+            "threads only cost (each spins for work). Leave `threads` out to use all cores"
+        )
     if out["alpha_min"] is not None and out["alpha_min"] > out["alpha_max"]:
         raise ValueError(
             f"`alpha_min` ({out['alpha_min']}) must not exceed `alpha_max` ({out['alpha_max']})"
@@ -143,6 +151,19 @@ def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0) 
     if out["alpha_min"] is None:
         out["alpha_min"] = 0.0
     return out
+
+
+#: Most worker threads per available core (a thousand threads on two cores made a
+#: 17-step run take over 40 s).
+THREADS_PER_CORE = 8
+
+
+def available_cores() -> int:
+    """The cores this process may run on (its affinity where the OS has one)."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except (AttributeError, OSError):
+        return max(1, os.cpu_count() or 1)
 
 
 def core_options(resolved: Mapping[str, Any], gravity: float) -> dict:

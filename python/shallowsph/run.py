@@ -120,6 +120,8 @@ def drive(
     end = NO_END if until is None else until
     if steps == 0:
         return
+    if steps is None:
+        _check_progress(sim, until)
     # Checks the output's folder (and that netCDF4 is there) before the first step.
     recorder = Recorder(sim, gauge_list, path=output) if output is not None else None
     bar = RunProgress(sim, until, progress, steps=steps)
@@ -192,6 +194,33 @@ def drive(
         bar.close()
     if recorder is not None:
         recorder.close("complete")
+
+
+#: Most time steps a run to ``until`` may need at the current step (a run of 1e10 steps of
+#: a thousand particles takes months); beyond it the setup is wrong (``gravity``, ``cfl``,
+#: units) more surely than the run is meant. ``run(steps=N)`` takes any number.
+MAX_STEPS = 1e10
+
+
+def _check_progress(sim, until: float) -> None:
+    """Refuses a run to ``until`` that cannot advance, or that would take more than
+    :data:`MAX_STEPS` steps of the current ``next_dt``."""
+    t, dt = sim.time, sim.next_dt
+    if until <= t:
+        return
+    if not (dt > 0 and t + dt > t):
+        raise ValueError(
+            f"`until` = {until:g} s cannot be reached: the time step {dt:.3g} s does not "
+            f"advance the time {t:g} s in floating point"
+        )
+    needed = (until - t) / dt
+    if needed > MAX_STEPS:
+        raise ValueError(
+            f"`until` = {until:g} s would take about {needed:.3g} steps of dt = {dt:.3g} s "
+            f"(cfl = {sim.options['cfl']:.3g}, gravity = {sim.options['gravity']:.3g}); more "
+            f"than {MAX_STEPS:.0g} means the scene or options are off (units?). Run a bounded "
+            "number with run(steps=N) if it is meant"
+        )
 
 
 def _close_after(recorder, exc: BaseException, sim) -> None:

@@ -9,7 +9,7 @@ from typing import Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from . import _toml
-from ._checks import number
+from ._checks import is_number, number
 from .layers import BOUNDARY_KINDS, SIDES, AbsorbingLayer
 
 __all__ = ["Scene"]
@@ -26,6 +26,10 @@ def _physical_memory() -> int:
         return 1 << 62
 
 
+#: Most particles along one axis: far beyond any memory (the memory check refuses a scene
+#: long before), it keeps the counts' arithmetic exact.
+MAX_PER_AXIS = 1e15
+
 #: Thinnest absorbing layer, in particle spacings (measured: one particle diverged within
 #: 5 s, two ran; three leaves a margin).
 MIN_LAYER_PARTICLES = 3
@@ -36,19 +40,49 @@ def _positive(name: str, value) -> float:
 
 
 def _field(name: str, f, points: np.ndarray, shape: tuple) -> np.ndarray:
-    """Evaluates an initial-condition callable (or broadcasts a constant) and checks it."""
+    """Evaluates an initial-condition callable (or broadcasts a constant) and checks it.
+
+    A callable must return exactly ``shape`` (an ``eta`` written with ``p[0]`` for
+    ``p[:, 0]``, or returning a number, would broadcast to a field it does not mean); a
+    constant is a real number (or an array) broadcast to ``shape``. Complex values, strings
+    and booleans are refused, not converted."""
     if callable(f):
         try:
             value = f(points.copy())
         except Exception as exc:  # the user's function failed: say which argument it was
             raise ValueError(f"`{name}` raised {type(exc).__name__}: {exc}") from exc
+        what = f"the function given as `{name}`"
     else:
         value = f
+        what = f"`{name}`"
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"{what} must be real numbers, got the string {value!r}")
     try:
-        value = np.broadcast_to(np.asarray(value, dtype=np.float64), shape)
-    except (ValueError, TypeError) as exc:
-        got = np.shape(value)
-        raise ValueError(f"`{name}` must give an array of shape {shape}, got {got}") from exc
+        array = np.asarray(value)
+    except ValueError as exc:  # ragged nested lists
+        raise ValueError(f"{what} must give an array of shape {shape}: {exc}") from None
+    if array.dtype.kind == "c":
+        raise TypeError(f"{what} gave complex values; the initial state is real: pass the real "
+                        "part (np.real) if that is what is meant")
+    if array.dtype.kind not in "iuf":
+        raise TypeError(f"{what} must give real numbers, got an array of {array.dtype}")
+    if callable(f) and array.shape != shape:
+        if len(shape) == 2 and array.shape == shape[:1]:
+            hint = " (a velocity has one column per axis, also in 1D)"
+        elif array.ndim == 0 or array.shape[0] != shape[0]:
+            hint = (" (a function of p, shape (N, dim), takes the x coordinate as p[:, 0], "
+                    "not p[0])")
+        else:
+            hint = ""
+        raise ValueError(
+            f"{what} must return an array of shape {shape} (one value per point), got "
+            f"{array.shape}{hint}"
+        )
+    try:
+        value = np.broadcast_to(array.astype(np.float64), shape)
+    except ValueError as exc:
+        raise ValueError(f"`{name}` must give an array of shape {shape}, got "
+                         f"{array.shape}") from exc
     if not np.all(np.isfinite(value)):
         bad = int(np.flatnonzero(~np.isfinite(value.reshape(shape[0], -1)).any(axis=1))[0])
         raise ValueError(f"`{name}` is not finite at the point {points[bad].tolist()}")
@@ -141,9 +175,16 @@ class Scene:
             length = hi[a] - lo[a]
             if length < self.dx * 0.5:
                 raise ValueError(
-                    f"`dx` = {self.dx} is larger than the domain along axis {a} ({length} m)"
+                    f"`dx` = {self.dx:.3g} is larger than the domain along axis {a} "
+                    f"({length:.3g} m)"
                 )
-            counts.append(max(1, int(round(length / self.dx))))
+            count = length / self.dx
+            if not count < MAX_PER_AXIS:  # also an infinite length (hi - lo overflowed)
+                raise ValueError(
+                    f"`dx` = {self.dx:.3g} m would put {count:.3g} particles along axis {a} "
+                    f"({length:.3g} m); increase `dx` or shrink the domain"
+                )
+            counts.append(max(1, int(round(count))))
         self.counts = tuple(counts)
         # Whole particle spacings of layer on the low and high side of each axis.
         self.layer_counts = tuple(
@@ -155,9 +196,9 @@ class Scene:
         available = _physical_memory()
         if needed > available:
             raise ValueError(
-                f"the scene would have {n:,} particles, needing about {needed / 2**30:.1f} GiB "
-                f"of memory; this machine has {available / 2**30:.1f} GiB. Increase `dx` or "
-                "shrink the domain"
+                f"the scene would have {n:.3g} particles, needing about {needed / 2**30:.3g} "
+                f"GiB of memory; this machine has {available / 2**30:.1f} GiB. Increase `dx` "
+                "or shrink the domain"
             )
 
     @classmethod
@@ -252,14 +293,14 @@ class Scene:
 
     @staticmethod
     def _corner(name: str, value) -> tuple:
-        try:
-            values = tuple(float(v) for v in value)
-        except TypeError as exc:
-            raise TypeError(f"`{name}` must be a sequence of numbers, got {value!r}") from exc
+        if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+            raise TypeError(f"`{name}` must be a sequence of numbers such as (0.0, 10.0), got "
+                            f"{value!r}")
+        values = tuple(value)
         for v in values:
-            if not math.isfinite(v):
-                raise ValueError(f"`{name}` must be finite, got {value!r}")
-        return values
+            if not is_number(v):
+                raise TypeError(f"`{name}` must be a sequence of numbers, got {value!r}")
+        return tuple(number(f"{name}[{i}]", v) for i, v in enumerate(values))
 
     def _boundaries(self, boundaries) -> dict:
         names = [s for axis in SIDES[: self.dim] for s in axis]

@@ -42,14 +42,17 @@ import dataclasses
 import pathlib
 from typing import Any, Optional
 
+import numpy as np
+
 from . import _toml, shapes
+from . import options as _options
 from ._toml import dumps, scene_table, simulation_table
 from .errors import SceneFileError
 from .gauges import Gauges
 from .scene import Scene
 from .shapes import (SHAPES, Box, Cosine, DamBreak, Gaussian, Linear, Pulses, Sech2, Shape,
                      Uniform, shape)
-from .simulation import Simulation
+from .simulation import Simulation, check_scales
 
 # The shapes of shallowsph.shapes stay importable from here, where they used to live.
 __all__ = [
@@ -103,12 +106,23 @@ class SceneFile:
             If the scene's initial state is invalid (``[scene]``: a non-positive initial
             depth, ...) or an option is (``[simulation]``).
         """
+        options = {**self.simulation, **overrides}
+        # The checks Simulation makes, in its order, each blamed on its table.
         try:
-            self.scene.initial_state()  # blame the scene's fields on `scene`, not the options
+            state = self.scene.initial_state()
         except (TypeError, ValueError) as exc:
             raise self._error("scene", exc) from None
         try:
-            return Simulation(self.scene, **{**self.simulation, **overrides})
+            resolved = _options.resolve(options, layered=bool(self.scene.layers),
+                                        min_depth=float(np.min(state["depth"])))
+        except (TypeError, ValueError) as exc:
+            raise self._error("simulation", exc) from None
+        try:
+            check_scales(self.scene, state, resolved)
+        except ValueError as exc:
+            raise self._error("scene", exc) from None
+        try:
+            return Simulation(self.scene, **options)
         except (TypeError, ValueError) as exc:
             if isinstance(exc, SceneFileError):
                 raise

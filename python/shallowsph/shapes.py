@@ -11,11 +11,12 @@ Bad parameters raise :class:`~shallowsph.SceneFileError` naming the key.
 from __future__ import annotations
 
 import math
+import reprlib
 from typing import Optional, Sequence
 
 import numpy as np
 
-from ._checks import number
+from ._checks import is_number, number
 from .errors import SceneFileError
 
 __all__ = [
@@ -38,15 +39,21 @@ AXES = ("x", "y")
 
 
 def _vector(where: str, value, dim: Optional[int] = None) -> np.ndarray:
+    items = value.tolist() if isinstance(value, np.ndarray) else value
+    items = list(items) if isinstance(items, (list, tuple)) else [items]
+    if not all(is_number(v) for v in items):
+        raise SceneFileError(f"`{where}` must be a list of numbers, got {reprlib.repr(value)}")
     try:
-        out = np.array(value, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise SceneFileError(f"`{where}` must be a list of numbers, got {value!r}") from None
+        out = np.array(items, dtype=np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise SceneFileError(f"`{where}` must be a list of finite numbers, got "
+                             f"{reprlib.repr(value)}") from None
     if out.ndim == 0:
         out = out[None]
     if out.ndim != 1 or not np.all(np.isfinite(out)) or (dim is not None and len(out) != dim):
         need = f"{dim} " if dim is not None else ""
-        raise SceneFileError(f"`{where}` must be a list of {need}finite numbers, got {value!r}")
+        raise SceneFileError(f"`{where}` must be a list of {need}finite numbers, got "
+                             f"{reprlib.repr(value)}")
     return out
 
 

@@ -128,6 +128,7 @@ class Simulation:
         state = scene.initial_state()
         resolved = _options.resolve(options, layered=bool(scene.layers),
                                     min_depth=float(np.min(state["depth"])))
+        check_scales(scene, state, resolved)
         layout = _options.core_layout(scene)
         core = CoreSimulation(
             position=state["position"],
@@ -434,6 +435,43 @@ class Simulation:
         return (
             f"Simulation(t={self.time:.6g} s, steps={self.steps}, n={len(self)}, "
             f"dim={self.dim}, {self.options['formulation']}, {self.options['kernel']})"
+        )
+
+
+#: Headroom kept below the largest float of the precision for the initial momentum flux
+#: g A^2 / 2 + A |v|^2: the scheme multiplies it by kernel gradients and sums it over
+#: neighbours, and a flux that overflows makes dt zero (the run would never advance).
+FLUX_HEADROOM = 1e-12
+
+
+def check_scales(scene: Scene, state: dict, resolved: dict) -> None:
+    """Refuses an initial state the arithmetic cannot step: a momentum flux that overflows
+    the precision, or a CFL time step that underflows it."""
+    info = np.finfo(np.float32 if resolved["precision"] == "float32" else np.float64)
+    g = scene.gravity
+    a = state["depth"]
+    with np.errstate(over="ignore", invalid="ignore"):
+        speed2 = np.sum(state["velocity"] ** 2, axis=1)
+        flux = 0.5 * g * a * a + a * speed2
+        worst = int(np.argmax(np.where(np.isfinite(flux), flux, np.inf)))
+        if not flux[worst] < float(info.max) * FLUX_HEADROOM:
+            p = state["position"][worst].tolist()
+            raise ValueError(
+                f"the initial state is too large for {resolved['precision']} arithmetic: at "
+                f"{p} the depth ({a[worst]:.3g} m, from `depth`, `eta` or a layer's "
+                f"`depth_out`), the velocity ({np.max(np.abs(state['velocity'][worst])):.3g} "
+                f"m/s, `velocity`) and "
+                f"`gravity` ({g:.3g}) make a momentum flux g A^2/2 + A |v|^2 of "
+                f"{flux[worst]:.3g}, above {float(info.max) * FLUX_HEADROOM:.3g}: the scheme's sums would "
+                "overflow and the time step become 0. Check the units of these"
+            )
+        signal = np.sqrt(g * a) + np.sqrt(speed2)
+        dt = resolved["cfl"] * resolved["smoothing"] * min(scene.spacing) / float(np.max(signal))
+    if not dt >= float(info.tiny):
+        raise ValueError(
+            f"the CFL time step cfl h / (c + |v|) = {dt:.3g} s underflows {resolved['precision']} "
+            f"(`cfl` = {resolved['cfl']:.3g}, `gravity` = {g:.3g}, fastest signal "
+            f"{float(np.max(signal)):.3g} m/s): the run could not advance"
         )
 
 
