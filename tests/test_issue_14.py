@@ -546,3 +546,74 @@ def test_a_path_with_an_equals_sign_is_a_path(tmp_path, monkeypatch):
     with pytest.raises(FileNotFoundError, match="no scene file"):
         ss.Scene.from_toml("runs/dx=0.1/scene.toml")
     assert ss.Scene.from_toml("[scene]\nlo = [0.0]\nhi = [1.0]\ndx = 0.1").n_particles == 10
+
+
+# -- Simulation across processes and threads ----------------------------------------------
+def _same(a, b):
+    pa, pb = a.particles(), b.particles()
+    return a.time == b.time and a.steps == b.steps and all(np.array_equal(pa[k], pb[k])
+                                                           for k in pa)
+
+
+@pytest.mark.parametrize("how", ["pickle", "deepcopy", "copy"])
+def test_a_simulation_copies_and_pickles_through_its_checkpoint(how):
+    import copy
+    import pickle
+
+    scene = ss.Scene(lo=(0.0,), hi=(5.0,), dx=0.1, boundaries={"x+": ss.AbsorbingLayer(0.5)},
+                     eta=ss.shape("gaussian", center=[2.5], width=0.5, amplitude=0.05))
+    sim = ss.Simulation(scene, precision="float32")
+    sim.run(until=0.2)
+    other = {"pickle": lambda s: pickle.loads(pickle.dumps(s)), "deepcopy": copy.deepcopy,
+             "copy": copy.copy}[how](sim)
+    assert other is not sim and other._sim is not sim._sim
+    assert _same(sim, other) and other.user_options == sim.user_options
+    assert other.initial_diagnostics["volume"] == sim.initial_diagnostics["volume"]
+    # Independent: advancing one leaves the other; both continue bitwise alike.
+    other.run(until=0.4)
+    assert sim.time == 0.2
+    sim.run(until=0.4)
+    assert _same(sim, other)
+
+
+def test_a_simulation_of_a_lambda_scene_deep_copies_but_does_not_pickle():
+    import copy
+    import pickle
+
+    sim = ss.Simulation(line(eta=lambda p: 0.01 * p[:, 0]))
+    assert _same(copy.deepcopy(sim), sim)
+    with pytest.raises((pickle.PicklingError, AttributeError, TypeError)):
+        pickle.dumps(sim)
+
+
+def test_a_second_thread_gets_a_clear_error_while_a_run_is_in_progress():
+    import threading
+
+    sim = ss.Simulation(pulse())
+    seen = {}
+
+    def other_thread():
+        for name, call in (("time", lambda: sim.time), ("particles", sim.particles),
+                           ("len", lambda: len(sim)), ("depth_at", lambda: sim.depth_at([[1.0]])),
+                           ("run", lambda: sim.run(until=2.0)), ("save", lambda: sim.save("x"))):
+            try:
+                call()
+                seen[name] = "ran"
+            except ss.SimulationBusy as exc:
+                seen[name] = str(exc)
+
+    def callback(s):
+        if s.time == 0.5:  # the run is in progress (in this thread) while the other tries
+            worker = threading.Thread(target=other_thread, name="reader")
+            worker.start()
+            worker.join(timeout=30)
+            assert s.time == 0.5 and len(s) == 50  # this thread may still use it
+
+    sim.run(until=1.0, every=0.5, callback=callback)
+    assert set(seen) == {"time", "particles", "len", "depth_at", "run", "save"}
+    for message in seen.values():
+        assert "while Simulation.run is in progress in thread 'MainThread'" in message, message
+        assert "called from thread 'reader'" in message
+    assert "Already mutably borrowed" not in " ".join(seen.values())
+    assert sim.time == 1.0 and sim.particles()["depth"].shape == (50,)  # free again
+    assert issubclass(ss.SimulationBusy, ss.ShallowSphError)

@@ -13,7 +13,7 @@ The main objects:
 
 from ._core import __version__
 from .errors import (CheckpointError, OutputError, SceneFileError, ShallowSphError,
-                     SimulationDiverged)
+                     SimulationBusy, SimulationDiverged)
 from .layers import AbsorbingLayer
 from .scene import Scene
 from .simulation import Simulation
@@ -38,6 +38,7 @@ __all__ = [
     "CheckpointError",
     "OutputError",
     "SimulationDiverged",
+    "SimulationBusy",
     "analysis",
     "__version__",
 ]

@@ -9,6 +9,7 @@ import os
 import pathlib
 import tempfile
 import zipfile
+from typing import Optional
 
 import numpy as np
 
@@ -19,7 +20,7 @@ from .layers import AbsorbingLayer
 from .options import core_arguments, core_layout, core_options
 from .scene import Scene
 
-__all__ = ["CheckpointError", "save", "load", "read", "FORMAT", "VERSION"]
+__all__ = ["CheckpointError", "save", "load", "read", "to_bytes", "FORMAT", "VERSION"]
 
 FORMAT = "shallowsph-checkpoint"
 #: 2 stores the scene's core layout (options.core_layout) and the preset; 1 stored the core's
@@ -32,9 +33,27 @@ def save(sim, path) -> pathlib.Path:
     """Writes ``sim`` to ``path`` atomically (a temporary file in the same folder, then a
     rename), so a crash mid-write never leaves a half-written checkpoint under ``path``."""
     path = pathlib.Path(path)
+    data = to_bytes(sim, f"to {str(path)!r}")
+    folder = path.parent if str(path.parent) else pathlib.Path(".")
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+    return path
+
+
+def to_bytes(sim, where: str = "") -> bytes:
+    """The checkpoint of ``sim`` as the bytes :func:`save` writes (pickling uses them)."""
     if sim._diverged is not None:
         raise CheckpointError(
-            f"not saving to {str(path)!r}: this simulation was made with rollback=False and "
+            f"not saving {where}: this simulation was made with rollback=False and "
             f"its run diverged ({sim._diverged}), so it holds the diverged state, which no "
             "run can resume; keep the rollback copy (the default) to save the last good state"
         )
@@ -65,19 +84,7 @@ def save(sim, path) -> pathlib.Path:
     arrays["still_depth"] = sim._still_depth
     buffer = io.BytesIO()
     np.savez(buffer, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays)
-    folder = path.parent if str(path.parent) else pathlib.Path(".")
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(buffer.getvalue())
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-    return path
+    return buffer.getvalue()
 
 
 def _plain(d):
@@ -96,18 +103,18 @@ def _corrupt(path, why: str) -> CheckpointError:
     )
 
 
-def _arrays(path: pathlib.Path) -> dict:
-    """The arrays of the ``.npz`` archive at ``path``, each header checked before its array
-    is allocated: a dtype without objects, and no more bytes than the archive member holds (a
-    flipped bit in a header once claimed a 1.46 TiB array)."""
-    with open(path, "rb") as f:
-        if f.read(6) == b"\x93NUMPY":
-            raise CheckpointError(
-                f"{str(path)!r} is a single NumPy array (.npy), not a checkpoint: those are "
-                "written by Simulation.save (an .npz archive with metadata)"
-            )
+def _arrays(path, source) -> dict:
+    """The arrays of the ``.npz`` archive ``source`` (a file object) read from ``path``, each
+    header checked before its array is allocated: a dtype without objects, and no more bytes
+    than the archive member holds (a flipped bit in a header once claimed a 1.46 TiB array)."""
+    if source.read(6) == b"\x93NUMPY":
+        raise CheckpointError(
+            f"{str(path)!r} is a single NumPy array (.npy), not a checkpoint: those are "
+            "written by Simulation.save (an .npz archive with metadata)"
+        )
+    source.seek(0)
     arrays = {}
-    with zipfile.ZipFile(path) as archive:
+    with zipfile.ZipFile(source) as archive:
         for info in archive.infolist():
             name = info.filename
             if not name.endswith(".npy"):
@@ -130,13 +137,18 @@ def _arrays(path: pathlib.Path) -> dict:
     return arrays
 
 
-def read(path):
-    """The metadata and arrays of a checkpoint file, checked."""
-    path = pathlib.Path(path)
-    if not path.is_file():
-        raise CheckpointError(f"no checkpoint file at {str(path)!r}")
+def read(path, data: Optional[bytes] = None):
+    """The metadata and arrays of a checkpoint file (or of its bytes ``data``, with ``path``
+    the name to give in messages), checked."""
     try:
-        arrays = _arrays(path)
+        if data is not None:
+            arrays = _arrays(path, io.BytesIO(data))
+        else:
+            path = pathlib.Path(path)
+            if not path.is_file():
+                raise CheckpointError(f"no checkpoint file at {str(path)!r}")
+            with open(path, "rb") as f:
+                arrays = _arrays(path, f)
     except CheckpointError:
         raise
     except Exception as exc:  # a damaged zip or npy header raises about anything (zipfile's
@@ -221,9 +233,10 @@ def _scene(s: dict) -> Scene:
     return scene
 
 
-def load(cls, path, scene=None):
-    """Resumes the simulation saved at ``path`` as a ``cls`` (see :meth:`Simulation.load`)."""
-    meta, arrays = read(path)
+def load(cls, path, scene=None, data: Optional[bytes] = None):
+    """Resumes the simulation saved at ``path`` (or in the bytes ``data``) as a ``cls`` (see
+    :meth:`Simulation.load`)."""
+    meta, arrays = read(path, data)
     layout = meta["layout"]
     n = len(arrays["still_depth"])
     if scene is None:

@@ -10,7 +10,7 @@ from __future__ import annotations
 from ._core import ShallowSphError, SimulationDiverged
 
 __all__ = ["ShallowSphError", "SimulationDiverged", "CheckpointError", "SceneFileError",
-           "OutputError"]
+           "OutputError", "SimulationBusy"]
 
 
 class CheckpointError(ShallowSphError):
@@ -32,3 +32,10 @@ class OutputError(ShallowSphError, OSError):
     The message names the file and says what it holds of the run. An ``OSError`` too, so
     ``except OSError`` still catches it.
     """
+
+
+class SimulationBusy(ShallowSphError, RuntimeError):
+    """A :class:`~shallowsph.Simulation` was used from a second thread while a call from
+    another (a ``run``, typically) was in progress. A simulation serves one call at a time;
+    the message names both calls. Read it from the run's ``callback`` (same thread), or
+    after the run."""

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import copy
+import functools
 import inspect
+import threading
 from typing import Optional
 
 import numpy as np
@@ -11,10 +14,40 @@ from . import checkpoint as _checkpoint
 from . import options as _options
 from . import run as _run
 from ._core import CoreSimulation
-from .errors import SimulationDiverged
+from .errors import SimulationBusy, SimulationDiverged
 from .scene import Scene
 
 __all__ = ["Simulation"]
+
+
+def _exclusive(method):
+    """Runs ``method`` with the simulation to itself: a call from a second thread while
+    another call is in progress raises :class:`SimulationBusy` naming both (the same thread
+    may nest calls: a run's callback reads the simulation)."""
+    name = method.__name__
+
+    @functools.wraps(method)
+    def exclusive(self, *args, **kwargs):
+        if not self._lock.acquire(blocking=False):
+            busy, owner = self._busy or ("(a call that just ended)", "another")
+            raise SimulationBusy(
+                f"Simulation.{name} was called from thread "
+                f"{threading.current_thread().name!r} while Simulation.{busy} is in progress "
+                f"in thread {owner!r}; a Simulation serves one call at a time: read it from "
+                "the run's callback, or after the run (or give each thread its own, "
+                "copy.deepcopy(sim))"
+            )
+        outer = self._busy is None
+        if outer:
+            self._busy = (name, threading.current_thread().name)
+        try:
+            return method(self, *args, **kwargs)
+        finally:
+            if outer:
+                self._busy = None
+            self._lock.release()
+
+    return exclusive
 
 
 class Simulation:
@@ -111,6 +144,14 @@ class Simulation:
         costs 96 bytes per particle in 2D at float64 (BENCHMARKS.md); ``False`` saves it, and
         a diverged run is then left in its diverged (non-finite) state.
 
+    Notes
+    -----
+    A Simulation pickles through its checkpoint form (:meth:`save`'s bytes and the scene, so
+    the scene's functions must pickle) and resumes bitwise identically; ``copy.deepcopy``
+    and ``copy.copy`` both give an independent simulation (the copy shares the scene, which
+    is not changed by running). One thread at a time: a call while another thread's call
+    is in progress raises :class:`~shallowsph.SimulationBusy`.
+
     Examples
     --------
     >>> import numpy as np, shallowsph as ss
@@ -159,6 +200,9 @@ class Simulation:
         self._sim = core
         #: Set when a run without the rollback copy diverged (its message).
         self._diverged = None
+        self._lock = threading.RLock()
+        #: (call, thread name) of the call in progress, or None.
+        self._busy = None
         #: Diagnostics at t = 0, for water budgets.
         self.initial_diagnostics = (
             self.diagnostics() if initial_diagnostics is None else initial_diagnostics
@@ -174,6 +218,7 @@ class Simulation:
         return sim
 
     # -- running ---------------------------------------------------------------------------
+    @_exclusive
     def run(
         self,
         until: Optional[float] = None,
@@ -262,37 +307,44 @@ class Simulation:
             raise
 
     @property
+    @_exclusive
     def time(self) -> float:
         """Simulated time [s]."""
         return self._sim.time
 
     @property
+    @_exclusive
     def steps(self) -> int:
         """Time steps taken."""
         return self._sim.steps
 
     @property
+    @_exclusive
     def next_dt(self) -> float:
         """The next time step [s] the core will take (before any shortening to land on an
         end time): ``cfl min h / (c + |v|)`` of the current state."""
         return self._sim.next_dt
 
     @property
+    @_exclusive
     def dim(self) -> int:
         """Spatial dimension."""
         return self._sim.dim
 
     @property
+    @_exclusive
     def memory_bytes(self) -> int:
         """Bytes the engine holds between steps: the particle state, the rollback copy (see
         ``rollback``), the sorted particles and wall images, the neighbour grid and scratch.
         In 2D at float64 about 320 bytes per particle, 220 without the rollback copy."""
         return self._sim.memory_bytes
 
+    @_exclusive
     def __len__(self) -> int:
         return len(self._sim)
 
     # -- checkpoints -----------------------------------------------------------------------
+    @_exclusive
     def save(self, path) -> None:
         """Writes a checkpoint to ``path`` (atomically: temporary file, then rename).
 
@@ -327,7 +379,23 @@ class Simulation:
         """
         return _checkpoint.load(cls, path, scene)
 
+    # -- copies and pickles: through the checkpoint ----------------------------------------
+    @_exclusive
+    def _checkpoint_bytes(self) -> bytes:
+        return _checkpoint.to_bytes(self, "a copy")
+
+    def __reduce__(self):
+        return _restore, (type(self), self._checkpoint_bytes(), self.scene)
+
+    def __deepcopy__(self, memo):
+        return _restore(type(self), self._checkpoint_bytes(), copy.deepcopy(self.scene, memo))
+
+    def __copy__(self):
+        # A shallow copy would share the engine (advancing one advanced both): copy the state.
+        return _restore(type(self), self._checkpoint_bytes(), self.scene)
+
     # -- results ---------------------------------------------------------------------------
+    @_exclusive
     def particles(self) -> dict:
         """Particle arrays, in the lattice order of :meth:`Scene.lattice`.
 
@@ -351,6 +419,7 @@ class Simulation:
             raise ValueError("`points` must be finite")
         return np.ascontiguousarray(pts)
 
+    @_exclusive
     def sample(self, points, *, include_layers: bool = False) -> dict:
         """Depth and velocity interpolated at ``points``.
 
@@ -387,6 +456,7 @@ class Simulation:
         """
         return self.sample(points, include_layers=include_layers)["depth"]
 
+    @_exclusive
     def diagnostics(self) -> dict:
         """Totals over the physical domain (layers excluded), per unit water density.
 
@@ -431,11 +501,17 @@ class Simulation:
             "volume_sink": core["volume_sink"],
         }
 
+    @_exclusive
     def __repr__(self) -> str:
         return (
             f"Simulation(t={self.time:.6g} s, steps={self.steps}, n={len(self)}, "
             f"dim={self.dim}, {self.options['formulation']}, {self.options['kernel']})"
         )
+
+
+def _restore(cls, data: bytes, scene: Scene) -> Simulation:
+    """The simulation of the checkpoint bytes ``data`` with its ``scene`` (unpickling)."""
+    return _checkpoint.load(cls, "(a pickled or copied Simulation)", scene, data=data)
 
 
 #: Headroom kept below the largest float of the precision for the initial momentum flux
