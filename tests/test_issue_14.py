@@ -617,3 +617,56 @@ def test_a_second_thread_gets_a_clear_error_while_a_run_is_in_progress():
     assert "Already mutably borrowed" not in " ".join(seen.values())
     assert sim.time == 1.0 and sim.particles()["depth"].shape == (50,)  # free again
     assert issubclass(ss.SimulationBusy, ss.ShallowSphError)
+
+
+# -- CF conventions -------------------------------------------------------------------------
+def _check_cf(ds, feature_type):
+    """The CF rules the run files promise, checked by hand (cf-xarray below reads them)."""
+    assert ds.attrs["Conventions"] == "CF-1.10" and ds.attrs["title"]
+    assert ds.attrs["featureType"] == feature_type
+    for name, var in ds.variables.items():
+        attrs = var.attrs
+        if attrs.get("standard_name") == "time":  # only for dates
+            assert " since " in attrs["units"], name
+        if "axis" in attrs:
+            assert attrs["axis"] in ("X", "Y", "Z", "T"), name
+            assert name in ds.coords, f"{name}: axis on a non-coordinate"
+        if var.dtype.kind == "f":
+            assert "units" in attrs, f"{name} has no units"
+        assert attrs.get("long_name") or attrs.get("standard_name"), name
+    roles = [var.attrs["cf_role"] for var in ds.variables.values() if "cf_role" in var.attrs]
+    assert len(roles) == len(set(roles))
+    return roles
+
+
+def test_run_files_follow_cf(tmp_path):
+    scene = plane(eta=ss.shape("gaussian", center=[0.5, 0.5], width=0.2, amplitude=0.01))
+    sim = ss.Simulation(scene)
+    g = ss.Gauges([[0.3, 0.5], [0.7, 0.5]], every=0.05, names=["west", "east"])
+    sim.run(until=0.2, every=0.1, output=tmp_path / "run.nc", gauges=g)
+    with xr.open_dataset(tmp_path / "run.nc") as ds:
+        roles = _check_cf(ds, "trajectory")
+        assert sorted(roles) == ["timeseries_id", "trajectory_id"]
+        assert ds["particle"].attrs["cf_role"] == "trajectory_id"
+        assert ds["gauge"].attrs["cf_role"] == "timeseries_id"
+        for name in ("time", "gauge_time"):
+            assert ds[name].attrs == {"long_name": ds[name].attrs["long_name"], "units": "s",
+                                      "axis": "T"}
+            assert ds[name].dtype == np.float64  # not decoded as dates
+        assert {"x", "y", "gauge_x", "gauge_y"} <= set(ds.coords)
+        west = ds.gauge_eta.sel(gauge="west")
+        assert np.array_equal(west.values, g.eta[:, 0])
+        try:
+            import cf_xarray  # noqa: F401  (in the test extra)
+        except ImportError:
+            pass
+        else:
+            assert ds.cf.axes == {"X": ["gauge_x", "x"], "Y": ["gauge_y", "y"],
+                                  "T": ["gauge_time", "time"]}
+            assert ds.cf.cf_roles == {"trajectory_id": ["particle"],
+                                      "timeseries_id": ["gauge"]}
+            assert sorted(ds.cf.standard_names["sea_surface_height_above_mean_sea_level"]) == [
+                "eta", "gauge_eta"]
+    gauges = g.to_dataset()
+    assert _check_cf(gauges, "timeSeries") == ["timeseries_id"]
+    assert gauges.gauge_depth.sel(gauge="east").shape == (len(g.t),)
