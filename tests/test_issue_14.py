@@ -670,3 +670,38 @@ def test_run_files_follow_cf(tmp_path):
     gauges = g.to_dataset()
     assert _check_cf(gauges, "timeSeries") == ["timeseries_id"]
     assert gauges.gauge_depth.sel(gauge="east").shape == (len(g.t),)
+
+
+# -- the guide's signatures are the code's --------------------------------------------------
+GUIDE = os.path.join(os.path.dirname(__file__), os.pardir, "docs", "user-guide.md")
+
+
+@pytest.mark.parametrize("name, obj", [
+    ("AbsorbingLayer", ss.AbsorbingLayer.__init__),
+    ("Simulation.run", ss.Simulation.run),
+    ("ss.Gauges", ss.Gauges.__init__),
+    ("ss.sweep", ss.sweep),
+])
+def test_the_user_guide_gives_the_signatures_as_they_are(name, obj):
+    import ast
+    import inspect
+    import re
+
+    with open(GUIDE, encoding="utf-8") as f:
+        text = f.read()
+    # The signature: the mention with defaults (not `AbsorbingLayer(...)` in prose).
+    found = [m for m in re.findall(r"`" + re.escape(name) + r"\((.*?)\)`", text, flags=re.S)
+             if "=" in m]
+    assert found, f"{name}(...) is not in the guide"
+    documented = []
+    for part in " ".join(found[0].split()).split(", "):
+        key, _, default = part.partition("=")
+        documented.append((key, ast.literal_eval(default) if default else inspect.Parameter.empty))
+    actual = []
+    for p in inspect.signature(obj).parameters.values():
+        if p.name == "self":
+            continue
+        if p.kind is p.KEYWORD_ONLY and ("*", inspect.Parameter.empty) not in actual:
+            actual.append(("*", inspect.Parameter.empty))
+        actual.append((p.name, p.default))
+    assert documented == actual

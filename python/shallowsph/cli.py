@@ -267,7 +267,8 @@ def main(argv=None) -> int:
         prog="shallowsph",
         description="Shallow-water SPH with absorbing layers (Molteni et al. 2013).",
         epilog="Run 'shallowsph run' for the paper's experiment, or 'shallowsph run "
-               "SCENE.toml' for a scene file (see docs/user-guide.md).",
+               "SCENE.toml' for a scene file; 'python -m pydoc shallowsph.scenefile' "
+               "describes the file's tables and keys.",
     )
     parser.add_argument("--version", action="version", version=f"shallowsph {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
