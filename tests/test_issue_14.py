@@ -705,3 +705,34 @@ def test_the_user_guide_gives_the_signatures_as_they_are(name, obj):
             actual.append(("*", inspect.Parameter.empty))
         actual.append((p.name, p.default))
     assert documented == actual
+
+
+# -- memory limits, step sequence -------------------------------------------------------------
+def test_the_memory_refusal_reads_container_and_ulimit_limits(tmp_path):
+    from shallowsph import scene as scene_module
+
+    (tmp_path / "memory.max").write_text("123456789\n")
+    assert scene_module._cgroup_limit(str(tmp_path)) == 123456789
+    (tmp_path / "memory.max").write_text("max\n")
+    assert scene_module._cgroup_limit(str(tmp_path)) is None  # "max": no limit
+    script = textwrap.dedent("""
+        import resource
+        import shallowsph as ss
+        resource.setrlimit(resource.RLIMIT_AS, (3 * 2**30, resource.getrlimit(resource.RLIMIT_AS)[1]))
+        try:
+            ss.Scene(lo=(0.0, 0.0), hi=(2100.0, 2100.0), dx=1.0)  # about 3.3 GiB
+        except ValueError as exc:
+            print(exc)
+    """)
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True,
+                          timeout=60)
+    assert "this process may use 3 GiB" in done.stdout, done.stdout + done.stderr
+
+
+def test_gauges_recording_every_step_do_not_change_the_steps():
+    scene = ss.Scene(lo=(0.0,), hi=(10.0,), dx=0.05, boundaries={"x+": ss.AbsorbingLayer(1.0)},
+                     eta=ss.shape("gaussian", center=[5.0], width=1.0, amplitude=0.1))
+    plain, gauged = ss.Simulation(scene), ss.Simulation(scene)
+    plain.run(until=0.5)
+    gauged.run(until=0.5, gauges=ss.Gauges([[2.0], [9.0]]))
+    assert _same(plain, gauged)

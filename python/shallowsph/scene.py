@@ -19,11 +19,56 @@ __all__ = ["Scene"]
 BYTES_PER_PARTICLE = {1: 600, 2: 800}
 
 
-def _physical_memory() -> int:
+#: Memory limits of a Linux control group (v2, v1), relative to /sys/fs/cgroup.
+CGROUP_LIMITS = ("memory.max", "memory/memory.limit_in_bytes")
+
+
+def _cgroup_limit(root: str = "/sys/fs/cgroup") -> Optional[int]:
+    """The memory limit of this process's control group (a container's), or None."""
+    paths = []
     try:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+        with open("/proc/self/cgroup", encoding="ascii") as f:
+            for entry in f.read().split():
+                _, controllers, group = entry.split(":", 2)
+                if controllers == "":  # v2
+                    paths.append(os.path.join(root, group.lstrip("/"), "memory.max"))
+                elif "memory" in controllers.split(","):  # v1
+                    paths.append(os.path.join(root, "memory", group.lstrip("/"),
+                                              "memory.limit_in_bytes"))
+    except (OSError, ValueError):
+        pass
+    paths += [os.path.join(root, limit) for limit in CGROUP_LIMITS]
+    for path in paths:
+        try:
+            with open(path, encoding="ascii") as f:
+                text = f.read().strip()
+        except OSError:
+            continue
+        if text.isdigit() and int(text) < 1 << 60:  # "max", or v1's "no limit" of 2^63
+            return int(text)
+    return None
+
+
+def _physical_memory() -> int:
+    """The memory this process may use: the machine's, or less if a control group (a
+    container) or an address-space limit (ulimit -v) says so."""
+    limits = []
+    try:
+        limits.append(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
     except (ValueError, OSError, AttributeError):  # not POSIX: do not refuse on a guess
-        return 1 << 62
+        limits.append(1 << 62)
+    group = _cgroup_limit()
+    if group is not None:
+        limits.append(group)
+    try:
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if soft != resource.RLIM_INFINITY:
+            limits.append(soft)
+    except (ImportError, OSError, ValueError):
+        pass
+    return min(limits)
 
 
 #: Most particles along one axis: far beyond any memory (the memory check refuses a scene
@@ -197,8 +242,9 @@ class Scene:
         if needed > available:
             raise ValueError(
                 f"the scene would have {n:.3g} particles, needing about {needed / 2**30:.3g} "
-                f"GiB of memory; this machine has {available / 2**30:.1f} GiB. Increase `dx` "
-                "or shrink the domain"
+                f"GiB of memory; this process may use {available / 2**30:.3g} GiB (the "
+                "machine's, or a container's or ulimit's limit). Increase `dx` or shrink the "
+                "domain"
             )
 
     @classmethod
