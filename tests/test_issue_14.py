@@ -736,3 +736,38 @@ def test_gauges_recording_every_step_do_not_change_the_steps():
     plain.run(until=0.5)
     gauged.run(until=0.5, gauges=ss.Gauges([[2.0], [9.0]]))
     assert _same(plain, gauged)
+
+
+def test_cli_checkpoint_restart_and_plot(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("matplotlib")
+    scene = tmp_path / "a.toml"
+    scene.write_text(SCENE)
+    ckpt, out = tmp_path / "a.ckpt", tmp_path / "a.nc"
+    assert main(["run", str(scene), "--until", "0.25", "--checkpoint", str(ckpt), "--out", "",
+                 "--plot", "", "--no-progress"]) == 0
+    assert ss.Simulation.load(ckpt).time == 0.25
+    assert main(["run", str(scene), "--restart", str(ckpt), "--out", str(out), "--plot", "",
+                 "--no-progress"]) == 0
+    assert "resumed from" in capsys.readouterr().out
+    straight = ss.scenefile.load(scene).make_simulation()
+    straight.run(until=0.25)
+    straight.run(until=0.5)
+    with xr.open_dataset(out) as ds:
+        assert ds["time"].values.tolist() == [0.25, 0.5]
+        assert np.array_equal(ds["depth"].values[-1], straight.particles()["depth"])
+    assert main(["plot", str(out)]) == 0
+    assert (tmp_path / "a.png").read_bytes()[:4] == b"\x89PNG"
+    assert main(["plot", str(tmp_path / "none.nc")]) == 2
+    assert main(["run", str(scene), "--restart", str(tmp_path / "none.ckpt")]) == 2
+    assert "no checkpoint" in capsys.readouterr().err
+    assert main(["run", str(scene), "--restart", str(ckpt), "--until", "0.1"]) == 2
+    assert "after the end time" in capsys.readouterr().err
+
+    def interrupt(self, *args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(ss.Simulation, "run", interrupt)
+    assert main(["run", str(scene), "--checkpoint", str(tmp_path / "b.ckpt"), "--out", "",
+                 "--plot", ""]) == 130
+    assert "--restart" in capsys.readouterr().out
+    assert ss.Simulation.load(tmp_path / "b.ckpt").time == 0.0

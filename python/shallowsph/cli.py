@@ -15,7 +15,7 @@ import sys
 import time
 
 from ._core import __version__
-from .errors import OutputError, SceneFileError, SimulationDiverged
+from .errors import CheckpointError, OutputError, SceneFileError, SimulationDiverged
 
 DEFAULT_UNTIL = 37.0  # five of the paper's 7.4 s frames
 DEFAULT_EVERY = 7.4
@@ -122,11 +122,18 @@ def _budget(sim) -> float:
     return abs(d["volume"] - (d0["volume"] + d["volume_exchanged"])) / d0["volume"]
 
 
-def _scene_figure(ds, gauges):
+def _scene_figure(ds):
+    """The figure of a scene's run file: profiles (1D) or the surface (2D), and the gauges."""
     plt = _matplotlib()
     from .plot import gauge_series, profiles, surface
 
-    rows = 2 if gauges is not None and len(gauges.t) else 1
+    if "run" in ds.dims:  # the default scene's file
+        from .plot import paper_pulse
+
+        return paper_pulse(ds)
+    if "time" not in ds.dims or ds.sizes["time"] == 0:
+        raise _UsageError("the run file holds no snapshot to draw")
+    rows = 2 if "gauge_time" in ds.dims and ds.sizes["gauge_time"] else 1
     dim = int(ds.attrs["dim"])
     size = (8, 4.2 * rows) if dim == 1 else (6.8, 5.4 + 3.2 * (rows - 1))
     ratios = [1.6, 1] if rows == 2 else [1]
@@ -138,7 +145,7 @@ def _scene_figure(ds, gauges):
     else:
         surface(ds, ax=axes[0, 0])
     if rows == 2:
-        gauge_series(gauges, ax=axes[1, 0])
+        gauge_series(ds, ax=axes[1, 0])
         axes[1, 0].set_title("gauges")
     return fig
 
@@ -166,10 +173,16 @@ def _overrides(pairs) -> dict:
 
 def _prepare(args):
     """The scene file of ``args`` with every check ``run`` makes before its first step: the
-    scene, its initial state, the options (the simulation is built) and the gauges."""
+    scene, its initial state, the options (the simulation is built, or resumed from
+    ``--restart``) and the gauges."""
     sf = _load(args.scene, getattr(args, "set", None) or ())
     sim = sf.make_simulation(**({"threads": args.threads} if getattr(args, "threads", None)
                                 else {}))
+    restart = getattr(args, "restart", None)
+    if restart:
+        from .simulation import Simulation
+
+        sim = Simulation.load(restart, scene=sf.scene)
     return sf, sim, sf.make_gauges(sim)
 
 
@@ -180,6 +193,9 @@ def _run_scene(args) -> int:
     until = args.until if args.until is not None else sf.run.get("until")
     if until is None:
         raise _UsageError(f"{args.scene}: give the end time, with --until T or [run] until = T")
+    if until < sim.time:
+        raise _UsageError(f"{args.restart} is at t = {sim.time:g} s, after the end time "
+                          f"{until:g} s; give a later --until")
     every = args.every if args.every is not None else sf.run.get("every")
     stem = pathlib.Path(args.scene).stem
     out = args.out if args.out is not None else sf.run.get("output", f"{stem}.nc")
@@ -201,13 +217,22 @@ def _run_scene(args) -> int:
     # The run writes `out` as it goes (and keeps it if it diverges or is interrupted); a
     # figure without a file is drawn from snapshots kept in memory.
     recorder = Recorder(sim, [] if gauges is None else [gauges]) if plot and not out else None
+    if args.restart:
+        print(f"  resumed from {args.restart} at t = {sim.time:g} s, step {sim.steps}")
+    checkpoint = {}
+    if args.checkpoint:
+        checkpoint = dict(checkpoint=args.checkpoint, checkpoint_seconds=args.checkpoint_seconds)
     start = time.perf_counter()
     try:
         sim.run(until, every=every, output=out or None, gauges=gauges, progress=progress,
-                callback=None if recorder is None else recorder.snapshot)
-    except (SimulationDiverged, KeyboardInterrupt):
+                callback=None if recorder is None else recorder.snapshot, **checkpoint)
+    except (SimulationDiverged, KeyboardInterrupt) as exc:
         if out and pathlib.Path(out).is_file():
             print(f"  output (up to t = {sim.time:g} s): {out}")
+        if args.checkpoint and isinstance(exc, KeyboardInterrupt):
+            sim.save(args.checkpoint)  # a consistent state between steps
+            print(f"  checkpoint at t = {sim.time:g} s: {args.checkpoint} (continue with "
+                  f"--restart {args.checkpoint})")
         raise
     seconds = time.perf_counter() - start
     d, d0 = sim.diagnostics(), sim.initial_diagnostics
@@ -234,17 +259,40 @@ def _run_scene(args) -> int:
                   f"amplitude, R_E = {r.energy:.1e}")
     if out:
         print(f"  output: {out}")
+    if args.checkpoint:
+        print(f"  checkpoint: {args.checkpoint}")
 
     def figure(path):
         if recorder is not None:
-            _save_figure(_scene_figure(recorder.to_dataset(), gauges), path)
+            _save_figure(_scene_figure(recorder.to_dataset()), path)
             return
         from ._datasets import require_xarray
 
         with require_xarray().open_dataset(out) as ds:
-            _save_figure(_scene_figure(ds, gauges), path)
+            _save_figure(_scene_figure(ds), path)
 
     _optional_output(plot, figure, "figure", "install it with pip install 'shallowsph[plot]'")
+    return 0
+
+
+def _plot(args) -> int:
+    from ._datasets import require_xarray
+
+    path = pathlib.Path(args.file)
+    if not path.is_file():
+        raise _UsageError(f"no run file {str(path)!r}")
+    figure = args.out if args.out is not None else str(path.with_suffix(".png"))
+    _check_output(figure)
+    xr = require_xarray()
+    try:
+        ds = xr.open_dataset(path)
+    except (OSError, ValueError) as exc:
+        raise _UsageError(f"{path} is not a NetCDF run file: {exc}") from None
+    with ds:
+        if "status" in ds.attrs and ds.attrs["status"] != "complete":
+            _note(f"the run stopped early: {ds.attrs['status']}")
+        _save_figure(_scene_figure(ds), figure)
+    print(f"  figure: {figure}")
     return 0
 
 
@@ -308,6 +356,20 @@ def main(argv=None) -> int:
                     "initial state, the [simulation] options, the gauges) without stepping.",
     )
     check.add_argument("scene", metavar="SCENE.toml")
+    run.add_argument("--checkpoint", metavar="FILE.ckpt",
+                     help="save the run there every --checkpoint-seconds of wall time, at the "
+                          "end and on Ctrl-C (resume with --restart)")
+    run.add_argument("--checkpoint-seconds", type=_positive, default=600.0, metavar="S",
+                     help="wall seconds between checkpoints (default: %(default)g)")
+    run.add_argument("--restart", metavar="FILE.ckpt",
+                     help="resume the run saved there (by --checkpoint, of this scene file) "
+                          "and continue to the end time")
+    plot = sub.add_parser("plot", help="draw a run file",
+                          description="Draws the figure 'run' writes from a run file "
+                                      "(profiles or surface, and the gauges).")
+    plot.add_argument("file", metavar="RUN.nc")
+    plot.add_argument("--out", metavar="FILE.png",
+                      help="figure to write (default: RUN.png next to the file)")
     for command in (run, check):
         command.add_argument(
             "--set", action="append", metavar="KEY=VALUE", default=[],
@@ -321,12 +383,16 @@ def main(argv=None) -> int:
     try:
         if args.command == "check":
             return _check(args)
+        if args.command == "plot":
+            return _plot(args)
         if args.scene is None:
-            if args.set:
-                raise _UsageError("--set overrides keys of a scene file; give SCENE.toml")
+            for flag, value in (("--set", args.set), ("--checkpoint", args.checkpoint),
+                                ("--restart", args.restart)):
+                if value:
+                    raise _UsageError(f"{flag} needs a scene file: give SCENE.toml")
             return _run_default(args)
         return _run_scene(args)
-    except (SceneFileError, FileNotFoundError, _UsageError) as exc:
+    except (SceneFileError, CheckpointError, FileNotFoundError, _UsageError) as exc:
         print(f"shallowsph: error: {exc}", file=sys.stderr)
         return 2
     except SimulationDiverged as exc:
