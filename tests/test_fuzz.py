@@ -142,11 +142,19 @@ def valid_runs(draw):
     return scene, options, 20 * dx / math.sqrt(9.81 * depth)
 
 
+#: Wall seconds one drawn run may take (they take well under one): a run that makes no
+#: progress fails here, or at the suite's per-test timeout, instead of passing late.
+RUN_SECONDS = 30.0
+
+
 @settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(run=valid_runs())
 def test_valid_runs_end_finite_or_diverge_cleanly(run):
-    """Every valid run ends with a finite state and positive depths, or raises
-    SimulationDiverged with the last good state (finite, positive) in place."""
+    """Every valid run ends with a finite state and positive depths within a time bound, or
+    raises SimulationDiverged, with its reason, and the last good state (finite, positive)
+    in place."""
+    import time
+
     scene, options, until = run
     try:
         sim = ss.Simulation(scene, **options)
@@ -155,11 +163,17 @@ def test_valid_runs_end_finite_or_diverge_cleanly(run):
         # a kernel too narrow for its lattice): refused up front, naming the argument.
         assert "`" in str(refused)
         return
+    start = time.monotonic()
     try:
         sim.run(until=until)
         assert sim.time == until
-    except ss.SimulationDiverged:
+    except ss.SimulationDiverged as diverged:
         assert sim.time < until
+        # A divergence passes only with its reason: the step, the time, the particle and
+        # the quantity that went wrong.
+        message = str(diverged)
+        assert "step" in message and "t = " in message and "particle" in message, message
+    assert time.monotonic() - start < RUN_SECONDS
     p = sim.particles()
     assert np.all(np.isfinite(p["depth"])) and np.all(p["depth"] > 0)
     assert np.all(np.isfinite(p["position"])) and np.all(np.isfinite(p["velocity"]))
