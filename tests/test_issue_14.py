@@ -596,6 +596,7 @@ def test_a_second_thread_gets_a_clear_error_while_a_run_is_in_progress():
         for name, call in (("time", lambda: sim.time), ("particles", sim.particles),
                            ("len", lambda: len(sim)), ("depth_at", lambda: sim.depth_at([[1.0]])),
                            ("run", lambda: sim.run(until=2.0)), ("save", lambda: sim.save("x"))):
+            seen["repr"] = repr(sim)  # never raises
             try:
                 call()
                 seen[name] = "ran"
@@ -610,6 +611,7 @@ def test_a_second_thread_gets_a_clear_error_while_a_run_is_in_progress():
             assert s.time == 0.5 and len(s) == 50  # this thread may still use it
 
     sim.run(until=1.0, every=0.5, callback=callback)
+    assert seen.pop("repr").startswith("Simulation(busy: run in thread 'MainThread'")
     assert set(seen) == {"time", "particles", "len", "depth_at", "run", "save"}
     for message in seen.values():
         assert "while Simulation.run is in progress in thread 'MainThread'" in message, message

@@ -501,12 +501,16 @@ class Simulation:
             "volume_sink": core["volume_sink"],
         }
 
-    @_exclusive
     def __repr__(self) -> str:
-        return (
-            f"Simulation(t={self.time:.6g} s, steps={self.steps}, n={len(self)}, "
-            f"dim={self.dim}, {self.options['formulation']}, {self.options['kernel']})"
-        )
+        try:
+            return (
+                f"Simulation(t={self.time:.6g} s, steps={self.steps}, n={len(self)}, "
+                f"dim={self.dim}, {self.options['formulation']}, {self.options['kernel']})"
+            )
+        except SimulationBusy:  # a debugger or log line in another thread: do not raise
+            busy, owner = self._busy or ("a call", "another")
+            return (f"Simulation(busy: {busy} in thread {owner!r}, "
+                    f"{self.options['formulation']}, {self.options['kernel']})")
 
 
 def _restore(cls, data: bytes, scene: Scene) -> Simulation:
