@@ -773,3 +773,12 @@ def test_cli_checkpoint_restart_and_plot(tmp_path, capsys, monkeypatch):
                  "--plot", ""]) == 130
     assert "--restart" in capsys.readouterr().out
     assert ss.Simulation.load(tmp_path / "b.ckpt").time == 0.0
+
+
+def test_every_exception_class_is_documented_and_exported():
+    with open(os.path.join(os.path.dirname(GUIDE), "errors.md"), encoding="utf-8") as f:
+        text = f.read()
+    for name in ss.errors.__all__:
+        cls = getattr(ss.errors, name)
+        assert issubclass(cls, ss.ShallowSphError) and getattr(ss, name) is cls
+        assert f"`shallowsph.{name}`" in text or name == "ShallowSphError", name
