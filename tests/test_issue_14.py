@@ -54,6 +54,15 @@ def test_a_read_only_output_folder_is_refused_before_the_first_step(tmp_path):
         folder.chmod(0o700)
 
 
+@pytest.mark.skipif(not os.path.isdir("/sys/kernel"), reason="needs Linux's read-only /sys")
+def test_a_folder_that_refuses_the_file_stops_the_run_before_the_first_step():
+    # /sys takes no new files, even from root (for whom the folder looks writable).
+    sim = ss.Simulation(pulse())
+    with pytest.raises(ss.OutputError, match=r"/sys.*(not writable|no step was taken)"):
+        sim.run(until=1.0, every=0.5, output="/sys/kernel/run.nc")
+    assert sim.steps == 0
+
+
 def test_snapshots_are_on_disk_while_the_run_goes(tmp_path):
     path = tmp_path / "run.nc"
     seen = []
@@ -122,7 +131,7 @@ def test_a_folder_deleted_during_the_run_stops_it_at_the_next_snapshot(tmp_path)
             folder.rmdir()
 
     sim = ss.Simulation(pulse())
-    with pytest.raises(ss.OutputError, match="removed during the run"):
+    with pytest.raises(ss.OutputError, match="the file was removed during the run"):
         sim.run(until=5.0, every=0.25, output=folder / "run.nc", callback=remove)
     assert sim.time == 0.5  # not 5 s of computing into a file that is gone
 

@@ -325,11 +325,12 @@ class _Stream:
             clean = False
         self._nc = None
         kept = len(recorder.times)
-        if not self.part.exists():
-            what = "nothing was kept (the file was removed)"
-        elif kept == 0:
-            self.part.unlink()
-            what = "nothing had been written yet"
+        if kept == 0:
+            if self.part.exists():
+                self.part.unlink()
+            what = "no step was taken"
+        elif not self.part.exists():
+            what = "nothing was kept: the file was removed during the run"
         else:
             if clean:
                 _set_status(self.part, f"write failed {action}: the first {kept} snapshot(s) "
