@@ -791,3 +791,18 @@ def test_every_exception_class_is_documented_and_exported():
         cls = getattr(ss.errors, name)
         assert issubclass(cls, ss.ShallowSphError) and getattr(ss, name) is cls
         assert f"`shallowsph.{name}`" in text or name == "ShallowSphError", name
+
+
+def test_the_guides_process_snippets_are_guarded():
+    """Pasted into a script, a cluster or process pool outside ``if __name__ ==
+    "__main__":`` is started again by each worker that imports the script."""
+    import re
+
+    with open(GUIDE, encoding="utf-8") as f:
+        blocks = re.findall(r"```python\n(.*?)```", f.read(), flags=re.S)
+    starting = [b for b in blocks if re.search(r"LocalCluster\(|ProcessPoolExecutor\(", b)]
+    assert starting
+    for block in starting:
+        guard = block.find('if __name__ == "__main__":')
+        assert 0 <= guard < block.find("LocalCluster(" if "LocalCluster(" in block
+                                       else "ProcessPoolExecutor("), block
