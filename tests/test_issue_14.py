@@ -490,10 +490,10 @@ def test_bad_input_is_refused_naming_the_argument(make, error, match):
 def test_a_run_that_could_never_end_is_refused(until, options):
     gravity = 1e39 if not options else 9.81
     sim = ss.Simulation(line(gravity=gravity), **options)
-    with pytest.raises(ValueError, match=r"would take about .* steps.*run\(steps=N\)"):
+    with pytest.raises(ValueError, match=r"would take about .* steps.*steps=N"):
         sim.run(until=until)
     assert sim.steps == 0
-    sim.run(steps=2)  # a bounded number still runs
+    sim.run(until=until, steps=2)  # bounded: it runs
     assert sim.steps == 2
 
 

@@ -198,7 +198,7 @@ def drive(
 
 #: Most time steps a run to ``until`` may need at the current step (a run of 1e10 steps of
 #: a thousand particles takes months); beyond it the setup is wrong (``gravity``, ``cfl``,
-#: units) more surely than the run is meant. ``run(steps=N)`` takes any number.
+#: units) more surely than the run is meant. A run with ``steps`` is bounded and not checked.
 MAX_STEPS = 1e10
 
 
@@ -218,8 +218,8 @@ def _check_progress(sim, until: float) -> None:
         raise ValueError(
             f"`until` = {until:g} s would take about {needed:.3g} steps of dt = {dt:.3g} s "
             f"(cfl = {sim.options['cfl']:.3g}, gravity = {sim.options['gravity']:.3g}); more "
-            f"than {MAX_STEPS:.0g} means the scene or options are off (units?). Run a bounded "
-            "number with run(steps=N) if it is meant"
+            f"than {MAX_STEPS:.0g} means the scene or options are off (units?). If it is meant, "
+            "bound it with `steps`: run(until=..., steps=N) runs to `until` or N steps"
         )
 
 
