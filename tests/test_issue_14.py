@@ -282,6 +282,8 @@ def test_cli_set_overrides_any_key(tmp_path, capsys):
 
 @pytest.mark.parametrize("change, key", [
     ("--set=run.gauges.points=[[50.0]]", "run.gauges"),
+    ("--set=scene.gravity=1e39", "would take about"),
+    ("--set=run.output='nowhere/a.nc'", "does not exist"),
     ("--set=scene.eta.amplitude=-1.5", "scene"),
     ("--set=simulation.threads=two", "threads"),
     ("--set=simulation.kernel=wendland", "kernel"),
@@ -294,7 +296,8 @@ def test_check_makes_every_check_run_makes(tmp_path, capsys, change, key):
     assert main(["check", str(scene), change]) == 2
     err = capsys.readouterr().err
     assert "a.toml" in err and key in err and "Traceback" not in err
-    assert main(["run", str(scene), change, "--out", "", "--plot", ""]) == 2
+    out = [] if "output" in change else ["--out", ""]
+    assert main(["run", str(scene), change, *out, "--plot", ""]) == 2
 
 
 # -- checkpoints: a damaged file is always a CheckpointError ------------------------------

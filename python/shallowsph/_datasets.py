@@ -274,19 +274,20 @@ class Recorder:
             self._stream.close(self, status)
 
 
-def check_output(path) -> pathlib.Path:
-    """``path`` as a Path, or an OutputError if its folder is missing or not writable."""
+def check_output(path, name: str = "output") -> pathlib.Path:
+    """``path`` as a Path, or an OutputError (naming the argument ``name``) if its folder is
+    missing or not writable, or it is a folder."""
     path = pathlib.Path(os.fspath(path))
     folder = path.parent
     if not folder.is_dir():
         raise OutputError(
-            f"`output`: the folder {str(folder)!r} of {str(path)!r} does not exist; create it "
+            f"`{name}`: the folder {str(folder)!r} of {str(path)!r} does not exist; create it "
             "or write elsewhere"
         )
     if not os.access(folder, os.W_OK | os.X_OK):
-        raise OutputError(f"`output`: the folder {str(folder)!r} is not writable")
+        raise OutputError(f"`{name}`: the folder {str(folder)!r} is not writable")
     if path.is_dir():
-        raise OutputError(f"`output`: {str(path)!r} is a folder; give a file name")
+        raise OutputError(f"`{name}`: {str(path)!r} is a folder; give a file name")
     return path
 
 

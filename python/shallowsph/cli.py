@@ -47,17 +47,17 @@ def _optional_output(path, write, what: str, hint: str) -> None:
         print(f"  {what}: {path}")
 
 
-def _check_output(path) -> None:
+def _check_output(path, given: str = "--out", scene=None) -> None:
     """A usage error (exit 2) before running if the folder of an output file is missing or
-    not writable."""
+    not writable; ``given`` says where the path came from (a flag, or a key of ``scene``)."""
     if not path:
         return
     from ._datasets import check_output as check
 
     try:
-        check(path)
+        check(path, given)
     except OutputError as exc:
-        raise _UsageError(f"{exc} (--out)") from None
+        raise _UsageError(f"{scene}: {exc}" if scene else str(exc)) from None
 
 
 def _save_figure(fig, path) -> None:
@@ -201,7 +201,10 @@ def _run_scene(args) -> int:
     out = args.out if args.out is not None else sf.run.get("output", f"{stem}.nc")
     plot = args.plot if args.plot is not None else sf.run.get("plot", f"{stem}.png")
     progress = args.progress if args.progress is not None else sf.run.get("progress")
-    _check_output(out)
+    if args.out is not None:
+        _check_output(out)
+    else:
+        _check_output(out, "run.output", args.scene)
     if out:
         try:
             from ._datasets import require_netcdf4
@@ -226,6 +229,9 @@ def _run_scene(args) -> int:
     try:
         sim.run(until, every=every, output=out or None, gauges=gauges, progress=progress,
                 callback=None if recorder is None else recorder.snapshot, **checkpoint)
+    except (ValueError, TypeError) as exc:  # refused before the first step (an end time
+        # the time step cannot reach, ...): the file's [run] table or the flags
+        raise SceneFileError(f"{args.scene}: `run`: {exc}") from None
     except (SimulationDiverged, KeyboardInterrupt) as exc:
         if out and pathlib.Path(out).is_file():
             print(f"  output (up to t = {sim.time:g} s): {out}")
@@ -282,7 +288,7 @@ def _plot(args) -> int:
     if not path.is_file():
         raise _UsageError(f"no run file {str(path)!r}")
     figure = args.out if args.out is not None else str(path.with_suffix(".png"))
-    _check_output(figure)
+    _check_output(figure, "--out" if args.out is not None else "the figure")
     xr = require_xarray()
     try:
         ds = xr.open_dataset(path)
@@ -297,7 +303,15 @@ def _plot(args) -> int:
 
 
 def _check(args) -> int:
+    from .run import check_progress
+
     sf, sim, gauges = _prepare(args)
+    if sf.run.get("until") is not None:
+        try:
+            check_progress(sim, sf.run["until"])
+        except ValueError as exc:
+            raise SceneFileError(f"{args.scene}: `run.until`: {exc}") from None
+    _check_output(sf.run.get("output"), "run.output", args.scene)
     scene = sf.scene
     sides = ", ".join(f"{s}: {k if isinstance(k, str) else 'layer'}"
                       for s, k in scene.boundaries.items())

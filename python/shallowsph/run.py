@@ -23,7 +23,7 @@ from .errors import OutputError, SimulationDiverged
 from .gauges import Gauges, grid_times, interval
 from .progress import RunProgress
 
-__all__ = ["drive"]
+__all__ = ["drive", "check_progress"]
 
 #: The end time the core is given for a run of ``steps`` steps without ``until``: far enough
 #: that no step is shortened to land on it (it must be finite).
@@ -121,7 +121,7 @@ def drive(
     if steps == 0:
         return
     if steps is None:
-        _check_progress(sim, until)
+        check_progress(sim, until)
     # Checks the output's folder (and that netCDF4 is there) before the first step.
     recorder = Recorder(sim, gauge_list, path=output) if output is not None else None
     bar = RunProgress(sim, until, progress, steps=steps)
@@ -202,7 +202,7 @@ def drive(
 MAX_STEPS = 1e10
 
 
-def _check_progress(sim, until: float) -> None:
+def check_progress(sim, until: float) -> None:
     """Refuses a run to ``until`` that cannot advance, or that would take more than
     :data:`MAX_STEPS` steps of the current ``next_dt``."""
     t, dt = sim.time, sim.next_dt
