@@ -12,7 +12,8 @@ The main objects:
 """
 
 from ._core import __version__
-from .errors import CheckpointError, SceneFileError, ShallowSphError, SimulationDiverged
+from .errors import (CheckpointError, OutputError, SceneFileError, ShallowSphError,
+                     SimulationBusy, SimulationDiverged)
 from .layers import AbsorbingLayer
 from .scene import Scene
 from .simulation import Simulation
@@ -35,7 +36,9 @@ __all__ = [
     "SceneFileError",
     "ShallowSphError",
     "CheckpointError",
+    "OutputError",
     "SimulationDiverged",
+    "SimulationBusy",
     "analysis",
     "__version__",
 ]

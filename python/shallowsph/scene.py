@@ -9,7 +9,7 @@ from typing import Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from . import _toml
-from ._checks import number
+from ._checks import is_number, number
 from .layers import BOUNDARY_KINDS, SIDES, AbsorbingLayer
 
 __all__ = ["Scene"]
@@ -19,12 +19,61 @@ __all__ = ["Scene"]
 BYTES_PER_PARTICLE = {1: 600, 2: 800}
 
 
-def _physical_memory() -> int:
-    try:
-        return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
-    except (ValueError, OSError, AttributeError):  # not POSIX: do not refuse on a guess
-        return 1 << 62
+#: Memory limits of a Linux control group (v2, v1), relative to /sys/fs/cgroup.
+CGROUP_LIMITS = ("memory.max", "memory/memory.limit_in_bytes")
 
+
+def _cgroup_limit(root: str = "/sys/fs/cgroup") -> Optional[int]:
+    """The memory limit of this process's control group (a container's), or None."""
+    paths = []
+    try:
+        with open("/proc/self/cgroup", encoding="ascii") as f:
+            for entry in f.read().split():
+                _, controllers, group = entry.split(":", 2)
+                if controllers == "":  # v2
+                    paths.append(os.path.join(root, group.lstrip("/"), "memory.max"))
+                elif "memory" in controllers.split(","):  # v1
+                    paths.append(os.path.join(root, "memory", group.lstrip("/"),
+                                              "memory.limit_in_bytes"))
+    except (OSError, ValueError):
+        pass
+    paths += [os.path.join(root, limit) for limit in CGROUP_LIMITS]
+    for path in paths:
+        try:
+            with open(path, encoding="ascii") as f:
+                text = f.read().strip()
+        except OSError:
+            continue
+        if text.isdigit() and int(text) < 1 << 60:  # "max", or v1's "no limit" of 2^63
+            return int(text)
+    return None
+
+
+def _physical_memory() -> int:
+    """The memory this process may use: the machine's, or less if a control group (a
+    container) or an address-space limit (ulimit -v) says so."""
+    limits = []
+    try:
+        limits.append(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+    except (ValueError, OSError, AttributeError):  # not POSIX: do not refuse on a guess
+        limits.append(1 << 62)
+    group = _cgroup_limit()
+    if group is not None:
+        limits.append(group)
+    try:
+        import resource
+
+        soft = resource.getrlimit(resource.RLIMIT_AS)[0]
+        if soft != resource.RLIM_INFINITY:
+            limits.append(soft)
+    except (ImportError, OSError, ValueError):
+        pass
+    return min(limits)
+
+
+#: Most particles along one axis: far beyond any memory (the memory check refuses a scene
+#: long before), it keeps the counts' arithmetic exact.
+MAX_PER_AXIS = 1e15
 
 #: Thinnest absorbing layer, in particle spacings (measured: one particle diverged within
 #: 5 s, two ran; three leaves a margin).
@@ -36,19 +85,49 @@ def _positive(name: str, value) -> float:
 
 
 def _field(name: str, f, points: np.ndarray, shape: tuple) -> np.ndarray:
-    """Evaluates an initial-condition callable (or broadcasts a constant) and checks it."""
+    """Evaluates an initial-condition callable (or broadcasts a constant) and checks it.
+
+    A callable must return exactly ``shape`` (an ``eta`` written with ``p[0]`` for
+    ``p[:, 0]``, or returning a number, would broadcast to a field it does not mean); a
+    constant is a real number (or an array) broadcast to ``shape``. Complex values, strings
+    and booleans are refused, not converted."""
     if callable(f):
         try:
             value = f(points.copy())
         except Exception as exc:  # the user's function failed: say which argument it was
             raise ValueError(f"`{name}` raised {type(exc).__name__}: {exc}") from exc
+        what = f"the function given as `{name}`"
     else:
         value = f
+        what = f"`{name}`"
+    if isinstance(value, (str, bytes)):
+        raise TypeError(f"{what} must be real numbers, got the string {value!r}")
     try:
-        value = np.broadcast_to(np.asarray(value, dtype=np.float64), shape)
-    except (ValueError, TypeError) as exc:
-        got = np.shape(value)
-        raise ValueError(f"`{name}` must give an array of shape {shape}, got {got}") from exc
+        array = np.asarray(value)
+    except ValueError as exc:  # ragged nested lists
+        raise ValueError(f"{what} must give an array of shape {shape}: {exc}") from None
+    if array.dtype.kind == "c":
+        raise TypeError(f"{what} gave complex values; the initial state is real: pass the real "
+                        "part (np.real) if that is what is meant")
+    if array.dtype.kind not in "iuf":
+        raise TypeError(f"{what} must give real numbers, got an array of {array.dtype}")
+    if callable(f) and array.shape != shape:
+        if len(shape) == 2 and array.shape == shape[:1]:
+            hint = " (a velocity has one column per axis, also in 1D)"
+        elif array.ndim == 0 or array.shape[0] != shape[0]:
+            hint = (" (a function of p, shape (N, dim), takes the x coordinate as p[:, 0], "
+                    "not p[0])")
+        else:
+            hint = ""
+        raise ValueError(
+            f"{what} must return an array of shape {shape} (one value per point), got "
+            f"{array.shape}{hint}"
+        )
+    try:
+        value = np.broadcast_to(array.astype(np.float64), shape)
+    except ValueError as exc:
+        raise ValueError(f"`{name}` must give an array of shape {shape}, got "
+                         f"{array.shape}") from exc
     if not np.all(np.isfinite(value)):
         bad = int(np.flatnonzero(~np.isfinite(value.reshape(shape[0], -1)).any(axis=1))[0])
         raise ValueError(f"`{name}` is not finite at the point {points[bad].tolist()}")
@@ -141,9 +220,16 @@ class Scene:
             length = hi[a] - lo[a]
             if length < self.dx * 0.5:
                 raise ValueError(
-                    f"`dx` = {self.dx} is larger than the domain along axis {a} ({length} m)"
+                    f"`dx` = {self.dx:.3g} is larger than the domain along axis {a} "
+                    f"({length:.3g} m)"
                 )
-            counts.append(max(1, int(round(length / self.dx))))
+            count = length / self.dx
+            if not count < MAX_PER_AXIS:  # also an infinite length (hi - lo overflowed)
+                raise ValueError(
+                    f"`dx` = {self.dx:.3g} m would put {count:.3g} particles along axis {a} "
+                    f"({length:.3g} m); increase `dx` or shrink the domain"
+                )
+            counts.append(max(1, int(round(count))))
         self.counts = tuple(counts)
         # Whole particle spacings of layer on the low and high side of each axis.
         self.layer_counts = tuple(
@@ -155,9 +241,10 @@ class Scene:
         available = _physical_memory()
         if needed > available:
             raise ValueError(
-                f"the scene would have {n:,} particles, needing about {needed / 2**30:.1f} GiB "
-                f"of memory; this machine has {available / 2**30:.1f} GiB. Increase `dx` or "
-                "shrink the domain"
+                f"the scene would have {n:.3g} particles, needing about {needed / 2**30:.3g} "
+                f"GiB of memory; this process may use {available / 2**30:.3g} GiB (the "
+                "machine's, or a container's or ulimit's limit). Increase `dx` or shrink the "
+                "domain"
             )
 
     @classmethod
@@ -252,14 +339,14 @@ class Scene:
 
     @staticmethod
     def _corner(name: str, value) -> tuple:
-        try:
-            values = tuple(float(v) for v in value)
-        except TypeError as exc:
-            raise TypeError(f"`{name}` must be a sequence of numbers, got {value!r}") from exc
+        if isinstance(value, (str, bytes)) or not hasattr(value, "__iter__"):
+            raise TypeError(f"`{name}` must be a sequence of numbers such as (0.0, 10.0), got "
+                            f"{value!r}")
+        values = tuple(value)
         for v in values:
-            if not math.isfinite(v):
-                raise ValueError(f"`{name}` must be finite, got {value!r}")
-        return values
+            if not is_number(v):
+                raise TypeError(f"`{name}` must be a sequence of numbers, got {value!r}")
+        return tuple(number(f"{name}[{i}]", v) for i, v in enumerate(values))
 
     def _boundaries(self, boundaries) -> dict:
         names = [s for axis in SIDES[: self.dim] for s in axis]

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import copy
+import functools
 import inspect
+import threading
 from typing import Optional
 
 import numpy as np
@@ -11,9 +14,40 @@ from . import checkpoint as _checkpoint
 from . import options as _options
 from . import run as _run
 from ._core import CoreSimulation
+from .errors import SimulationBusy, SimulationDiverged
 from .scene import Scene
 
 __all__ = ["Simulation"]
+
+
+def _exclusive(method):
+    """Runs ``method`` with the simulation to itself: a call from a second thread while
+    another call is in progress raises :class:`SimulationBusy` naming both (the same thread
+    may nest calls: a run's callback reads the simulation)."""
+    name = method.__name__
+
+    @functools.wraps(method)
+    def exclusive(self, *args, **kwargs):
+        if not self._lock.acquire(blocking=False):
+            busy, owner = self._busy or ("(a call that just ended)", "another")
+            raise SimulationBusy(
+                f"Simulation.{name} was called from thread "
+                f"{threading.current_thread().name!r} while Simulation.{busy} is in progress "
+                f"in thread {owner!r}; a Simulation serves one call at a time: read it from "
+                "the run's callback, or after the run (or give each thread its own, "
+                "copy.deepcopy(sim))"
+            )
+        outer = self._busy is None
+        if outer:
+            self._busy = (name, threading.current_thread().name)
+        try:
+            return method(self, *args, **kwargs)
+        finally:
+            if outer:
+                self._busy = None
+            self._lock.release()
+
+    return exclusive
 
 
 class Simulation:
@@ -119,6 +153,14 @@ class Simulation:
         costs 96 bytes per particle in 2D at float64 (BENCHMARKS.md); ``False`` saves it, and
         a diverged run is then left in its diverged (non-finite) state.
 
+    Notes
+    -----
+    A Simulation pickles through its checkpoint form (:meth:`save`'s bytes and the scene, so
+    the scene's functions must pickle) and resumes bitwise identically; ``copy.deepcopy``
+    and ``copy.copy`` both give an independent simulation (the copy shares the scene, which
+    is not changed by running). One thread at a time: a call while another thread's call
+    is in progress raises :class:`~shallowsph.SimulationBusy`.
+
     Examples
     --------
     >>> import numpy as np, shallowsph as ss
@@ -136,6 +178,7 @@ class Simulation:
         state = scene.initial_state()
         resolved = _options.resolve(options, layered=bool(scene.layers),
                                     min_depth=float(np.min(state["depth"])))
+        check_scales(scene, state, resolved)
         layout = _options.core_layout(scene)
         core = CoreSimulation(
             position=state["position"],
@@ -164,6 +207,11 @@ class Simulation:
         self._layout = layout
         self._still_depth = still_depth
         self._sim = core
+        #: Set when a run without the rollback copy diverged (its message).
+        self._diverged = None
+        self._lock = threading.RLock()
+        #: (call, thread name) of the call in progress, or None.
+        self._busy = None
         #: Diagnostics at t = 0, for water budgets.
         self.initial_diagnostics = (
             self.diagnostics() if initial_diagnostics is None else initial_diagnostics
@@ -179,6 +227,7 @@ class Simulation:
         return sim
 
     # -- running ---------------------------------------------------------------------------
+    @_exclusive
     def run(
         self,
         until: Optional[float] = None,
@@ -212,10 +261,13 @@ class Simulation:
             snapshot to ``output`` and call ``callback``. Without it, snapshots are taken at
             the start and at ``until`` only.
         output : str or PathLike, optional
-            NetCDF file to write at the end (through xarray, CF conventions): particle
-            snapshots, the domain totals, the ``gauges`` series and the scene as an
-            attribute; see :mod:`shallowsph.io`. Also written, up to where it stopped, if
-            the run is interrupted or diverges.
+            NetCDF run file (CF conventions): particle snapshots, the domain totals, the
+            ``gauges`` series and the scene as an attribute; see :mod:`shallowsph.io`. Its
+            folder is checked before the first step; each snapshot is appended (and synced)
+            as it is taken, so memory stays bounded, to ``output + ".part"``, renamed to
+            ``output`` at the end. A run that is interrupted, diverges or raises keeps its
+            file up to where it stopped, with the reason in the ``status`` attribute
+            (``"complete"`` otherwise). Needs netCDF4 (``pip install 'shallowsph[io]'``).
         callback : callable, optional
             ``callback(sim)`` at each snapshot time, for in-process recording.
         gauges : Gauges or list of Gauges, optional
@@ -233,6 +285,14 @@ class Simulation:
         checkpoint_seconds : float, optional
             How often ``checkpoint`` is written; without either, only at the end.
 
+        Raises
+        ------
+        shallowsph.OutputError
+            If ``output``'s folder is missing or not writable (before any step), or a write
+            fails during the run: the message says what the file kept.
+        shallowsph.SimulationDiverged
+            See :class:`~shallowsph.SimulationDiverged`; ``output`` keeps the run up to it.
+
         Examples
         --------
         >>> import shallowsph as ss
@@ -245,47 +305,66 @@ class Simulation:
         >>> frames, g.eta.shape
         ([0.0, 0.5, 1.0], (11, 2))
         """
-        _run.drive(self, self._sim, until, steps=steps, every=every, output=output,
-                   callback=callback, gauges=gauges, progress=progress, checkpoint=checkpoint,
-                   checkpoint_steps=checkpoint_steps, checkpoint_seconds=checkpoint_seconds)
+        try:
+            _run.drive(self, self._sim, until, steps=steps, every=every, output=output,
+                       callback=callback, gauges=gauges, progress=progress,
+                       checkpoint=checkpoint, checkpoint_steps=checkpoint_steps,
+                       checkpoint_seconds=checkpoint_seconds)
+        except SimulationDiverged as exc:
+            if not self.user_options["rollback"]:
+                self._diverged = str(exc)  # the state is the diverged one: save() refuses it
+            raise
 
     @property
+    @_exclusive
     def time(self) -> float:
         """Simulated time [s]."""
         return self._sim.time
 
     @property
+    @_exclusive
     def steps(self) -> int:
         """Time steps taken."""
         return self._sim.steps
 
     @property
+    @_exclusive
     def next_dt(self) -> float:
         """The next time step [s] the core will take (before any shortening to land on an
         end time): ``cfl min h / (c + |v|)`` of the current state."""
         return self._sim.next_dt
 
     @property
+    @_exclusive
     def dim(self) -> int:
         """Spatial dimension."""
         return self._sim.dim
 
     @property
+    @_exclusive
     def memory_bytes(self) -> int:
         """Bytes the engine holds between steps: the particle state, the rollback copy (see
         ``rollback``), the sorted particles and wall images, the neighbour grid and scratch.
         In 2D at float64 about 320 bytes per particle, 220 without the rollback copy."""
         return self._sim.memory_bytes
 
+    @_exclusive
     def __len__(self) -> int:
         return len(self._sim)
 
     # -- checkpoints -----------------------------------------------------------------------
+    @_exclusive
     def save(self, path) -> None:
         """Writes a checkpoint to ``path`` (atomically: temporary file, then rename).
 
         The file (NumPy ``.npz`` with versioned JSON metadata) holds the whole state, rates
         included, so :meth:`load` continues bitwise identically to a run that never stopped.
+
+        Raises
+        ------
+        shallowsph.CheckpointError
+            If a run of this simulation, made with ``rollback=False``, diverged: it holds the
+            diverged state, which :meth:`load` could not resume.
         """
         _checkpoint.save(self, path)
 
@@ -303,12 +382,29 @@ class Simulation:
         Raises
         ------
         shallowsph.CheckpointError
-            If the file is missing, truncated, corrupt, or of another format version, or
-            ``scene`` is not the one the run was made with.
+            If the file is missing, truncated, corrupt (its time not finite, ...), a single
+            ``.npy`` array, or of another format version, or ``scene`` is not the one the run
+            was made with (another dimension, particle count, box, sides, layers or gravity).
         """
         return _checkpoint.load(cls, path, scene)
 
+    # -- copies and pickles: through the checkpoint ----------------------------------------
+    @_exclusive
+    def _checkpoint_bytes(self) -> bytes:
+        return _checkpoint.to_bytes(self, "a copy")
+
+    def __reduce__(self):
+        return _restore, (type(self), self._checkpoint_bytes(), self.scene)
+
+    def __deepcopy__(self, memo):
+        return _restore(type(self), self._checkpoint_bytes(), copy.deepcopy(self.scene, memo))
+
+    def __copy__(self):
+        # A shallow copy would share the engine (advancing one advanced both): copy the state.
+        return _restore(type(self), self._checkpoint_bytes(), self.scene)
+
     # -- results ---------------------------------------------------------------------------
+    @_exclusive
     def particles(self) -> dict:
         """Particle arrays, in the lattice order of :meth:`Scene.lattice`.
 
@@ -332,6 +428,7 @@ class Simulation:
             raise ValueError("`points` must be finite")
         return np.ascontiguousarray(pts)
 
+    @_exclusive
     def sample(self, points, *, include_layers: bool = False) -> dict:
         """Depth and velocity interpolated at ``points``.
 
@@ -368,6 +465,7 @@ class Simulation:
         """
         return self.sample(points, include_layers=include_layers)["depth"]
 
+    @_exclusive
     def diagnostics(self) -> dict:
         """Totals over the physical domain (layers excluded), per unit water density.
 
@@ -413,9 +511,56 @@ class Simulation:
         }
 
     def __repr__(self) -> str:
-        return (
-            f"Simulation(t={self.time:.6g} s, steps={self.steps}, n={len(self)}, "
-            f"dim={self.dim}, {self.options['formulation']}, {self.options['kernel']})"
+        try:
+            return (
+                f"Simulation(t={self.time:.6g} s, steps={self.steps}, n={len(self)}, "
+                f"dim={self.dim}, {self.options['formulation']}, {self.options['kernel']})"
+            )
+        except SimulationBusy:  # a debugger or log line in another thread: do not raise
+            busy, owner = self._busy or ("a call", "another")
+            return (f"Simulation(busy: {busy} in thread {owner!r}, "
+                    f"{self.options['formulation']}, {self.options['kernel']})")
+
+
+def _restore(cls, data: bytes, scene: Scene) -> Simulation:
+    """The simulation of the checkpoint bytes ``data`` with its ``scene`` (unpickling)."""
+    return _checkpoint.load(cls, "(a pickled or copied Simulation)", scene, data=data)
+
+
+#: Headroom kept below the largest float of the precision for the initial momentum flux
+#: g A^2 / 2 + A |v|^2: the scheme multiplies it by kernel gradients and sums it over
+#: neighbours, and a flux that overflows makes dt zero (the run would never advance).
+FLUX_HEADROOM = 1e-12
+
+
+def check_scales(scene: Scene, state: dict, resolved: dict) -> None:
+    """Refuses an initial state the arithmetic cannot step: a momentum flux that overflows
+    the precision, or a CFL time step that underflows it."""
+    info = np.finfo(np.float32 if resolved["precision"] == "float32" else np.float64)
+    g = scene.gravity
+    a = state["depth"]
+    with np.errstate(over="ignore", invalid="ignore"):
+        speed2 = np.sum(state["velocity"] ** 2, axis=1)
+        flux = 0.5 * g * a * a + a * speed2
+        worst = int(np.argmax(np.where(np.isfinite(flux), flux, np.inf)))
+        if not flux[worst] < float(info.max) * FLUX_HEADROOM:
+            p = state["position"][worst].tolist()
+            raise ValueError(
+                f"the initial state is too large for {resolved['precision']} arithmetic: at "
+                f"{p} the depth ({a[worst]:.3g} m, from `depth`, `eta` or a layer's "
+                f"`depth_out`), the velocity ({np.max(np.abs(state['velocity'][worst])):.3g} "
+                f"m/s, `velocity`) and "
+                f"`gravity` ({g:.3g}) make a momentum flux g A^2/2 + A |v|^2 of "
+                f"{flux[worst]:.3g}, above {float(info.max) * FLUX_HEADROOM:.3g}: the scheme's sums would "
+                "overflow and the time step become 0. Check the units of these"
+            )
+        signal = np.sqrt(g * a) + np.sqrt(speed2)
+        dt = resolved["cfl"] * resolved["smoothing"] * min(scene.spacing) / float(np.max(signal))
+    if not dt >= float(info.tiny):
+        raise ValueError(
+            f"the CFL time step cfl h / (c + |v|) = {dt:.3g} s underflows {resolved['precision']} "
+            f"(`cfl` = {resolved['cfl']:.3g}, `gravity` = {g:.3g}, fastest signal "
+            f"{float(np.max(signal)):.3g} m/s): the run could not advance"
         )
 
 
