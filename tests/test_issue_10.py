@@ -115,3 +115,14 @@ def test_the_default_scene_is_built_from_shapes_and_its_run_file_stores_toml():
     sa, sb = result.scene.initial_state(), again.initial_state()
     assert all(np.array_equal(sa[k], sb[k]) for k in sa)
     assert again.boundaries == result.scene.boundaries
+
+
+def test_the_default_scene_measures_the_layer_alone():
+    """The main job's reflection compares the layered run with an unbounded one on the same
+    scheme, so it measures the layer, not a change of scheme: issue 11's target for the
+    default, at most 0.05 % of the incident amplitude at width 2w (0.016 % measured; before
+    this test the unbounded run still used the continuity formulation, which the default
+    no longer switches to near a layer, and the main job printed 36.8 %)."""
+    result = paper_pulse_1d()
+    assert result.reflection <= 5e-4
+    assert result.volume_budget_error <= 1e-12

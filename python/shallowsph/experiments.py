@@ -105,13 +105,9 @@ def paper_pulse_1d(
         "layer": layered,
         "infinity": infinity_scene(layered, until),
     }
-    sims = {}
-    for name, scene in scenes.items():
-        opts = dict(options)
-        if name != "layer" and "formulation" not in opts:
-            # The same solver as the layered run, so the comparison sees only the layer.
-            opts.update(formulation="continuity", pressure="difference")
-        sims[name] = Simulation(scene, **opts)
+    # The same options for the three runs: the default scheme does not change with a
+    # boundary, so the comparison sees only the layer.
+    sims = {name: Simulation(scene, **options) for name, scene in scenes.items()}
     x = (np.arange(int(round(length / dx))) + 0.5) * (length / int(round(length / dx)))
     times = frame_interval * np.arange(frames + 1)
     eta_out = {name: [] for name in sims}
