@@ -183,6 +183,10 @@ impl<R: Real> Default for Config<R> {
     }
 }
 
+/// Most worker threads per available core (as `python/shallowsph/options.py`'s
+/// `THREADS_PER_CORE`): a thousand threads on two cores made a 17-step run take 40 s.
+pub const THREADS_PER_CORE: usize = 8;
+
 impl<R: Real> Config<R> {
     /// P0 = g H0^2 / 2 of [`Config::background_depth`].
     pub fn background_pressure(&self) -> R {
@@ -302,6 +306,17 @@ impl<R: Real> Config<R> {
             return Err(Error::invalid(
                 "threads",
                 "must be at least 1 (or None for all cores)",
+            ));
+        }
+        let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+        if let Some(t) = self.threads.filter(|&t| t > THREADS_PER_CORE * cores) {
+            return Err(Error::invalid(
+                "threads",
+                format!(
+                    "{t} is more than {THREADS_PER_CORE} per core on this machine ({cores} \
+                     cores): extra threads only cost (each spins for work); leave it out to use \
+                     all cores"
+                ),
             ));
         }
         Ok(())

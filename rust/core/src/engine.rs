@@ -149,8 +149,17 @@ impl<R: Real, const D: usize> Engine<R, D> {
                 particle,
                 quantity,
                 value,
+                advice: self.divergence_advice(),
             }
         }
+    }
+
+    /// The options that help this scheme when it diverges.
+    pub fn divergence_advice(&self) -> String {
+        Error::advice_for(matches!(
+            self.config.formulation,
+            crate::config::Formulation::Riemann(_)
+        ))
     }
 
     /// Refuses a state with a non-finite value or a non-positive depth.
@@ -163,6 +172,7 @@ impl<R: Real, const D: usize> Engine<R, D> {
                 particle,
                 quantity,
                 value,
+                advice: self.divergence_advice(),
             }),
         }
     }

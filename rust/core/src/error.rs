@@ -16,7 +16,7 @@ pub enum Error {
     /// The state became non-finite, or a depth non-positive, during a run.
     #[error(
         "simulation diverged at step {step} (last good time t = {time} s): particle {particle} \
-         has {quantity} = {value}; reduce `cfl`, refine `dx`, or raise the artificial viscosity"
+         has {quantity} = {value}; {advice}"
     )]
     Diverged {
         /// Step number at which the bad value appeared.
@@ -29,6 +29,8 @@ pub enum Error {
         quantity: &'static str,
         /// The bad value.
         value: f64,
+        /// What to change, for the scheme that diverged (see [`Error::advice_for`]).
+        advice: String,
     },
 }
 
@@ -38,6 +40,18 @@ impl Error {
         Self::InvalidArgument {
             argument: argument.into(),
             message: message.into(),
+        }
+    }
+}
+
+impl Error {
+    /// The advice of a divergence for a scheme: the options that help it. The Riemann
+    /// scheme has no artificial viscosity to raise; its dissipation is the Riemann solver's.
+    pub fn advice_for(riemann: bool) -> String {
+        if riemann {
+            "reduce `cfl` or refine `dx`".into()
+        } else {
+            "reduce `cfl`, refine `dx`, or raise the artificial viscosity (`alpha`)".into()
         }
     }
 }

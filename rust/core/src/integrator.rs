@@ -42,6 +42,14 @@ pub fn advance<R: Real, const D: usize>(
     while e.time < until {
         let remaining = until - e.time;
         let dt = clamp_to_end(e.dt_next.to_f64(), remaining);
+        // A step below the clock's resolution at the run's time scale (|t| or what is left)
+        // would take more than 1e16 steps to finish: the run would never end (a run bounded
+        // by `max_steps` ends anyway, and may take such steps; none may take a step of 0).
+        let resolution = f64::EPSILON * e.time.abs().max(remaining);
+        let progresses = dt > 0.0 && (max_steps.is_some() || dt > resolution);
+        if !progresses {
+            return Err(stalled(e, dt));
+        }
         step(e, scheme, rollback, R::of(dt))?;
         // Land exactly on `until`, whatever the rounding of the last increments.
         e.time = if dt >= remaining {
@@ -138,6 +146,35 @@ fn leapfrog<R: Real, const D: usize>(
 }
 
 /// First half kick and drift of one particle.
+/// The error for a time step that no longer advances the clock at the run's time scale
+/// (zero, non-finite, or below its resolution): the run would loop forever. Names the particle
+/// with the largest acceleration, which is what shrank the step.
+fn stalled<R: Real, const D: usize>(e: &Engine<R, D>, dt: f64) -> Error {
+    let st = &e.state;
+    let particle = (0..st.accel.len())
+        .max_by(|&a, &b| {
+            let (na, nb) = (st.accel[a].norm(), st.accel[b].norm());
+            na.partial_cmp(&nb).unwrap_or(std::cmp::Ordering::Equal)
+        })
+        .unwrap_or(0);
+    Error::Diverged {
+        step: e.steps + 1,
+        time: e.time,
+        particle,
+        quantity: "acceleration",
+        value: st
+            .accel
+            .get(particle)
+            .map_or(f64::NAN, |a| a.norm().to_f64()),
+        advice: format!(
+            "the time step fell to {dt:e} s, which no longer advances the clock at t = {} s \
+             (below its resolution for a run of this length), so the run would never end; {}",
+            e.time,
+            e.divergence_advice()
+        ),
+    }
+}
+
 #[inline(always)]
 pub fn kick_drift<R: Real, const D: usize>(
     x: &mut Vector<R, D>,

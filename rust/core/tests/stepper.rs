@@ -448,3 +448,25 @@ fn the_default_keeps_a_lake_at_rest_on_any_arrangement() {
     );
     assert!(sim.state().v.iter().all(|v| v.norm() == 0.0));
 }
+
+#[test]
+fn a_step_that_no_longer_advances_the_clock_is_an_error_not_a_hang() {
+    // cfl = 1e-300 makes dt ~ 1e-302 s: t + dt == t, and the loop would spin at t = 0 for
+    // ever (issue 14). The run must stop with a divergence that says so.
+    let config = Config {
+        cfl: 1e-300,
+        ..default_scheme(1)
+    };
+    let mut sim = Simulation::new(
+        domain(1.0, Side::Wall),
+        lattice::<1>(1.0, 0.1, hump(1.0, 0.01), still),
+        config,
+    )
+    .unwrap();
+    let err = sim.advance(1.0, None).unwrap_err();
+    assert!(
+        matches!(&err, Error::Diverged { advice, .. } if advice.contains("no longer advances")),
+        "{err}"
+    );
+    assert_eq!(sim.time(), 0.0);
+}

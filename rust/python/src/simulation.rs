@@ -204,6 +204,27 @@ fn checkpoint_dict<'py, R: Real + numpy::Element, const D: usize>(
     Ok(out)
 }
 
+/// A panic in the core, as the documented base exception: a bug in the solver, never the
+/// user's input, and never PyO3's `PanicException` (a BaseException that `except Exception`
+/// misses).
+fn panic_error(panic: Box<dyn std::any::Any + Send>) -> PyErr {
+    let what = panic
+        .downcast_ref::<String>()
+        .cloned()
+        .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+        .unwrap_or_default();
+    crate::errors::ShallowSphError::new_err(format!(
+        "internal error in the solver (please report it): {what}; the simulation's state may \
+         be inconsistent, restart from a checkpoint"
+    ))
+}
+
+/// Runs an entry point's body with panics mapped by [`panic_error`].
+fn guarded<T>(body: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(body))
+        .unwrap_or_else(|p| Err(panic_error(p)))
+}
+
 #[pymethods]
 impl CoreSimulation {
     /// Builds a simulation. `sides` lists (name, kind) for x-, x+, y-, y+ in that order.
@@ -223,46 +244,11 @@ impl CoreSimulation {
         options: &Bound<'_, PyDict>,
         absorbing: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        let options = table(options)?;
-        let absorbing = absorbing.map(table).transpose()?;
-        let absorbing = absorbing.as_ref();
-        let dim = lo.len();
-        if hi.len() != dim || sides.len() != 2 * dim {
-            return Err(PyValueError::new_err(format!(
-                "`lo`, `hi` and `sides` disagree on the dimension: {} {} {}",
-                lo.len(),
-                hi.len(),
-                sides.len()
-            )));
-        }
-        let (p, v, d, s) = (&position, &velocity, &depth, &area);
-        let args = (&lo[..], &hi[..], &sides[..]);
-        let inner = match (precision, dim) {
-            ("float64", 1) => Inner::F64D1(build(
-                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
-            )?),
-            ("float64", 2) => Inner::F64D2(build(
-                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
-            )?),
-            ("float32", 1) => Inner::F32D1(build(
-                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
-            )?),
-            ("float32", 2) => Inner::F32D2(build(
-                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
-            )?),
-            ("float64" | "float32", _) => {
-                return Err(PyValueError::new_err(format!(
-                    "the dimension must be 1 or 2, got {dim}"
-                )))
-            }
-            (other, _) => {
-                return Err(PyValueError::new_err(format!(
-                    "`precision` must be 'float64' or 'float32', got {other:?}"
-                )))
-            }
-        };
-        let _ = py;
-        Ok(Self { inner })
+        guarded(|| {
+            Self::build_new(
+                py, lo, hi, sides, position, velocity, depth, area, precision, options, absorbing,
+            )
+        })
     }
 
     /// Resumes a run from a `checkpoint()` dict.
@@ -277,22 +263,7 @@ impl CoreSimulation {
         absorbing: Option<&Bound<'_, PyDict>>,
         data: &Bound<'_, PyDict>,
     ) -> PyResult<Self> {
-        let options = table(options)?;
-        let absorbing = absorbing.map(table).transpose()?;
-        let absorbing = absorbing.as_ref();
-        let args = (&lo[..], &hi[..], &sides[..]);
-        let inner = match (precision, lo.len()) {
-            ("float64", 1) => Inner::F64D1(restore(args.0, args.1, args.2, &options, absorbing, data)?),
-            ("float64", 2) => Inner::F64D2(restore(args.0, args.1, args.2, &options, absorbing, data)?),
-            ("float32", 1) => Inner::F32D1(restore(args.0, args.1, args.2, &options, absorbing, data)?),
-            ("float32", 2) => Inner::F32D2(restore(args.0, args.1, args.2, &options, absorbing, data)?),
-            (p, d) => {
-                return Err(PyValueError::new_err(format!(
-                    "checkpoint has precision {p:?} and dimension {d}; expected float64/float32 and 1/2"
-                )))
-            }
-        };
-        Ok(Self { inner })
+        guarded(|| Self::build_restored(lo, hi, sides, precision, options, absorbing, data))
     }
 
     /// The full state to resume from (arrays in the simulation's precision).
@@ -337,17 +308,7 @@ impl CoreSimulation {
                     }))
                 })
             })
-            .map_err(|panic| {
-                let what = panic
-                    .downcast_ref::<String>()
-                    .cloned()
-                    .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
-                    .unwrap_or_default();
-                crate::errors::ShallowSphError::new_err(format!(
-                    "internal error in the solver (please report it): {what}; the simulation's \
-                     state may be inconsistent, restart from a checkpoint"
-                ))
-            })?
+            .map_err(panic_error)?
             .map_err(to_py)?;
             py.check_signals()?;
             let steps_done =
@@ -421,7 +382,11 @@ impl CoreSimulation {
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         dispatch!(&self.inner, sim, {
             let p = vectors("points", &points)?;
-            let values = py.detach(|| sim.interpolate(&p));
+            let values = py
+                .detach(|| {
+                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| sim.interpolate(&p)))
+                })
+                .map_err(panic_error)?;
             let depth: Vec<_> = values.iter().map(|v| v.0).collect();
             let velocity: Vec<_> = values.iter().map(|v| v.1).collect();
             Ok((scalar_array(py, &depth), vector_array(py, &velocity)?))
@@ -441,5 +406,90 @@ impl CoreSimulation {
             out.set_item("volume_exchanged", d.volume_exchanged)?;
         });
         Ok(out)
+    }
+}
+
+impl CoreSimulation {
+    #[allow(clippy::too_many_arguments)]
+    fn build_new(
+        py: Python<'_>,
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+        sides: Vec<(String, String)>,
+        position: PyReadonlyArray2<'_, f64>,
+        velocity: PyReadonlyArray2<'_, f64>,
+        depth: PyReadonlyArray1<'_, f64>,
+        area: PyReadonlyArray1<'_, f64>,
+        precision: &str,
+        options: &Bound<'_, PyDict>,
+        absorbing: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let options = table(options)?;
+        let absorbing = absorbing.map(table).transpose()?;
+        let absorbing = absorbing.as_ref();
+        let dim = lo.len();
+        if hi.len() != dim || sides.len() != 2 * dim {
+            return Err(PyValueError::new_err(format!(
+                "`lo`, `hi` and `sides` disagree on the dimension: {} {} {}",
+                lo.len(),
+                hi.len(),
+                sides.len()
+            )));
+        }
+        let (p, v, d, s) = (&position, &velocity, &depth, &area);
+        let args = (&lo[..], &hi[..], &sides[..]);
+        let inner = match (precision, dim) {
+            ("float64", 1) => Inner::F64D1(build(
+                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
+            )?),
+            ("float64", 2) => Inner::F64D2(build(
+                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
+            )?),
+            ("float32", 1) => Inner::F32D1(build(
+                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
+            )?),
+            ("float32", 2) => Inner::F32D2(build(
+                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
+            )?),
+            ("float64" | "float32", _) => {
+                return Err(PyValueError::new_err(format!(
+                    "the dimension must be 1 or 2, got {dim}"
+                )))
+            }
+            (other, _) => {
+                return Err(PyValueError::new_err(format!(
+                    "`precision` must be 'float64' or 'float32', got {other:?}"
+                )))
+            }
+        };
+        let _ = py;
+        Ok(Self { inner })
+    }
+
+    fn build_restored(
+        lo: Vec<f64>,
+        hi: Vec<f64>,
+        sides: Vec<(String, String)>,
+        precision: &str,
+        options: &Bound<'_, PyDict>,
+        absorbing: Option<&Bound<'_, PyDict>>,
+        data: &Bound<'_, PyDict>,
+    ) -> PyResult<Self> {
+        let options = table(options)?;
+        let absorbing = absorbing.map(table).transpose()?;
+        let absorbing = absorbing.as_ref();
+        let args = (&lo[..], &hi[..], &sides[..]);
+        let inner = match (precision, lo.len()) {
+            ("float64", 1) => Inner::F64D1(restore(args.0, args.1, args.2, &options, absorbing, data)?),
+            ("float64", 2) => Inner::F64D2(restore(args.0, args.1, args.2, &options, absorbing, data)?),
+            ("float32", 1) => Inner::F32D1(restore(args.0, args.1, args.2, &options, absorbing, data)?),
+            ("float32", 2) => Inner::F32D2(restore(args.0, args.1, args.2, &options, absorbing, data)?),
+            (p, d) => {
+                return Err(PyValueError::new_err(format!(
+                    "checkpoint has precision {p:?} and dimension {d}; expected float64/float32 and 1/2"
+                )))
+            }
+        };
+        Ok(Self { inner })
     }
 }

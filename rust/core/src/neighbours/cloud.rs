@@ -206,6 +206,27 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
         let mut hi = domain.hi;
         for a in 0..D {
             if domain.sides[a][0] == Side::Periodic {
+                if extent[a] < R::of(2.0) * radius && step > 0 {
+                    // Long enough at the start: the smoothing length grew with the particles'
+                    // volumes (a stretched flow), which is the run's doing, not the scene's.
+                    let particle = widest(st);
+                    return Err(Error::Diverged {
+                        step,
+                        time,
+                        particle,
+                        quantity: "smoothing length",
+                        value: st.h[particle].to_f64(),
+                        advice: format!(
+                            "the flow stretched the particles apart, their smoothing length grew \
+                             with their volume, and the kernel support ({} m) is now more than \
+                             half the periodic axis {a} ({} m long); make that axis longer than \
+                             {} m, or avoid draining the water there",
+                            radius,
+                            extent[a],
+                            R::of(2.0) * radius
+                        ),
+                    });
+                }
                 if extent[a] < R::of(2.0) * radius {
                     return Err(Error::invalid(
                         "lo, hi",
@@ -230,19 +251,16 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
         if cells.is_nan() || cells > 64.0 * n as f64 + 1024.0 {
             // The radius follows the smallest support that still covers every particle's; the
             // particle to name is the one whose h set it.
-            let particle = (0..n)
-                .max_by(|&a, &b| {
-                    st.h[a]
-                        .partial_cmp(&st.h[b])
-                        .unwrap_or(std::cmp::Ordering::Equal)
-                })
-                .unwrap_or(0);
+            let particle = widest(st);
             return Err(Error::Diverged {
                 step,
                 time,
                 particle,
                 quantity: "smoothing length",
                 value: st.h[particle].to_f64(),
+                advice: "the particle arrangement collapsed or spread without bound; reduce \
+                         `cfl` or refine `dx`"
+                    .into(),
             });
         }
         self.grid.reshape(lo, hi, radius, domain.periodic());
@@ -324,4 +342,15 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
                 .for_each(|(d, &i)| *d = depth[i as usize]),
         }
     }
+}
+
+/// The particle with the largest smoothing length (the one that sets the search radius).
+fn widest<R: Real, const D: usize>(st: &State<R, D>) -> usize {
+    (0..st.h.len())
+        .max_by(|&a, &b| {
+            st.h[a]
+                .partial_cmp(&st.h[b])
+                .unwrap_or(std::cmp::Ordering::Equal)
+        })
+        .unwrap_or(0)
 }
