@@ -119,6 +119,13 @@ def test_the_riemann_schemes_divergence_advice_names_only_its_own_knobs():
     assert "viscosity" not in message
     assert 0.0 < sim.time < 30.0
     _finite_positive(sim)
+    # While the simulation is built, the same check is the scene's: a periodic box the
+    # variable-h summation's first solve outgrows is refused as invalid (the fuzz found it
+    # reported as a divergence "at step 1").
+    small = ss.Scene(lo=(0.0, 0.0), hi=(0.4, 0.4), dx=0.05,
+                     boundaries={"y-": "periodic", "y+": "periodic"})
+    with pytest.raises(ValueError, match="`lo, hi`.*periodic axis 1"):
+        ss.Simulation(small, smoothing=2.0, formulation="summation")
 
 
 def _finite_positive(sim):

@@ -47,9 +47,11 @@ pub struct Engine<R: Real, const D: usize> {
 }
 
 impl<R: Real, const D: usize> Engine<R, D> {
-    /// The step number and time an error during the next step reports.
-    pub fn at(&self) -> (u64, f64) {
-        (self.steps + 1, self.time)
+    /// The step number and time an error during the next step reports, and whether the run
+    /// has started (a time step is set: before it, what fails is the scene's or the
+    /// options' doing, and is refused as invalid rather than reported as a divergence).
+    pub fn at(&self) -> (u64, f64, bool) {
+        (self.steps + 1, self.time, self.dt_next != R::zero())
     }
 
     /// Heap bytes held.

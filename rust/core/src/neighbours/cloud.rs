@@ -198,7 +198,7 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
         st: &State<R, D>,
         v: &[Vector<R, D>],
         radius: R,
-        (step, time): (u64, f64),
+        (step, time, running): (u64, f64, bool),
     ) -> Result<()> {
         let n = st.x.len();
         let extent = domain.extent();
@@ -206,7 +206,7 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
         let mut hi = domain.hi;
         for a in 0..D {
             if domain.sides[a][0] == Side::Periodic {
-                if extent[a] < R::of(2.0) * radius && step > 0 {
+                if extent[a] < R::of(2.0) * radius && running {
                     // Long enough at the start: the smoothing length grew with the particles'
                     // volumes (a stretched flow), which is the run's doing, not the scene's.
                     let particle = widest(st);
