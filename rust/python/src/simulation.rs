@@ -219,10 +219,9 @@ fn panic_error(panic: Box<dyn std::any::Any + Send>) -> PyErr {
     ))
 }
 
-/// Runs an entry point's body with panics mapped by [`panic_error`].
-fn guarded<T>(body: impl FnOnce() -> PyResult<T>) -> PyResult<T> {
-    std::panic::catch_unwind(std::panic::AssertUnwindSafe(body))
-        .unwrap_or_else(|p| Err(panic_error(p)))
+/// Runs `body`, a panic in it mapped by [`panic_error`].
+fn caught<T>(body: impl FnOnce() -> T) -> PyResult<T> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(body)).map_err(panic_error)
 }
 
 #[pymethods]
@@ -244,11 +243,49 @@ impl CoreSimulation {
         options: &Bound<'_, PyDict>,
         absorbing: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
-        guarded(|| {
-            Self::build_new(
-                py, lo, hi, sides, position, velocity, depth, area, precision, options, absorbing,
-            )
-        })
+        // A panic while building (neighbour search, first evaluation) is the solver's bug.
+        caught(|| -> PyResult<Self> {
+            let options = table(options)?;
+            let absorbing = absorbing.map(table).transpose()?;
+            let absorbing = absorbing.as_ref();
+            let dim = lo.len();
+            if hi.len() != dim || sides.len() != 2 * dim {
+                return Err(PyValueError::new_err(format!(
+                    "`lo`, `hi` and `sides` disagree on the dimension: {} {} {}",
+                    lo.len(),
+                    hi.len(),
+                    sides.len()
+                )));
+            }
+            let (p, v, d, s) = (&position, &velocity, &depth, &area);
+            let args = (&lo[..], &hi[..], &sides[..]);
+            let inner = match (precision, dim) {
+                ("float64", 1) => Inner::F64D1(build(
+                    args.0, args.1, args.2, p, v, d, s, &options, absorbing,
+                )?),
+                ("float64", 2) => Inner::F64D2(build(
+                    args.0, args.1, args.2, p, v, d, s, &options, absorbing,
+                )?),
+                ("float32", 1) => Inner::F32D1(build(
+                    args.0, args.1, args.2, p, v, d, s, &options, absorbing,
+                )?),
+                ("float32", 2) => Inner::F32D2(build(
+                    args.0, args.1, args.2, p, v, d, s, &options, absorbing,
+                )?),
+                ("float64" | "float32", _) => {
+                    return Err(PyValueError::new_err(format!(
+                        "the dimension must be 1 or 2, got {dim}"
+                    )))
+                }
+                (other, _) => {
+                    return Err(PyValueError::new_err(format!(
+                        "`precision` must be 'float64' or 'float32', got {other:?}"
+                    )))
+                }
+            };
+            let _ = py;
+            Ok(Self { inner })
+        })?
     }
 
     /// Resumes a run from a `checkpoint()` dict.
@@ -263,7 +300,24 @@ impl CoreSimulation {
         absorbing: Option<&Bound<'_, PyDict>>,
         data: &Bound<'_, PyDict>,
     ) -> PyResult<Self> {
-        guarded(|| Self::build_restored(lo, hi, sides, precision, options, absorbing, data))
+        caught(|| -> PyResult<Self> {
+            let options = table(options)?;
+            let absorbing = absorbing.map(table).transpose()?;
+            let absorbing = absorbing.as_ref();
+            let args = (&lo[..], &hi[..], &sides[..]);
+            let inner = match (precision, lo.len()) {
+                ("float64", 1) => Inner::F64D1(restore(args.0, args.1, args.2, &options, absorbing, data)?),
+                ("float64", 2) => Inner::F64D2(restore(args.0, args.1, args.2, &options, absorbing, data)?),
+                ("float32", 1) => Inner::F32D1(restore(args.0, args.1, args.2, &options, absorbing, data)?),
+                ("float32", 2) => Inner::F32D2(restore(args.0, args.1, args.2, &options, absorbing, data)?),
+                (p, d) => {
+                    return Err(PyValueError::new_err(format!(
+                        "checkpoint has precision {p:?} and dimension {d}; expected float64/float32 and 1/2"
+                    )))
+                }
+            };
+            Ok(Self { inner })
+        })?
     }
 
     /// The full state to resume from (arrays in the simulation's precision).
@@ -302,13 +356,8 @@ impl CoreSimulation {
                 (start_steps + n).saturating_sub(dispatch!(&self.inner, sim, sim.steps()))
             });
             let done = dispatch!(&mut self.inner, sim, {
-                py.detach(|| {
-                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        sim.advance_limited(until, Some(deadline), left)
-                    }))
-                })
-            })
-            .map_err(panic_error)?
+                py.detach(|| caught(|| sim.advance_limited(until, Some(deadline), left)))
+            })?
             .map_err(to_py)?;
             py.check_signals()?;
             let steps_done =
@@ -406,90 +455,5 @@ impl CoreSimulation {
             out.set_item("volume_exchanged", d.volume_exchanged)?;
         });
         Ok(out)
-    }
-}
-
-impl CoreSimulation {
-    #[allow(clippy::too_many_arguments)]
-    fn build_new(
-        py: Python<'_>,
-        lo: Vec<f64>,
-        hi: Vec<f64>,
-        sides: Vec<(String, String)>,
-        position: PyReadonlyArray2<'_, f64>,
-        velocity: PyReadonlyArray2<'_, f64>,
-        depth: PyReadonlyArray1<'_, f64>,
-        area: PyReadonlyArray1<'_, f64>,
-        precision: &str,
-        options: &Bound<'_, PyDict>,
-        absorbing: Option<&Bound<'_, PyDict>>,
-    ) -> PyResult<Self> {
-        let options = table(options)?;
-        let absorbing = absorbing.map(table).transpose()?;
-        let absorbing = absorbing.as_ref();
-        let dim = lo.len();
-        if hi.len() != dim || sides.len() != 2 * dim {
-            return Err(PyValueError::new_err(format!(
-                "`lo`, `hi` and `sides` disagree on the dimension: {} {} {}",
-                lo.len(),
-                hi.len(),
-                sides.len()
-            )));
-        }
-        let (p, v, d, s) = (&position, &velocity, &depth, &area);
-        let args = (&lo[..], &hi[..], &sides[..]);
-        let inner = match (precision, dim) {
-            ("float64", 1) => Inner::F64D1(build(
-                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
-            )?),
-            ("float64", 2) => Inner::F64D2(build(
-                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
-            )?),
-            ("float32", 1) => Inner::F32D1(build(
-                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
-            )?),
-            ("float32", 2) => Inner::F32D2(build(
-                args.0, args.1, args.2, p, v, d, s, &options, absorbing,
-            )?),
-            ("float64" | "float32", _) => {
-                return Err(PyValueError::new_err(format!(
-                    "the dimension must be 1 or 2, got {dim}"
-                )))
-            }
-            (other, _) => {
-                return Err(PyValueError::new_err(format!(
-                    "`precision` must be 'float64' or 'float32', got {other:?}"
-                )))
-            }
-        };
-        let _ = py;
-        Ok(Self { inner })
-    }
-
-    fn build_restored(
-        lo: Vec<f64>,
-        hi: Vec<f64>,
-        sides: Vec<(String, String)>,
-        precision: &str,
-        options: &Bound<'_, PyDict>,
-        absorbing: Option<&Bound<'_, PyDict>>,
-        data: &Bound<'_, PyDict>,
-    ) -> PyResult<Self> {
-        let options = table(options)?;
-        let absorbing = absorbing.map(table).transpose()?;
-        let absorbing = absorbing.as_ref();
-        let args = (&lo[..], &hi[..], &sides[..]);
-        let inner = match (precision, lo.len()) {
-            ("float64", 1) => Inner::F64D1(restore(args.0, args.1, args.2, &options, absorbing, data)?),
-            ("float64", 2) => Inner::F64D2(restore(args.0, args.1, args.2, &options, absorbing, data)?),
-            ("float32", 1) => Inner::F32D1(restore(args.0, args.1, args.2, &options, absorbing, data)?),
-            ("float32", 2) => Inner::F32D2(restore(args.0, args.1, args.2, &options, absorbing, data)?),
-            (p, d) => {
-                return Err(PyValueError::new_err(format!(
-                    "checkpoint has precision {p:?} and dimension {d}; expected float64/float32 and 1/2"
-                )))
-            }
-        };
-        Ok(Self { inner })
     }
 }

@@ -209,14 +209,10 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
                 if extent[a] < R::of(2.0) * radius && running {
                     // Long enough at the start: the smoothing length grew with the particles'
                     // volumes (a stretched flow), which is the run's doing, not the scene's.
-                    let particle = widest(st);
-                    return Err(Error::Diverged {
-                        step,
-                        time,
-                        particle,
-                        quantity: "smoothing length",
-                        value: st.h[particle].to_f64(),
-                        advice: format!(
+                    return Err(smoothing_length_diverged(
+                        st,
+                        (step, time),
+                        format!(
                             "the flow stretched the particles apart, their smoothing length grew \
                              with their volume, and the kernel support ({} m) is now more than \
                              half the periodic axis {a} ({} m long); make that axis longer than \
@@ -225,7 +221,7 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
                             extent[a],
                             R::of(2.0) * radius
                         ),
-                    });
+                    ));
                 }
                 if extent[a] < R::of(2.0) * radius {
                     return Err(Error::invalid(
@@ -251,17 +247,13 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
         if cells.is_nan() || cells > 64.0 * n as f64 + 1024.0 {
             // The radius follows the smallest support that still covers every particle's; the
             // particle to name is the one whose h set it.
-            let particle = widest(st);
-            return Err(Error::Diverged {
-                step,
-                time,
-                particle,
-                quantity: "smoothing length",
-                value: st.h[particle].to_f64(),
-                advice: "the particle arrangement collapsed or spread without bound; reduce \
-                         `cfl` or refine `dx`"
+            return Err(smoothing_length_diverged(
+                st,
+                (step, time),
+                "the particle arrangement collapsed or spread without bound; reduce `cfl` or \
+                 refine `dx`"
                     .into(),
-            });
+            ));
         }
         self.grid.reshape(lo, hi, radius, domain.periodic());
         self.ghosts.build(domain, &st.x, radius);
@@ -344,13 +336,26 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
     }
 }
 
-/// The particle with the largest smoothing length (the one that sets the search radius).
-fn widest<R: Real, const D: usize>(st: &State<R, D>) -> usize {
-    (0..st.h.len())
+/// A divergence of the smoothing length, named at the particle with the largest one (the
+/// one that sets the search radius), with `advice`.
+fn smoothing_length_diverged<R: Real, const D: usize>(
+    st: &State<R, D>,
+    (step, time): (u64, f64),
+    advice: String,
+) -> Error {
+    let particle = (0..st.h.len())
         .max_by(|&a, &b| {
             st.h[a]
                 .partial_cmp(&st.h[b])
                 .unwrap_or(std::cmp::Ordering::Equal)
         })
-        .unwrap_or(0)
+        .unwrap_or(0);
+    Error::Diverged {
+        step,
+        time,
+        particle,
+        quantity: "smoothing length",
+        value: st.h[particle].to_f64(),
+        advice,
+    }
 }
