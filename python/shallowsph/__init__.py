@@ -2,7 +2,8 @@
 
 The main objects:
 
-- :class:`Scene`: the physical domain, still-water depth, initial state and boundaries;
+- :class:`Scene`: the physical domain, still-water depth (or a bed and a level), initial
+  state and boundaries; :class:`Bathymetry` rasters and :class:`Manning` friction;
 - :class:`Simulation`: runs a scene (``run(until=...)``) and returns NumPy arrays;
 - :class:`Gauges`: wave-gauge time series at fixed points (``sim.run(..., gauges=g)``);
 - :func:`sweep`: a parameter grid on any executor or a dask.distributed Client;
@@ -16,6 +17,7 @@ from .errors import (CheckpointError, OutputError, SceneFileError, ShallowSphErr
                      SimulationBusy, SimulationDiverged)
 from .layers import AbsorbingLayer
 from .scene import Scene
+from .terrain import Bathymetry, Manning
 from .simulation import Simulation
 from .reflection import Reflection, reflection, infinity_scene
 from .gauges import Gauges
@@ -26,6 +28,8 @@ from . import analysis
 __all__ = [
     "AbsorbingLayer",
     "Scene",
+    "Bathymetry",
+    "Manning",
     "Simulation",
     "Reflection",
     "reflection",

@@ -82,6 +82,15 @@ def to_bytes(sim, where: str = "") -> bytes:
     arrays = {k: v for k, v in data.items() if isinstance(v, np.ndarray)}
     meta["scalars"] = {k: v for k, v in data.items() if not isinstance(v, np.ndarray)}
     arrays["still_depth"] = sim._still_depth
+    terrain = scene.terrain() or {}
+    meta["terrain"] = {}
+    for name, raster in terrain.items():
+        if raster is not None:
+            origin, spacing, shape, values = raster
+            meta["terrain"][name] = dict(origin=list(origin), spacing=list(spacing),
+                                         shape=[int(n) for n in shape])
+            arrays[f"terrain_{name}"] = np.ascontiguousarray(values, dtype=np.float64)
+    meta["scene"]["level"] = scene.level
     buffer = io.BytesIO()
     np.savez(buffer, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays)
     return buffer.getvalue()
@@ -94,7 +103,7 @@ def _plain(d):
 
 
 #: The arrays a checkpoint holds besides the core's.
-OWN_ARRAYS = ("meta", "still_depth")
+OWN_ARRAYS = ("meta", "still_depth", "terrain_bed", "terrain_manning")
 
 
 def _corrupt(path, why: str) -> CheckpointError:
@@ -219,15 +228,58 @@ def _from_version_1(meta: dict) -> dict:
     return meta
 
 
-def _scene(s: dict) -> Scene:
+def _terrain(meta: dict, arrays: dict) -> Optional[dict]:
+    """The rasters the run was made with (taken out of ``arrays``), as the core takes them."""
+    stored = meta.get("terrain") or {}
+    terrain = {}
+    for name in ("bed", "manning"):
+        values = arrays.pop(f"terrain_{name}", None)
+        if name in stored:
+            if values is None:
+                raise CheckpointError(f"the checkpoint's {name} raster is missing")
+            r = stored[name]
+            terrain[name] = (r["origin"], r["spacing"], r["shape"], values)
+    return terrain or None
+
+
+def _bathymetry(raster) -> "Bathymetry":
+    """A stored raster (origin, spacing, shape, values) as a Bathymetry."""
+    from .terrain import Bathymetry
+
+    origin, spacing, shape, values = raster
+    axes = [o + d * np.arange(n) for o, d, n in zip(origin, spacing, shape)]
+    if len(axes) == 1:
+        if shape[0] == 1:  # a uniform value
+            return float(values[0])
+        return Bathymetry(x=axes[0], elevation=values)
+    if shape == [1, 1]:
+        return float(values[0])
+    return Bathymetry(x=axes[0], y=axes[1], elevation=np.reshape(values, (shape[1], shape[0])))
+
+
+def _scene(s: dict, terrain: Optional[dict] = None) -> Scene:
     """The scene stored in a checkpoint's metadata (its depth only if it was a number)."""
     boundaries = {
         side: (AbsorbingLayer(**kind["absorbing_layer"]) if isinstance(kind, dict) else kind)
         for side, kind in s["boundaries"].items()
     }
+    terrain = terrain or {}
+    if terrain.get("bed") is not None:
+        from .terrain import Manning
+
+        friction = terrain.get("manning")
+        return Scene(lo=tuple(s["lo"]), hi=tuple(s["hi"]), dx=s["dx"],
+                     bed=_bathymetry(terrain["bed"]), level=s.get("level") or 0.0,
+                     friction=None if friction is None else Manning(_bathymetry(friction)),
+                     boundaries=boundaries, gravity=s["gravity"], corners=s["corners"])
     depth = s["depth"] if s["depth"] is not None else 1.0
     scene = Scene(lo=tuple(s["lo"]), hi=tuple(s["hi"]), dx=s["dx"], depth=depth,
                   boundaries=boundaries, gravity=s["gravity"], corners=s["corners"])
+    if terrain.get("manning") is not None:
+        from .terrain import Manning
+
+        scene.friction = Manning(_bathymetry(terrain["manning"]))
+        scene._manning_raster = terrain["manning"]
     if s["depth"] is None:
         scene.depth = _unknown_depth
     return scene
@@ -239,8 +291,9 @@ def load(cls, path, scene=None, data: Optional[bytes] = None):
     meta, arrays = read(path, data)
     layout = meta["layout"]
     n = len(arrays["still_depth"])
+    terrain = _terrain(meta, arrays)
     if scene is None:
-        scene = _scene(meta["scene"])
+        scene = _scene(meta["scene"], terrain)
     elif not isinstance(scene, Scene):
         raise TypeError(f"`scene` must be a shallowsph.Scene or None, got {type(scene).__name__}")
     elif scene.dim != meta["dim"] or scene.n_particles != n:
@@ -260,7 +313,7 @@ def load(cls, path, scene=None, data: Optional[bytes] = None):
     resolved = meta["user_options"]
     options = core_options(resolved, meta["scene"]["gravity"])
     try:
-        core = CoreSimulation.restore(data=data,
+        core = CoreSimulation.restore(data=data, terrain=terrain,
                                       **core_arguments(layout, options, meta["precision"]))
     except (ValueError, TypeError) as exc:
         raise CheckpointError(f"{str(path)!r} does not hold a consistent state: {exc}") from exc

@@ -11,6 +11,7 @@ import numpy as np
 from . import _toml
 from ._checks import is_number, number
 from .layers import BOUNDARY_KINDS, SIDES, AbsorbingLayer
+from .terrain import Manning, field_raster, sample
 
 __all__ = ["Scene"]
 
@@ -149,12 +150,24 @@ class Scene:
         ``(hi - lo) / round((hi - lo) / dx)`` so a whole number of particles fits
         (see :attr:`spacing`).
     depth : float or callable, default 1.0
-        Still-water depth H [m], a constant or ``p -> (N,)`` with ``p`` of shape ``(N, dim)``.
-        The bed is flat (bed topography is not modelled yet): a varying ``depth`` is the
-        reference level of ``eta`` and of the wave energy, and starts a flow where it varies.
+        Still-water depth H [m] over a flat bed, a constant or ``p -> (N,)`` with ``p`` of
+        shape ``(N, dim)``. A varying ``depth`` is a tilted water surface over a flat bed (the
+        reference level of ``eta`` and of the wave energy): it starts a flow where it varies.
+        For ground that varies, give ``bed`` and ``level`` instead.
+    bed : float, callable or Bathymetry, optional
+        Bed elevation z_b [m], up positive: a number, ``p -> (N,)`` (sampled once onto a
+        raster of half the particle spacing) or a :class:`~shallowsph.Bathymetry` raster
+        covering the computational box (layers included). The water depth is then
+        ``level + eta - bed``; particles are placed only where it is positive (a dry bed
+        holds none), and the shoreline moves with the flow. Needs the default scheme.
+    level : float, default 0.0
+        Still-water surface elevation [m], with ``bed``.
+    friction : Manning, optional
+        Bed friction, e.g. ``ss.Manning(0.012)``; default none.
     eta : float or callable, optional
         Initial surface elevation above the still water [m], ``p -> (N,)``; default flat.
-        The initial water depth is ``depth + eta`` and must be positive everywhere.
+        The initial water depth is ``depth + eta`` (``level + eta - bed`` over a bed) and must
+        be positive everywhere on a flat bed.
     velocity : callable, optional
         Initial depth-averaged velocity [m/s], ``p -> (N, dim)``; default at rest.
     boundaries : mapping, optional
@@ -181,12 +194,15 @@ class Scene:
         lo: Sequence[float],
         hi: Sequence[float],
         dx: float,
-        depth: float | Callable[[np.ndarray], np.ndarray] = 1.0,
+        depth: float | Callable[[np.ndarray], np.ndarray] | None = None,
         eta: Optional[float | Callable[[np.ndarray], np.ndarray]] = None,
         velocity: Optional[Callable[[np.ndarray], np.ndarray]] = None,
         boundaries: Optional[Mapping[str, object]] = None,
         gravity: float = 9.81,
         corners: str = "sum",
+        bed=None,
+        level: Optional[float] = None,
+        friction: Optional[Manning] = None,
     ):
         lo = self._corner("lo", lo)
         hi = self._corner("hi", hi)
@@ -201,9 +217,24 @@ class Scene:
         self.dim = len(lo)
         self.dx = _positive("dx", dx)
         self.gravity = _positive("gravity", gravity)
+        if bed is not None and depth is not None:
+            raise ValueError(
+                "give either `depth` (the still depth over a flat bed) or `bed` with `level` "
+                "(the bed elevation and the still-water surface): the depth follows from them"
+            )
+        if bed is None and level is not None:
+            raise ValueError("`level` is the still-water surface over a `bed`; give `bed` too, "
+                             "or `depth` alone for a flat bed")
+        if friction is not None and not isinstance(friction, Manning):
+            raise TypeError(f"`friction` must be a shallowsph.Manning, got {friction!r}")
+        if depth is None:
+            depth = 1.0
         if not callable(depth):
             _positive("depth", depth)
         self.depth = depth
+        self.bed = bed
+        self.level = None if bed is None else number("level", 0.0 if level is None else level)
+        self.friction = friction
         self.eta = eta
         self.velocity = velocity
         self.boundaries = self._boundaries(boundaries)
@@ -236,7 +267,19 @@ class Scene:
             tuple(self._layer_count(SIDES[a][s], self.spacing[a]) for s in range(2))
             for a in range(self.dim)
         )
-        n = self.n_particles
+        self._bed_raster = None
+        if bed is not None:
+            self._bed_raster = field_raster("bed", bed, self.box_lo, self.box_hi, min(self.spacing))
+        self._manning_raster = None
+        if friction is not None:
+            def non_negative(values):
+                if np.any(values < 0):
+                    raise ValueError("`friction`: Manning's n must be >= 0 s/m^(1/3) "
+                                     f"everywhere, got {float(np.min(values)):g}")
+            self._manning_raster = field_raster("friction", friction.n, self.box_lo,
+                                                self.box_hi, min(self.spacing), non_negative)
+        self._wet = None
+        n = math.prod(self.box_counts)
         needed = n * BYTES_PER_PARTICLE[self.dim]
         available = _physical_memory()
         if needed > available:
@@ -424,10 +467,26 @@ class Scene:
 
     @property
     def n_particles(self) -> int:
-        """Number of particles, layers included."""
+        """Number of particles, layers included (over a bed, the wet lattice points)."""
         if self._particles is not None:
             return len(self._particles["position"])
+        if self.bed is not None:
+            return len(self.initial_state()["position"])
         return math.prod(self.box_counts)
+
+    def terrain(self) -> Optional[dict]:
+        """The bed and friction rasters as the core takes them (None for neither)."""
+        if self._bed_raster is None and self._manning_raster is None:
+            return None
+        return {"bed": self._bed_raster, "manning": self._manning_raster}
+
+    def bed_at(self, points) -> np.ndarray:
+        """Bed elevation z_b at ``points`` (M, dim) [m], as the simulation samples it (0 over
+        a flat bed given by ``depth``)."""
+        points = np.asarray(points, dtype=np.float64).reshape(-1, self.dim)
+        if self._bed_raster is None:
+            return np.zeros(len(points))
+        return sample(self._bed_raster, points)
 
     _particles = None
 
@@ -443,13 +502,18 @@ class Scene:
         return np.stack([g.ravel() for g in grids], axis=1)
 
     def still_depth(self, points: np.ndarray) -> np.ndarray:
-        """Still-water depth H at ``points`` (M, dim) [m]."""
+        """Still-water depth H at ``points`` (M, dim) [m] (over a bed, ``level - bed``, 0
+        where the bed stands above the level)."""
+        if self.bed is not None:
+            return np.maximum(self.level - self.bed_at(points), 0.0)
         return _field("depth", self.depth, points, (len(points),))
 
     def initial_state(self) -> dict:
         """The initial particle arrays: position, velocity, depth and area."""
         if self._particles is not None:
             return {k: v.copy() for k, v in self._particles.items()}
+        if self._wet is not None:
+            return {k: v.copy() for k, v in self._wet.items()}
         p = self.lattice()
         n = len(p)
         still = self.still_depth(p)
@@ -457,6 +521,10 @@ class Scene:
         eta = np.zeros(n)
         eta[inside] = _field("eta", 0.0 if self.eta is None else self.eta, p[inside], (int(inside.sum()),))
         depth = still + eta
+        if self.bed is not None:
+            state = self._wet_state(p, eta, inside)
+            self._wet = state
+            return {k: v.copy() for k, v in state.items()}
         if not np.all(depth > 0):
             bad = int(np.flatnonzero(~(depth > 0))[0])
             raise ValueError(
@@ -479,6 +547,43 @@ class Scene:
             velocity[mask] = spec["velocity_out"]
         area = np.full(n, math.prod(self.spacing))
         return {"position": p, "velocity": velocity, "depth": depth, "area": area}
+
+    def _wet_state(self, p: np.ndarray, eta: np.ndarray, inside: np.ndarray) -> dict:
+        """The particles of a scene over a bed: the lattice points where the water depth
+        ``level + eta - bed`` is positive, with that depth."""
+        depth = self.level + eta - self.bed_at(p)
+        for spec in self.layer_specs():
+            layer = self.layers[SIDES[spec["axis"]][int(spec["high"])]]
+            into = p[:, spec["axis"]] - spec["inner"] if spec["high"] else spec["inner"] - p[:, spec["axis"]]
+            mask = into > 0
+            bed = self.bed_at(p[mask])
+            if np.ptp(bed) > 1e-9 * max(1.0, abs(self.level)):
+                raise ValueError(
+                    f"`boundaries`: the bed varies inside the absorbing layer on the side "
+                    f"{SIDES[spec['axis']][int(spec['high'])]!r} (from {bed.min():g} to "
+                    f"{bed.max():g} m); a layer over a varying bed is not modelled yet: make the "
+                    "bed flat there (continue it flat from the layer's inner edge)"
+                )
+            if layer.depth_out is not None:
+                depth[mask] = layer.depth_out
+        wet = depth > 0
+        if not np.any(wet):
+            raise ValueError(
+                f"no water: `level` ({self.level:g} m) plus `eta` lies below the bed "
+                f"everywhere (the bed is {float(np.min(self.bed_at(p))):g} m at its lowest); "
+                "raise `level` or lower the bed"
+            )
+        velocity = np.zeros((len(p), self.dim))
+        if self.velocity is not None:
+            velocity[inside] = _field("velocity", self.velocity, p[inside],
+                                      (int(inside.sum()), self.dim))
+        for spec in self.layer_specs():
+            into = p[:, spec["axis"]] - spec["inner"] if spec["high"] else spec["inner"] - p[:, spec["axis"]]
+            velocity[into > 0] = spec["velocity_out"]
+        area = np.full(int(wet.sum()), math.prod(self.spacing))
+        return {"position": np.ascontiguousarray(p[wet]),
+                "velocity": np.ascontiguousarray(velocity[wet]),
+                "depth": np.ascontiguousarray(depth[wet]), "area": area}
 
     def in_domain(self, points) -> np.ndarray:
         """Whether each of ``points`` (M, dim) lies in the physical domain [lo, hi]."""

@@ -185,6 +185,7 @@ class Simulation:
             velocity=state["velocity"],
             depth=state["depth"],
             area=state["area"],
+            terrain=scene.terrain(),
             **_options.core_arguments(layout, _options.core_options(resolved, scene.gravity),
                                       resolved["precision"]),
         )
@@ -413,8 +414,9 @@ class Simulation:
         dict
             ``"position"`` (N, dim) [m], ``"velocity"`` (N, dim) [m/s], ``"depth"`` (N,) [m],
             ``"volume"`` (N,) water volume per particle [m^(dim+1)], ``"smoothing_length"``
-            (N,) [m], ``"alpha"`` (N,) viscosity coefficient. New arrays in the simulation's
-            precision.
+            (N,) [m], ``"alpha"`` (N,) viscosity coefficient, ``"in_layer"`` (N,) bool, and
+            over a bed ``"bed"`` (N,), the bed elevation under each particle [m]. New arrays
+            in the simulation's precision.
         """
         return self._sim.particles()
 
@@ -446,15 +448,32 @@ class Simulation:
         Returns
         -------
         dict
-            ``"depth"`` (M,) [m] and ``"velocity"`` (M, dim) [m/s].
+            ``"depth"`` (M,) [m], ``"velocity"`` (M, dim) [m/s] and ``"surface"`` (M,) [m],
+            the free-surface elevation; over a bed, all NaN where the point is dry.
         """
         pts = self._points(points)
-        depth, velocity = self._sim.interpolate(pts)
+        depth, velocity, surface = self._sim.interpolate(pts)
         if not include_layers and self.scene.layers:
             outside = ~self.scene.in_domain(pts)
             depth[outside] = np.nan
             velocity[outside] = np.nan
-        return {"depth": depth, "velocity": velocity}
+            surface[outside] = np.nan
+        if self.scene.bed is not None:
+            dry = np.isnan(surface)
+            depth[dry] = np.nan
+            velocity[dry] = np.nan
+        return {"depth": depth, "velocity": velocity, "surface": surface}
+
+    def surface_at(self, points, *, include_layers: bool = False) -> np.ndarray:
+        """Free-surface elevation interpolated at ``points`` (M, dim) [m]: the particles'
+        ``depth + bed``, NaN where dry (below the bed at the point, or no water within a
+        kernel's reach); over a flat bed given by ``depth``, the depth. See :meth:`sample`.
+
+        Returns
+        -------
+        numpy.ndarray, shape (M,)
+        """
+        return self.sample(points, include_layers=include_layers)["surface"]
 
     def depth_at(self, points, *, include_layers: bool = False) -> np.ndarray:
         """Water depth interpolated at ``points`` (M, dim) [m]; see :meth:`sample`.
@@ -474,9 +493,11 @@ class Simulation:
         dict
             - ``"volume"``: water volume in the physical domain [m^(dim+1)];
             - ``"momentum"`` (dim,): sum m v [m^(dim+2)/s];
-            - ``"energy"``: kinetic + potential, sum m (|v|^2 + g A) / 2 [m^(dim+3)/s^2], with
+            - ``"energy"``: kinetic + potential, sum m (|v|^2 + g A) / 2 [m^(dim+3)/s^2]
+              (over a bed the potential is sum m g (A / 2 + z_b)), with
               ``"kinetic"`` and ``"potential"`` separately;
             - ``"wave_energy"``: energy of the disturbance, sum a (A |v|^2 + g (A - H)^2) / 2 with
+              (over a bed A - H is the surface's rise above ``level``)
               a = m/A the particle's area and H the still depth: 0 for still water;
             - ``"volume_exchanged"``: net volume that entered the domain from the layers
               since t = 0, so ``volume == initial volume + volume_exchanged`` to round-off;
@@ -495,9 +516,16 @@ class Simulation:
         g = self.scene.gravity
         mi, vi, ai, hi = m[inside], v[inside], a[inside], self._still_depth[inside]
         kinetic = 0.5 * float(np.sum(mi * np.sum(vi**2, axis=1)))
-        potential = 0.5 * g * float(np.sum(mi * ai))
         area = mi / ai
-        wave = 0.5 * float(np.sum(area * (ai * np.sum(vi**2, axis=1) + g * (ai - hi) ** 2)))
+        if "bed" in p:
+            # Over a bed: potential g m (A/2 + z_b), and the surface's rise above the level.
+            bi = p["bed"].astype(np.float64)[inside]
+            potential = g * float(np.sum(mi * (0.5 * ai + bi)))
+            rise = ai + bi - self.scene.level
+        else:
+            potential = 0.5 * g * float(np.sum(mi * ai))
+            rise = ai - hi
+        wave = 0.5 * float(np.sum(area * (ai * np.sum(vi**2, axis=1) + g * rise ** 2)))
         return {
             "volume": float(np.sum(mi)),
             "momentum": np.sum(mi[:, None] * vi, axis=0),

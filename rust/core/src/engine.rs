@@ -15,6 +15,7 @@ use crate::math::{heap_bytes, Real, Vector};
 use crate::neighbours::Neighbours;
 use crate::neighbours::Sums;
 use crate::particles::State;
+use crate::terrain::Terrain;
 
 /// The data of a simulation between and during steps.
 pub struct Engine<R: Real, const D: usize> {
@@ -44,6 +45,8 @@ pub struct Engine<R: Real, const D: usize> {
     pub nb: Neighbours<R, D>,
     /// Absorbing layers and their water budget (absent: no cost).
     pub absorber: Option<Absorber<R, D>>,
+    /// The bed and its roughness (each absent: no cost).
+    pub terrain: Terrain<R, D>,
 }
 
 impl<R: Real, const D: usize> Engine<R, D> {
@@ -67,10 +70,38 @@ impl<R: Real, const D: usize> Engine<R, D> {
     /// Builds the neighbour cloud at the current positions with `v_eval`, for supports up to
     /// `headroom` times the largest one.
     pub fn build_cloud(&mut self, headroom: R) -> Result<()> {
+        self.sample_bed();
         let radius = R::of(SUPPORT) * self.state.h_max() * headroom;
         let at = self.at();
         self.nb
             .build(&self.domain, &self.state, &self.v_eval, radius, at)
+    }
+
+    /// The bed elevation under every particle at its current position, into the state
+    /// (nothing over a flat bed).
+    pub fn sample_bed(&mut self) {
+        if let Some(bed) = &self.terrain.bed {
+            let st = &mut self.state;
+            st.bed.resize(st.x.len(), R::zero());
+            st.bed
+                .par_iter_mut()
+                .zip(st.x.par_iter())
+                .for_each(|(b, x)| *b = bed.at(x));
+        }
+    }
+
+    /// Manning's bed friction over `dt`, dv/dt = -g n^2 |v| v / A^(4/3), integrated exactly
+    /// for the particle's depth and roughness (nothing without a roughness); see
+    /// [`crate::equations::friction`].
+    pub fn apply_friction(&mut self, dt: R) {
+        if let Some(n) = &self.terrain.manning {
+            let (g, st) = (self.config.gravity, &mut self.state);
+            st.v.par_iter_mut()
+                .zip(st.x.par_iter().zip(st.depth.par_iter()))
+                .for_each(|(v, (x, &a))| {
+                    *v = crate::equations::friction::manning(*v, a, n.at(x), g, dt)
+                });
+        }
     }
 
     /// The predicted v^{n+1} = v^{n+1/2} + dt/2 a^n the forces' viscosity sees, into `v_eval`.

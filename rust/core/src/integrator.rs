@@ -104,6 +104,8 @@ fn leapfrog<R: Real, const D: usize>(
     dt: R,
 ) -> Result<()> {
     let half = R::of(0.5) * dt;
+    // Bed friction, split: half here, half after the last kick (nothing without one).
+    e.apply_friction(half);
     match &mut e.absorber {
         None => {
             let (domain, st) = (&e.domain, &mut e.state);
@@ -139,6 +141,7 @@ fn leapfrog<R: Real, const D: usize>(
     if let Some(switch) = e.config.switch {
         switch.advance_all(st, e.config.gravity, dt);
     }
+    e.apply_friction(half);
     if let Some(absorber) = &mut e.absorber {
         absorber.track_crossings(&e.state.x, &e.state.mass);
     }

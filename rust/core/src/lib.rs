@@ -51,6 +51,7 @@ pub mod neighbours;
 pub mod particles;
 pub mod scheme;
 pub mod simulation;
+pub mod terrain;
 
 pub use boundary::absorbing::{CornerRule, Layer, Layers, Profile};
 pub use boundary::{Domain, Side};
@@ -63,3 +64,4 @@ pub use kernels::KernelKind;
 pub use math::{Real, Vector};
 pub use particles::{ColumnData, ColumnKind, ColumnRef, InitialState, State};
 pub use simulation::{Diagnostics, Simulation};
+pub use terrain::{Raster, Terrain};

@@ -132,6 +132,9 @@ columns! {
     div_v: R, Scalar, true;
     /// Depth parts of the split-field layers (empty otherwise): sum_a parts[a] = depth.
     depth_parts: Vector<R, D>, Vector, false;
+    /// Bed elevation z_b [m] under each particle, sampled at every evaluation (empty over a
+    /// flat bed).
+    bed: R, Scalar, false;
 }
 
 impl<R: Real, const D: usize> State<R, D> {
@@ -220,7 +223,7 @@ impl<R: Real, const D: usize> InitialState<R, D> {
                     "depth",
                     format!(
                         "particle {i} has depth {}; water depth must be finite and > 0 \
-                         (dry beds are not modelled)",
+                         (a dry bed holds no particle)",
                         self.depth[i]
                     ),
                 ));

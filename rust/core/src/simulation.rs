@@ -18,6 +18,7 @@ use crate::math::{root_dim, Real, Vector};
 use crate::neighbours::Neighbours;
 use crate::particles::{InitialState, State};
 use crate::scheme::{AnyScheme, Scheme};
+use crate::terrain::Terrain;
 
 /// Totals over the particles, accumulated in `f64` in particle order.
 #[derive(Clone, Debug, PartialEq)]
@@ -28,7 +29,8 @@ pub struct Diagnostics<const D: usize> {
     pub momentum: [f64; D],
     /// Kinetic energy sum_i m_i |v_i|^2 / 2 [m^(D+3)/s^2] (per unit water density).
     pub kinetic: f64,
-    /// Potential energy sum_i m_i g A_i / 2 [m^(D+3)/s^2] (per unit water density).
+    /// Potential energy sum_i m_i g (A_i / 2 + z_b,i) [m^(D+3)/s^2] (per unit water density),
+    /// with the bed elevation z_b (0 over a flat bed).
     pub potential: f64,
     /// Net water volume the layers' sinks added since t = 0 [m^(D+1)].
     pub volume_sink: f64,
@@ -63,7 +65,19 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         config: Config<R>,
         layers: Option<Layers<R, D>>,
     ) -> Result<Self> {
-        let mut sim = Self::unevaluated(domain, initial, config, layers)?;
+        Self::build(domain, initial, config, layers, Terrain::default())
+    }
+
+    /// As [`Simulation::with_layers`], over `terrain` (a bed and its roughness). The initial
+    /// depths are the water's over the bed: a lake at rest has depth + bed constant.
+    pub fn build(
+        domain: Domain<R, D>,
+        initial: InitialState<R, D>,
+        config: Config<R>,
+        layers: Option<Layers<R, D>>,
+        terrain: Terrain<R, D>,
+    ) -> Result<Self> {
+        let mut sim = Self::unevaluated(domain, initial, config, layers, terrain)?;
         let (pool, scheme) = (sim.pool.clone(), sim.scheme);
         pool.install(|| -> Result<()> {
             scheme.start(&mut sim.engine)?;
@@ -78,6 +92,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         domain: Domain<R, D>,
         config: Config<R>,
         layers: Option<Layers<R, D>>,
+        terrain: Terrain<R, D>,
         checkpoint: Checkpoint<R, D>,
     ) -> Result<Self> {
         let st = &checkpoint.state;
@@ -106,7 +121,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 "the layers' domain flags are missing",
             ));
         }
-        let mut sim = Self::unevaluated(domain, initial, config, layers)?;
+        let mut sim = Self::unevaluated(domain, initial, config, layers, terrain)?;
         sim.engine.resume(checkpoint);
         let (pool, scheme) = (sim.pool.clone(), sim.scheme);
         pool.install(|| scheme.rebuild(&mut sim.engine))?;
@@ -119,6 +134,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         initial: InitialState<R, D>,
         config: Config<R>,
         layers: Option<Layers<R, D>>,
+        terrain: Terrain<R, D>,
     ) -> Result<Self> {
         domain.validate()?;
         if let Some(l) = &layers {
@@ -126,6 +142,17 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         }
         initial.validate()?;
         config.validate()?;
+        terrain.validate()?;
+        if terrain.bed.is_some() && !matches!(config.formulation, Formulation::Riemann(_)) {
+            return Err(Error::invalid(
+                "bed",
+                format!(
+                    "a bed needs the well-balanced 'riemann' formulation (the default), not \
+                     {:?}: the others would set a lake at rest over it in motion",
+                    config.formulation
+                ),
+            ));
+        }
         for (i, x) in initial.position.iter().enumerate() {
             if (0..D).any(|a| x[a] < domain.lo[a] || x[a] > domain.hi[a]) {
                 return Err(Error::invalid(
@@ -173,6 +200,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             ddepth: vec![R::zero(); n],
             div_v: vec![R::zero(); n],
             depth_parts: Vec::new(),
+            bed: Vec::new(),
         };
         if let Some(l) = &layers {
             if l.split {
@@ -198,6 +226,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             omega: vec![R::one(); n],
             grad_v: Vec::new(),
             absorber: layers.map(|l| Absorber::new(l, &state)),
+            terrain,
             domain,
             config,
             state,
@@ -318,9 +347,18 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 v2 += va * va;
             }
             d.kinetic += 0.5 * m * v2;
-            d.potential += 0.5 * m * g * st.depth[i].to_f64();
+            let bed = st.bed.get(i).map_or(0.0, |b| b.to_f64());
+            d.potential += m * g * (0.5 * st.depth[i].to_f64() + bed);
         }
         d
+    }
+
+    /// The bed elevation z_b [m] at `points` [m] (0 over a flat bed).
+    pub fn bed_at(&self, points: &[Vector<R, D>]) -> Vec<R> {
+        match &self.engine.terrain.bed {
+            Some(bed) => points.iter().map(|x| bed.at(x)).collect(),
+            None => vec![R::zero(); points.len()],
+        }
     }
 
     /// Shepard-normalised SPH interpolation of depth and velocity at `points` [m]:
@@ -328,6 +366,17 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     /// fields; NaN where no particle is within reach. Wall images are included, so values next
     /// to a wall are not biased.
     pub fn interpolate(&self, points: &[Vector<R, D>]) -> Vec<(R, Vector<R, D>)> {
+        self.interpolate_with_surface(points)
+            .into_iter()
+            .map(|(depth, velocity, _)| (depth, velocity))
+            .collect()
+    }
+
+    /// As [`Simulation::interpolate`], with the free surface: the interpolated surface
+    /// elevation sum_j V_j (A_j + z_b,j) W_j / sum_j V_j W_j, NaN where it lies below the bed
+    /// at the point (dry ground within a kernel's reach of the water) or no particle is in
+    /// reach. Over a flat bed the surface is the depth.
+    pub fn interpolate_with_surface(&self, points: &[Vector<R, D>]) -> Vec<(R, Vector<R, D>, R)> {
         let e = &self.engine;
         let (cloud, grid, kernel, st) = (&e.nb.cloud, &e.nb.grid, &e.kernel, &e.state);
         let support = R::of(SUPPORT);
@@ -337,20 +386,31 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 .map(|x| {
                     let (mut depth, mut velocity, mut weight) =
                         (R::zero(), Vector::<R, D>::zeros(), R::zero());
+                    let mut surface = R::zero();
                     grid.for_each_neighbor(x, grid.radius(), &cloud.x, |k, _, r2| {
                         let i = cloud.source[k] as usize;
                         let h = st.h[i];
                         if r2 < support * support * h * h {
                             let w = st.mass[i] / st.depth[i] * kernel.w(r2.sqrt(), h);
                             depth += st.depth[i] * w;
+                            surface +=
+                                (st.depth[i] + st.bed.get(i).copied().unwrap_or(R::zero())) * w;
                             velocity += mirrored(&st.v[i], cloud.flip[k]) * w;
                             weight += w;
                         }
                     });
+                    let bed = e.terrain.bed.as_ref().map_or(R::zero(), |b| b.at(x));
+                    let nan = R::of(f64::NAN);
                     if weight > R::zero() {
-                        (depth / weight, velocity / weight)
+                        let surface = surface / weight;
+                        let wet = e.terrain.bed.is_none() || surface > bed;
+                        (
+                            depth / weight,
+                            velocity / weight,
+                            if wet { surface } else { nan },
+                        )
                     } else {
-                        (R::of(f64::NAN), Vector::from_element(R::of(f64::NAN)))
+                        (nan, Vector::from_element(nan), nan)
                     }
                 })
                 .collect()

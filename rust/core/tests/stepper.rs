@@ -291,8 +291,14 @@ fn a_restart_continues_bitwise() {
         assert!(!first.advance_limited(1.0, None, Some(20)).unwrap());
         let checkpoint = first.checkpoint();
         let (d, layers) = layered_2d();
-        let mut resumed =
-            Simulation::restore(d, scheme.clone(), layered.then_some(layers), checkpoint).unwrap();
+        let mut resumed = Simulation::restore(
+            d,
+            scheme.clone(),
+            layered.then_some(layers),
+            Default::default(),
+            checkpoint,
+        )
+        .unwrap();
         resumed.advance(1.0, None).unwrap();
         assert_same(&straight, &resumed);
         assert_eq!(straight.diagnostics(), resumed.diagnostics());

@@ -4,7 +4,7 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyInt, PyList, PyTuple};
-use shallowsph_core::{Options, Real, Value, Vector};
+use shallowsph_core::{Options, Raster, Real, Terrain, Value, Vector};
 
 /// An `(N, D)` float64 array as `N` vectors at precision `R`.
 pub fn vectors<R: Real, const D: usize>(
@@ -106,4 +106,49 @@ fn value(key: &str, v: &Bound<'_, PyAny>) -> PyResult<Value> {
         "option `{key}` has a value of type {} the solver cannot read",
         v.get_type().name()?
     )))
+}
+
+/// One raster of a terrain dict: `(origin, spacing, shape, values)` with the values a flat
+/// float64 array, the first axis fastest.
+fn raster<R: Real, const D: usize>(
+    name: &str,
+    item: Option<Bound<'_, PyAny>>,
+) -> PyResult<Option<Raster<R, D>>> {
+    let Some(item) = item.filter(|i| !i.is_none()) else {
+        return Ok(None);
+    };
+    let (origin, spacing, shape, values): (
+        Vec<f64>,
+        Vec<f64>,
+        Vec<usize>,
+        PyReadonlyArray1<'_, f64>,
+    ) = item.extract().map_err(|e: PyErr| {
+        PyValueError::new_err(format!(
+            "terrain `{name}`: (origin, spacing, shape, values): {e}"
+        ))
+    })?;
+    if origin.len() != D || spacing.len() != D || shape.len() != D {
+        return Err(PyValueError::new_err(format!(
+            "terrain `{name}` must have {D} entries in origin, spacing and shape"
+        )));
+    }
+    Ok(Some(Raster {
+        origin: Vector::<R, D>::from_fn(|a, _| R::of(origin[a])),
+        spacing: Vector::<R, D>::from_fn(|a, _| R::of(spacing[a])),
+        shape: std::array::from_fn(|a| shape[a]),
+        values: values.as_array().iter().map(|&v| R::of(v)).collect(),
+    }))
+}
+
+/// A terrain dict (keys `bed` and `manning`, each a raster or absent) as the core's.
+pub fn terrain<R: Real, const D: usize>(
+    dict: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Terrain<R, D>> {
+    let Some(dict) = dict else {
+        return Ok(Terrain::default());
+    };
+    Ok(Terrain {
+        bed: raster("bed", dict.get_item("bed")?)?,
+        manning: raster("manning", dict.get_item("manning")?)?,
+    })
 }

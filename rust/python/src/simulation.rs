@@ -8,10 +8,10 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use shallowsph_core::{
     Checkpoint, ColumnData, ColumnKind, ColumnRef, Config, Domain, InitialState, Layers, Options,
-    Real, Side, Simulation, State, Vector,
+    Real, Side, Simulation, State, Terrain, Vector,
 };
 
-use crate::convert::{scalar_array, scalars, table, vector_array, vectors};
+use crate::convert::{scalar_array, scalars, table, terrain, vector_array, vectors};
 use crate::errors::to_py;
 
 enum Inner {
@@ -65,38 +65,44 @@ fn domain<R: Real, const D: usize>(
     })
 }
 
-/// The box, the options and the layers.
-type Setup<R, const D: usize> = (Domain<R, D>, Config<R>, Option<Layers<R, D>>);
+/// The box, the options, the layers and the terrain.
+type Setup<R, const D: usize> = (Domain<R, D>, Config<R>, Option<Layers<R, D>>, Terrain<R, D>);
 
-/// The core's view of what Python passed: the box, the options and the layers.
-fn setup<R: Real, const D: usize>(
-    lo: &[f64],
-    hi: &[f64],
-    sides: &[(String, String)],
-    options: &Options,
-    absorbing: Option<&Options>,
-) -> PyResult<Setup<R, D>> {
-    let layers = absorbing
+/// What describes a scene besides its particles, as Python passed it: the box and its
+/// sides, the options, the layers and the terrain.
+struct Described<'a, 'py> {
+    lo: &'a [f64],
+    hi: &'a [f64],
+    sides: &'a [(String, String)],
+    options: &'a Options,
+    absorbing: Option<&'a Options>,
+    terrain: Option<&'a Bound<'py, PyDict>>,
+}
+
+/// The core's view of what Python passed.
+fn setup<R: Real, const D: usize>(d: &Described<'_, '_>) -> PyResult<Setup<R, D>> {
+    let layers = d
+        .absorbing
         .map(Layers::from_options)
         .transpose()
         .map_err(to_py)?;
-    let config = Config::from_options(options).map_err(to_py)?;
-    Ok((domain(lo, hi, sides)?, config, layers))
+    let config = Config::from_options(d.options).map_err(to_py)?;
+    Ok((
+        domain(d.lo, d.hi, d.sides)?,
+        config,
+        layers,
+        terrain(d.terrain)?,
+    ))
 }
 
-#[allow(clippy::too_many_arguments)]
 fn build<R: Real, const D: usize>(
-    lo: &[f64],
-    hi: &[f64],
-    sides: &[(String, String)],
+    described: &Described<'_, '_>,
     position: &PyReadonlyArray2<'_, f64>,
     velocity: &PyReadonlyArray2<'_, f64>,
     depth: &PyReadonlyArray1<'_, f64>,
     area: &PyReadonlyArray1<'_, f64>,
-    options: &Options,
-    absorbing: Option<&Options>,
 ) -> PyResult<Simulation<R, D>> {
-    let (domain, config, layers) = setup::<R, D>(lo, hi, sides, options, absorbing)?;
+    let (domain, config, layers, terrain) = setup::<R, D>(described)?;
     let position = vectors::<R, D>("position", position)?;
     let n = position.len();
     let initial = InitialState {
@@ -105,7 +111,7 @@ fn build<R: Real, const D: usize>(
         area: scalars("area", area, n)?,
         position,
     };
-    Simulation::with_layers(domain, initial, config, layers).map_err(to_py)
+    Simulation::build(domain, initial, config, layers, terrain).map_err(to_py)
 }
 
 fn get<'py, T: FromPyObjectOwned<'py>>(data: &Bound<'py, PyDict>, key: &str) -> PyResult<T> {
@@ -149,14 +155,10 @@ fn column<'py, R: Real + numpy::Element, const D: usize>(
 }
 
 fn restore<'py, R: Real + numpy::Element, const D: usize>(
-    lo: &[f64],
-    hi: &[f64],
-    sides: &[(String, String)],
-    options: &Options,
-    absorbing: Option<&Options>,
+    described: &Described<'_, '_>,
     data: &Bound<'py, PyDict>,
 ) -> PyResult<Simulation<R, D>> {
-    let (domain, config, layers) = setup::<R, D>(lo, hi, sides, options, absorbing)?;
+    let (domain, config, layers, terrain) = setup::<R, D>(described)?;
     let mut columns = State::<R, D>::COLUMNS
         .iter()
         .map(|&(name, kind)| Ok((name, column::<R, D>(data, name, kind)?)))
@@ -178,7 +180,7 @@ fn restore<'py, R: Real + numpy::Element, const D: usize>(
         volume_sink: get(data, "volume_sink")?,
         volume_exchanged: get(data, "volume_exchanged")?,
     };
-    Simulation::restore(domain, config, layers, checkpoint).map_err(to_py)
+    Simulation::restore(domain, config, layers, terrain, checkpoint).map_err(to_py)
 }
 
 fn checkpoint_dict<'py, R: Real + numpy::Element, const D: usize>(
@@ -229,7 +231,7 @@ impl CoreSimulation {
     /// Builds a simulation. `sides` lists (name, kind) for x-, x+, y-, y+ in that order.
     #[new]
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (lo, hi, sides, position, velocity, depth, area, precision, options, absorbing=None))]
+    #[pyo3(signature = (lo, hi, sides, position, velocity, depth, area, precision, options, absorbing=None, terrain=None))]
     fn new(
         py: Python<'_>,
         lo: Vec<f64>,
@@ -242,6 +244,7 @@ impl CoreSimulation {
         precision: &str,
         options: &Bound<'_, PyDict>,
         absorbing: Option<&Bound<'_, PyDict>>,
+        terrain: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         // A panic while building (neighbour search, first evaluation) is the solver's bug.
         caught(|| -> PyResult<Self> {
@@ -258,20 +261,20 @@ impl CoreSimulation {
                 )));
             }
             let (p, v, d, s) = (&position, &velocity, &depth, &area);
-            let args = (&lo[..], &hi[..], &sides[..]);
+            let described = Described {
+                lo: &lo,
+                hi: &hi,
+                sides: &sides,
+                options: &options,
+                absorbing,
+                terrain,
+            };
+            let c = &described;
             let inner = match (precision, dim) {
-                ("float64", 1) => Inner::F64D1(build(
-                    args.0, args.1, args.2, p, v, d, s, &options, absorbing,
-                )?),
-                ("float64", 2) => Inner::F64D2(build(
-                    args.0, args.1, args.2, p, v, d, s, &options, absorbing,
-                )?),
-                ("float32", 1) => Inner::F32D1(build(
-                    args.0, args.1, args.2, p, v, d, s, &options, absorbing,
-                )?),
-                ("float32", 2) => Inner::F32D2(build(
-                    args.0, args.1, args.2, p, v, d, s, &options, absorbing,
-                )?),
+                ("float64", 1) => Inner::F64D1(build(c, p, v, d, s)?),
+                ("float64", 2) => Inner::F64D2(build(c, p, v, d, s)?),
+                ("float32", 1) => Inner::F32D1(build(c, p, v, d, s)?),
+                ("float32", 2) => Inner::F32D2(build(c, p, v, d, s)?),
                 ("float64" | "float32", _) => {
                     return Err(PyValueError::new_err(format!(
                         "the dimension must be 1 or 2, got {dim}"
@@ -290,7 +293,8 @@ impl CoreSimulation {
 
     /// Resumes a run from a `checkpoint()` dict.
     #[staticmethod]
-    #[pyo3(signature = (lo, hi, sides, precision, options, absorbing, data))]
+    #[pyo3(signature = (lo, hi, sides, precision, options, absorbing, data, terrain=None))]
+    #[allow(clippy::too_many_arguments)]
     fn restore(
         lo: Vec<f64>,
         hi: Vec<f64>,
@@ -299,17 +303,25 @@ impl CoreSimulation {
         options: &Bound<'_, PyDict>,
         absorbing: Option<&Bound<'_, PyDict>>,
         data: &Bound<'_, PyDict>,
+        terrain: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         caught(|| -> PyResult<Self> {
             let options = table(options)?;
             let absorbing = absorbing.map(table).transpose()?;
-            let absorbing = absorbing.as_ref();
-            let args = (&lo[..], &hi[..], &sides[..]);
+            let described = Described {
+                lo: &lo,
+                hi: &hi,
+                sides: &sides,
+                options: &options,
+                absorbing: absorbing.as_ref(),
+                terrain,
+            };
+            let c = &described;
             let inner = match (precision, lo.len()) {
-                ("float64", 1) => Inner::F64D1(restore(args.0, args.1, args.2, &options, absorbing, data)?),
-                ("float64", 2) => Inner::F64D2(restore(args.0, args.1, args.2, &options, absorbing, data)?),
-                ("float32", 1) => Inner::F32D1(restore(args.0, args.1, args.2, &options, absorbing, data)?),
-                ("float32", 2) => Inner::F32D2(restore(args.0, args.1, args.2, &options, absorbing, data)?),
+                ("float64", 1) => Inner::F64D1(restore(c, data)?),
+                ("float64", 2) => Inner::F64D2(restore(c, data)?),
+                ("float32", 1) => Inner::F32D1(restore(c, data)?),
+                ("float32", 2) => Inner::F32D2(restore(c, data)?),
                 (p, d) => {
                     return Err(PyValueError::new_err(format!(
                         "checkpoint has precision {p:?} and dimension {d}; expected float64/float32 and 1/2"
@@ -417,28 +429,45 @@ impl CoreSimulation {
             out.set_item("volume", scalar_array(py, &st.mass))?;
             out.set_item("smoothing_length", scalar_array(py, &st.h))?;
             out.set_item("alpha", scalar_array(py, &st.alpha))?;
+            if !st.bed.is_empty() {
+                out.set_item("bed", scalar_array(py, &st.bed))?;
+            }
             let in_layer: Vec<bool> = sim.in_domain().iter().map(|inside| !inside).collect();
             out.set_item("in_layer", numpy::PyArray1::from_vec(py, in_layer))?;
         });
         Ok(out)
     }
 
-    /// Depth (M,) [m] and velocity (M, dim) [m/s] interpolated at `points` (M, dim) [m].
+    /// Depth (M,) [m], velocity (M, dim) [m/s] and surface elevation (M,) [m] (NaN where
+    /// dry) interpolated at `points` (M, dim) [m].
     fn interpolate<'py>(
         &self,
         py: Python<'py>,
         points: PyReadonlyArray2<'_, f64>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         dispatch!(&self.inner, sim, {
             let p = vectors("points", &points)?;
-            let values = py
-                .detach(|| {
-                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| sim.interpolate(&p)))
-                })
-                .map_err(panic_error)?;
+            let values = py.detach(|| caught(|| sim.interpolate_with_surface(&p)))?;
             let depth: Vec<_> = values.iter().map(|v| v.0).collect();
             let velocity: Vec<_> = values.iter().map(|v| v.1).collect();
-            Ok((scalar_array(py, &depth), vector_array(py, &velocity)?))
+            let surface: Vec<_> = values.iter().map(|v| v.2).collect();
+            Ok((
+                scalar_array(py, &depth),
+                vector_array(py, &velocity)?,
+                scalar_array(py, &surface),
+            ))
+        })
+    }
+
+    /// The bed elevation (M,) [m] at `points` (M, dim) [m] (0 over a flat bed).
+    fn bed_at<'py>(
+        &self,
+        py: Python<'py>,
+        points: PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        dispatch!(&self.inner, sim, {
+            let p = vectors("points", &points)?;
+            Ok(scalar_array(py, &sim.bed_at(&p)))
         })
     }
 
@@ -456,4 +485,38 @@ impl CoreSimulation {
         });
         Ok(out)
     }
+}
+
+/// The raster `(origin, spacing, shape, values)` sampled at `points` (M, dim) [m], as the
+/// core samples the bed under its particles (float64).
+#[pyfunction]
+pub fn sample_raster<'py>(
+    py: Python<'py>,
+    raster: Bound<'py, PyAny>,
+    points: PyReadonlyArray2<'py, f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let dim = points.as_array().ncols();
+    let dict = PyDict::new(py);
+    dict.set_item("bed", raster)?;
+    fn sample<const D: usize>(
+        py: Python<'_>,
+        dict: &Bound<'_, PyDict>,
+        points: &PyReadonlyArray2<'_, f64>,
+    ) -> PyResult<Vec<f64>> {
+        let t = crate::convert::terrain::<f64, D>(Some(dict))?;
+        let bed = t.bed.expect("set above");
+        bed.validate("bed").map_err(to_py)?;
+        let p = vectors::<f64, D>("points", points)?;
+        Ok(py.detach(|| p.iter().map(|x| bed.at(x)).collect()))
+    }
+    let values = match dim {
+        1 => sample::<1>(py, &dict, &points)?,
+        2 => sample::<2>(py, &dict, &points)?,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "`points` must have 1 or 2 columns, got {dim}"
+            )))
+        }
+    };
+    Ok(numpy::PyArray1::from_vec(py, values).into_any())
 }

@@ -4,15 +4,19 @@
 //!
 //! - [`depth`]: water depth by kernel summation with variable smoothing length (Newton-Raphson
 //!   on h, grad-h factor Omega); Rodriguez-Paz & Bonet (2005), Vacondio et al. (2012).
+//! - [`bed`]: the bed-slope term, balanced with the pressure term for a lake at rest.
 //! - [`continuity`]: the evolved depth's rate dA/dt = -A div v.
 //! - [`pressure`]: the pressure gradient in the forms the [`crate::config::Formulation`]s
 //!   need, with the artificial viscosity.
+//! - [`friction`]: Manning's bed friction, integrated exactly over a step.
 //! - [`riemann`]: the Riemann-solver pair terms (depth flux, pressure) and corrected gradients.
 //! - [`viscosity`]: artificial viscosity, Monaghan (1992) or Lax-Friedrichs (Ata & Soulaimani
 //!   2005), with the Morris & Monaghan (1997) switch.
 
+pub mod bed;
 pub mod continuity;
 pub mod depth;
+pub mod friction;
 pub mod pressure;
 pub mod riemann;
 pub mod viscosity;

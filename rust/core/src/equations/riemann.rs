@@ -68,10 +68,11 @@
 
 use nalgebra::SMatrix;
 
+use crate::equations::bed;
 use crate::equations::pressure::PressureForm;
 use crate::equations::viscosity::minmod;
 use crate::math::{Real, Vector};
-use crate::neighbours::Sums;
+use crate::neighbours::{Cloud, Sums};
 
 /// A D x D matrix.
 pub type Matrix<R, const D: usize> = SMatrix<R, D, D>;
@@ -104,6 +105,11 @@ pub struct Gradients<R: Real, const D: usize> {
     pub grad_depth: Vector<R, D>,
     /// The velocity gradient d(v_a)/d(x_b) [1/s].
     pub grad_v: Matrix<R, D>,
+    /// grad z_b [-] (zero over a flat bed).
+    pub grad_bed: Vector<R, D>,
+    /// How much of the kernel's support is dry, in [0, 1] (see [`edge_weight`]; zero when
+    /// the scene has no bed, and so no free edge).
+    pub edge: R,
     /// Whether the neighbours do not span the space (the moment matrix is singular, and the
     /// correction falls back to the identity): too few within the kernel's support.
     pub isolated: bool,
@@ -116,6 +122,9 @@ pub fn gradients<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> Gra
     let mut moment = Matrix::<R, D>::zeros();
     let mut dv = Matrix::<R, D>::zeros();
     let mut da = Vector::<R, D>::zeros();
+    let mut db = Vector::<R, D>::zeros();
+    let mut completeness = Vector::<R, D>::zeros();
+    let bed = !cloud.bed.is_empty();
     sums.each_pair(k, |j, r, _, g| {
         // r = x_i - x_j; grad_i W_ij = g r; the particle itself adds nothing.
         let area_grad = r * (cloud.mass[j] / cloud.depth[j] * g);
@@ -123,6 +132,10 @@ pub fn gradients<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> Gra
         moment -= area_grad * r.transpose();
         dv += (cloud.v[j] - vi) * area_grad.transpose();
         da += area_grad * (cloud.depth[j] - ai);
+        if bed {
+            db += area_grad * (cloud.bed[j] - cloud.bed[k]);
+            completeness += area_grad;
+        }
     });
     let inverse = moment.try_inverse();
     let isolated = inverse.is_none();
@@ -134,8 +147,65 @@ pub fn gradients<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> Gra
         correction,
         grad_depth,
         grad_v,
+        grad_bed: correction.transpose() * db,
+        edge: if bed {
+            edge_weight(completeness.norm() * cloud.h[k])
+        } else {
+            R::zero()
+        },
         isolated,
     }
+}
+
+/// Below this |sum_j V_j grad W_ij| h a particle's kernel support is full (the sum vanishes
+/// for a full support; the disorder of a run leaves a few hundredths).
+const EDGE_LOW: f64 = 0.1;
+
+/// From this |sum_j V_j grad W_ij| h a particle is at a free edge, a shoreline (a straight
+/// edge gives W(0) h, 0.62 for the Wendland C2 kernel in 1D).
+const EDGE_HIGH: f64 = 0.3;
+
+/// A particle's edge weight from its kernel's incompleteness m = |sum_j V_j grad W_ij| h:
+/// 0 below [`EDGE_LOW`], 1 from [`EDGE_HIGH`], linear between.
+///
+/// At a free edge (a shoreline, a front running onto a dry bed) the central scheme has no
+/// boundary condition to close it: its one-sided sums leave a boundary term in the energy
+/// balance (g A eta v at the edge particle, which the continuum's A = 0 at the shoreline
+/// removes), and a lake at rest around an island grew its round-off at 0.6-10 /s. There the
+/// Riemann solver's dissipation acts in full ([`force`], [`continuity`]), as a Godunov
+/// scheme's does everywhere; it acts on the jumps of the reconstructed surface and of the
+/// velocity, so a lake at rest, which has none, stays exactly at rest.
+#[inline]
+fn edge_weight<R: Real>(incompleteness: R) -> R {
+    ((incompleteness - R::of(EDGE_LOW)) / R::of(EDGE_HIGH - EDGE_LOW))
+        .max(R::zero())
+        .min(R::one())
+}
+
+/// The weight of the Riemann solver's dissipation of a pair over a bed: the shock sensor
+/// `s`, or more where a particle is at a free edge ([`edge_weight`]) or where the bed jumps
+/// between the two by a sizeable part of the water depth, 3 |z_j - z_i| / A-bar (`sum` =
+/// A_L + A_R), the sensor's gain on a depth jump.
+///
+/// Where the bed is not resolved (a step, the steep ground at a shoreline) the central
+/// scheme is not neutral: over a 0.25 m step in 0.5 m of water (2D, dx = 0.2 m) a lake at
+/// rest grew its round-off at 0.8 /s, 3e-3 m/s after 1e4 steps. The dissipation acts only on
+/// the jumps of the reconstructed surface and velocity, so a lake at rest stays at rest; the
+/// pressure blend keeps the sensor's own weight, so the balance with the bed stays exact.
+#[inline(always)]
+fn dissipation_weight<R: Real, const D: usize>(
+    cloud: &Cloud<R, D>,
+    k: usize,
+    j: usize,
+    s: R,
+    sum: R,
+) -> R {
+    let rough = if sum > R::zero() {
+        (R::of(2.0 * SENSOR_GAIN) * (cloud.bed[j] - cloud.bed[k]).abs() / sum).min(R::one())
+    } else {
+        R::one()
+    };
+    s.max(cloud.edge[k]).max(cloud.edge[j]).max(rough)
 }
 
 /// The pair's MUSCL states at the midpoint: each side's depth extrapolated half-way along
@@ -156,12 +226,47 @@ fn midpoint_states<R: Real, const D: usize>(
     )
 }
 
-/// The pair's shock sensor in [0, 1], 3 (|A_R - A_L| / A-bar + max(du, 0) / c-bar), from the
-/// midpoint states' jump (third order in smooth flow, the jump itself at a front) and the
-/// compression du = u_L - u_R.
+/// The pair's reconstructed states at its midpoint: the depths (A_L, A_R), never negative,
+/// and the jump of the free surface eta = A + z_b between them, eta_L - eta_R.
+///
+/// Over a flat bed the states are [`midpoint_states`]'s. Over a bed the surface is what is
+/// reconstructed (with the surface gradients grad A + grad z_b), and each side's depth is its
+/// own depth plus its surface's rise to the midpoint, so that on a lake at rest, where eta is
+/// the same everywhere, the jump is zero and the Riemann solver sees no wave: the sensor, the
+/// depth flux and the dissipation all vanish however the depth varies (well balanced).
 #[inline(always)]
-fn sensor<R: Real>(left: R, right: R, du: R, c_mean: R) -> R {
-    let jump = (right - left).abs() * R::of(2.0) / (left + right);
+fn reconstruct<R: Real, const D: usize>(
+    cloud: &Cloud<R, D>,
+    k: usize,
+    j: usize,
+    r: &Vector<R, D>,
+) -> (R, R, R) {
+    let (ai, aj) = (cloud.depth[k], cloud.depth[j]);
+    if cloud.bed.is_empty() {
+        let (left, right) = midpoint_states(ai, aj, &cloud.grad[k], &cloud.grad[j], r);
+        return (left, right, left - right);
+    }
+    let (bi, bj) = (cloud.bed[k], cloud.bed[j]);
+    let (gi, gj) = (
+        cloud.grad[k] + cloud.grad_bed[k],
+        cloud.grad[j] + cloud.grad_bed[j],
+    );
+    let (eta_l, eta_r) = midpoint_states(ai + bi, aj + bj, &gi, &gj, r);
+    let left = (ai + (eta_l - (ai + bi))).max(R::zero());
+    let right = (aj + (eta_r - (aj + bj))).max(R::zero());
+    (left, right, eta_l - eta_r)
+}
+
+/// The pair's shock sensor in [0, 1], 3 (|eta_L - eta_R| / A-bar + max(du, 0) / c-bar), from
+/// the midpoint states (third order in smooth flow, the jump itself at a front; the depth
+/// jump over a flat bed) and the compression du = u_L - u_R.
+#[inline(always)]
+fn sensor<R: Real>(left: R, right: R, jump: R, du: R, c_mean: R) -> R {
+    let mean = left + right;
+    if mean <= R::zero() {
+        return R::one();
+    }
+    let jump = jump.abs() * R::of(2.0) / mean;
     (R::of(SENSOR_GAIN) * (jump + du.max(R::zero()) / c_mean)).min(R::one())
 }
 
@@ -175,29 +280,40 @@ pub fn continuity<R: Real, const D: usize>(
     gravity: R,
 ) -> (Matrix<R, D>, R) {
     let cloud = sums.cloud;
-    let (grad, grad_v) = (&cloud.grad, &cloud.grad_v);
+    let grad_v = &cloud.grad_v;
     let (half, third) = (R::of(0.5), R::one() / R::of(3.0));
     let (vi, ai, gvi) = (cloud.v[k], cloud.depth[k], grad_v[k]);
     let mut dv = Matrix::<R, D>::zeros();
     let mut flux = R::zero();
+    let edges = !cloud.edge.is_empty();
     sums.each_pair(k, |j, r, r2, g| {
         if r2 == R::zero() {
             return;
         }
         let aj = cloud.depth[j];
         let area = cloud.mass[j] / aj;
-        let (left, right) = midpoint_states(ai, aj, &grad[k], &grad[j], &r);
+        let (left, right, jump) = reconstruct(cloud, k, j, &r);
         let dist = r2.sqrt();
         let du = -(vi - cloud.v[j]).dot(&r) / dist;
         let c_mean = half * (cloud.sound[k] + cloud.sound[j]);
-        let s = sensor(left, right, du, c_mean);
+        let s = sensor(left, right, jump, du, c_mean);
+        let s_flux = if edges {
+            dissipation_weight(cloud, k, j, s, left + right)
+        } else {
+            s
+        };
         let area_grad = r * (area * g);
         // x_j - x_i = -r.
         let difference = cloud.v[j] - vi + (grad_v[j] - gvi) * r * (third * (R::one() - s));
         dv += difference * area_grad.transpose();
         let (cl, cr) = ((gravity * left).sqrt(), (gravity * right).sqrt());
-        let p_jump = half * gravity * (left * left - right * right);
-        flux -= area * R::of(2.0) * s * p_jump / (left * cl + right * cr) * g * dist;
+        let impedance = left * cl + right * cr;
+        if impedance > R::zero() {
+            // P_L - P_R = g (A_L + A_R) / 2 (eta_L - eta_R): over a flat bed
+            // g (A_L^2 - A_R^2) / 2, over a bed the hydrostatic part of the jump taken out.
+            let p_jump = half * gravity * (left + right) * jump;
+            flux -= area * R::of(2.0) * s_flux * p_jump / impedance * g * dist;
+        }
     });
     (dv * cloud.correction[k], -ai * flux)
 }
@@ -208,18 +324,24 @@ pub fn continuity<R: Real, const D: usize>(
 pub fn depth_gradient<R: Real, const D: usize>(
     k: usize,
     sums: Sums<'_, R, D>,
-) -> (Matrix<R, D>, Vector<R, D>) {
+) -> (Matrix<R, D>, Vector<R, D>, Vector<R, D>) {
     let cloud = sums.cloud;
     let ai = cloud.depth[k];
     let mut moment = Matrix::<R, D>::zeros();
     let mut da = Vector::<R, D>::zeros();
+    let mut db = Vector::<R, D>::zeros();
+    let bed = !cloud.bed.is_empty();
     sums.each_pair(k, |j, r, _, g| {
         let area_grad = r * (cloud.mass[j] / cloud.depth[j] * g);
         moment -= area_grad * r.transpose();
         da += area_grad * (cloud.depth[j] - ai);
+        if bed {
+            db += area_grad * (cloud.bed[j] - cloud.bed[k]);
+        }
     });
     let correction = moment.try_inverse().unwrap_or_else(Matrix::identity);
-    (correction, correction.transpose() * da)
+    let bt = correction.transpose();
+    (correction, bt * da, bt * db)
 }
 
 /// Acceleration of entry `k` with the Riemann pressure P*, from the cloud's corrections and
@@ -261,6 +383,8 @@ pub fn force<R: Real, const D: usize>(
     let mut conservative = Vector::<R, D>::zeros();
     let mut consistent = Vector::<R, D>::zeros();
     let mut sensor_max = R::zero();
+    let bed = !cloud.bed.is_empty();
+    let mut bed_sum = Vector::<R, D>::zeros();
     sums.each_pair(k, |j, r, r2, g| {
         if r2 == R::zero() {
             return;
@@ -273,8 +397,13 @@ pub fn force<R: Real, const D: usize>(
         // u_L - u_R along n = -r/|r|: (v_i - v_j) . n; > 0 when the pair compresses.
         let du = (vi - cloud.v[j]).dot(&n);
         let c_mean = half * (cloud.sound[k] + cloud.sound[j]);
-        let (left, right) = midpoint_states(ai, aj, &cloud.grad[k], &cloud.grad[j], &r);
-        let s = sensor(left, right, du, c_mean);
+        let (left, right, eta_jump) = reconstruct(cloud, k, j, &r);
+        let s = sensor(left, right, eta_jump, du, c_mean);
+        let s_damp = if bed {
+            dissipation_weight(cloud, k, j, s, left + right)
+        } else {
+            s
+        };
         sensor_max = sensor_max.max(s);
         let smooth = R::one() - s;
         // The reconstructed midpoint jump v_L - v_R (x_j - x_i = -r).
@@ -282,7 +411,7 @@ pub fn force<R: Real, const D: usize>(
         let normal = -jump.dot(&n);
         let gate = (R::of(NORMAL_GATE) * s).min(R::one());
         let z = two * zi * zj / (zi + zj);
-        let dissipation = z * (s * du + smooth * gate * R::of(NORMAL_DAMPING) * normal);
+        let dissipation = z * (s_damp * du + smooth * gate * R::of(NORMAL_DAMPING) * normal);
         let area = cloud.mass[j] / aj;
         let grad_bar = (bi + cloud.correction[j].transpose()) * (r * (half * g));
         // The shear stress, along the tangential jump, with |grad W| = |g| |r|.
@@ -298,6 +427,11 @@ pub fn force<R: Real, const D: usize>(
         if form != PressureForm::Symmetric {
             consistent += r * (area * g * (two * (p_star - pi) + high));
         }
+        if bed {
+            let weight = zi / (zi + zj);
+            let term = bed::pair(cloud, k, j, &r, gravity, weight, smooth * third);
+            bed_sum += r * (area * g * term);
+        }
     });
     let pressure = match form {
         PressureForm::Symmetric => conservative,
@@ -306,5 +440,5 @@ pub fn force<R: Real, const D: usize>(
             conservative * sensor_max + bi * consistent * (R::one() - sensor_max)
         }
     };
-    -(shared + pressure) / ai
+    -(shared + pressure + bi * bed_sum) / ai
 }

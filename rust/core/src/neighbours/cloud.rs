@@ -34,6 +34,12 @@ pub struct Cloud<R: Real, const D: usize> {
     pub grad: Vec<Vector<R, D>>,
     /// Velocity gradient (schemes that reconstruct the velocity; empty otherwise).
     pub grad_v: Vec<crate::equations::riemann::Matrix<R, D>>,
+    /// Bed elevation z_b [m] (empty over a flat bed).
+    pub bed: Vec<R>,
+    /// Corrected bed gradient (the Riemann scheme over a bed; empty otherwise).
+    pub grad_bed: Vec<Vector<R, D>>,
+    /// Free-edge weight in [0, 1] (the Riemann scheme over a bed; empty otherwise).
+    pub edge: Vec<R>,
     /// Kernel correction B (schemes that correct gradients; empty otherwise).
     pub correction: Vec<crate::equations::riemann::Matrix<R, D>>,
     /// Index of the real particle this entry is (or mirrors).
@@ -89,6 +95,9 @@ impl<R: Real, const D: usize> Cloud<R, D> {
             + heap_bytes(&self.grad)
             + heap_bytes(&self.grad_v)
             + heap_bytes(&self.correction)
+            + heap_bytes(&self.bed)
+            + heap_bytes(&self.grad_bed)
+            + heap_bytes(&self.edge)
             + heap_bytes(&self.source)
             + heap_bytes(&self.flip)
     }
@@ -106,6 +115,9 @@ impl<R: Real, const D: usize> Cloud<R, D> {
         self.grad.clear();
         self.grad_v.clear();
         self.correction.clear();
+        self.bed.clear();
+        self.grad_bed.clear();
+        self.edge.clear();
         self.source.clear();
         self.flip.clear();
     }
@@ -301,6 +313,13 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
                     (*source, *flip) = (i as u32, f);
                 },
             );
+        // The bed under each entry: a wall image stands on its particle's bed, so that the
+        // wall sees no bed slope across it and a lake at rest is still at rest beside it.
+        c.bed.clear();
+        if !st.bed.is_empty() {
+            c.bed
+                .par_extend(c.source.par_iter().map(|&i| st.bed[i as usize]));
+        }
         c.omega.clear();
         c.omega.resize(order.len(), R::one());
         c.sound.resize(order.len(), R::zero());

@@ -15,6 +15,7 @@
 //!    the background depth grew, at a rate proportional to dt);
 //! 4. the forces.
 
+use rayon::iter::Either;
 use rayon::prelude::*;
 
 use super::continuity::refresh_after_depth_drift;
@@ -132,27 +133,39 @@ fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) -> Option<
     let mut b = std::mem::take(&mut c.correction);
     let mut grad = std::mem::take(&mut c.grad);
     let mut grad_v = std::mem::take(&mut c.grad_v);
+    let mut grad_bed = std::mem::take(&mut c.grad_bed);
+    let mut edge = std::mem::take(&mut c.edge);
     b.resize(m, Matrix::identity());
     grad.resize(m, Vector::zeros());
     grad_v.resize(m, Matrix::zeros());
+    let bed = if c.bed.is_empty() { 0 } else { m };
+    grad_bed.resize(bed, Vector::zeros());
+    edge.resize(bed, R::zero());
     let sums = Sums::of(&e.nb, &e.kernel);
     let flip = &e.nb.cloud.flip;
     let isolated = b
         .par_iter_mut()
         .zip(grad.par_iter_mut().zip(grad_v.par_iter_mut()))
+        .zip(slots(&mut grad_bed, m).zip(slots(&mut edge, m)))
         .enumerate()
         .filter(|(k, _)| flip[*k] == 0)
-        .filter_map(|(k, (b, (grad, grad_v)))| {
+        .filter_map(|(k, ((b, (grad, grad_v)), (grad_bed, edge)))| {
             let r = riemann::gradients(k, sums);
             (*b, *grad, *grad_v) = (r.correction, r.grad_depth, r.grad_v);
+            if let (Some(gb), Some(e)) = (grad_bed, edge) {
+                (*gb, *e) = (r.grad_bed, r.edge);
+            }
             r.isolated.then_some(k)
         })
         .min();
     mirror_into_images(&e.nb, &mut b, mirrored_gradient);
     mirror_into_images(&e.nb, &mut grad, mirrored);
     mirror_into_images(&e.nb, &mut grad_v, mirrored_gradient);
+    mirror_into_images(&e.nb, &mut grad_bed, mirrored);
+    mirror_into_images(&e.nb, &mut edge, |e, _| *e);
     let c = &mut e.nb.cloud;
     (c.correction, c.grad, c.grad_v) = (b, grad, grad_v);
+    (c.grad_bed, c.edge) = (grad_bed, edge);
     isolated
 }
 
@@ -184,18 +197,42 @@ fn isolated_particle<R: Real, const D: usize>(e: &Engine<R, D>, k: usize) -> Err
 /// first order in dt and proportional to the gauge pressure P - P0, grew every wave on a
 /// lake above the background depth (docs/scheme.md, finding 9).
 fn depth_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) {
-    let mut b = std::mem::take(&mut e.nb.cloud.correction);
-    let mut grad = std::mem::take(&mut e.nb.cloud.grad);
+    let c = &mut e.nb.cloud;
+    let mut b = std::mem::take(&mut c.correction);
+    let mut grad = std::mem::take(&mut c.grad);
+    let mut grad_bed = std::mem::take(&mut c.grad_bed);
     let sums = Sums::of(&e.nb, &e.kernel);
     let flip = &e.nb.cloud.flip;
+    let m = b.len();
     b.par_iter_mut()
-        .zip(grad.par_iter_mut())
+        .zip(grad.par_iter_mut().zip(slots(&mut grad_bed, m)))
         .enumerate()
         .filter(|(k, _)| flip[*k] == 0)
-        .for_each(|(k, (b, g))| (*b, *g) = riemann::depth_gradient(k, sums));
+        .for_each(|(k, (b, (g, gb)))| {
+            let (correction, grad_depth, grad_bed) = riemann::depth_gradient(k, sums);
+            (*b, *g) = (correction, grad_depth);
+            if let Some(gb) = gb {
+                *gb = grad_bed;
+            }
+        });
     mirror_into_images(&e.nb, &mut b, mirrored_gradient);
     mirror_into_images(&e.nb, &mut grad, mirrored);
-    (e.nb.cloud.correction, e.nb.cloud.grad) = (b, grad);
+    mirror_into_images(&e.nb, &mut grad_bed, mirrored);
+    let c = &mut e.nb.cloud;
+    (c.correction, c.grad, c.grad_bed) = (b, grad, grad_bed);
+}
+
+/// The entries of a column that only a bed needs, one per cloud entry: the column's own
+/// over a bed, none (and no column held) over a flat one.
+fn slots<T: Send>(
+    column: &mut [T],
+    m: usize,
+) -> impl IndexedParallelIterator<Item = Option<&mut T>> {
+    if column.is_empty() {
+        Either::Right((0..m).into_par_iter().map(|_| None))
+    } else {
+        Either::Left(column.par_iter_mut().map(Some))
+    }
 }
 
 /// Each wall image's entry of the cloud column `column`: its particle's, through `mirror`.
@@ -205,6 +242,9 @@ fn mirror_into_images<R: Real, const D: usize, T: Copy>(
     mirror: impl Fn(&T, u8) -> T,
 ) {
     let c = &nb.cloud;
+    if column.is_empty() {
+        return;
+    }
     for k in 0..c.len() {
         if c.flip[k] != 0 {
             column[k] = mirror(&column[nb.slot[c.source[k] as usize] as usize], c.flip[k]);

@@ -1,0 +1,206 @@
+//! The bed and its friction, tested on the stepper: a lake at rest stays at rest over any bed
+//! (well balanced), and Manning's friction decays a uniform current as the exact solution does.
+//! Each property has a 1D and a 2D case.
+
+use shallowsph_core::{
+    Config, Domain, Formulation, InitialState, PressureForm, Raster, Side, Simulation, Terrain,
+    Vector,
+};
+
+/// The raster of `f` over [0, len]^D at node spacing `spacing`.
+fn raster<const D: usize>(
+    len: f64,
+    spacing: f64,
+    f: impl Fn(&Vector<f64, D>) -> f64,
+) -> Raster<f64, D> {
+    let n = (len / spacing).round() as usize + 1;
+    let count = n.pow(D as u32);
+    let values = (0..count)
+        .map(|mut k| {
+            let x = Vector::<f64, D>::from_fn(|_, _| {
+                let i = k % n;
+                k /= n;
+                i as f64 * spacing
+            });
+            f(&x)
+        })
+        .collect();
+    Raster {
+        origin: Vector::zeros(),
+        spacing: Vector::from_element(spacing),
+        shape: [n; D],
+        values,
+    }
+}
+
+/// The wet lattice points of spacing `dx` in [0, len]^D under the level `level` over `bed`,
+/// at rest, with velocity `u`.
+fn lake<const D: usize>(
+    len: f64,
+    dx: f64,
+    bed: &Raster<f64, D>,
+    level: f64,
+    u: Vector<f64, D>,
+) -> InitialState<f64, D> {
+    let n = (len / dx).round() as usize;
+    let position: Vec<Vector<f64, D>> = (0..n.pow(D as u32))
+        .map(|mut k| {
+            Vector::<f64, D>::from_fn(|_, _| {
+                let i = k % n;
+                k /= n;
+                (i as f64 + 0.5) * dx
+            })
+        })
+        .filter(|x| level - bed.at(x) > 0.0)
+        .collect();
+    let count = position.len();
+    InitialState {
+        velocity: vec![u; count],
+        depth: position.iter().map(|x| level - bed.at(x)).collect(),
+        area: vec![dx.powi(D as i32); count],
+        position,
+    }
+}
+
+fn domain<const D: usize>(len: f64, side: Side) -> Domain<f64, D> {
+    Domain {
+        lo: Vector::<f64, D>::zeros(),
+        hi: Vector::<f64, D>::from_element(len),
+        sides: [[side; 2]; D],
+    }
+}
+
+fn config(background: f64) -> Config<f64> {
+    Config {
+        formulation: Formulation::Riemann(PressureForm::Blended),
+        background_depth: background,
+        threads: Some(2),
+        ..Config::default()
+    }
+}
+
+fn max_speed<const D: usize>(sim: &Simulation<f64, D>) -> f64 {
+    sim.state().v.iter().map(|v| v.norm()).fold(0.0, f64::max)
+}
+
+/// A bed elevation z_b(x) [m].
+type Bed<const D: usize> = Box<dyn Fn(&Vector<f64, D>) -> f64>;
+
+/// The SWASHES beds (Delestre et al. 2013), scaled to a box of side `len`: a submerged
+/// Gaussian bump, a step, and a bump that rises above the level (an island).
+fn beds<const D: usize>(len: f64) -> [(&'static str, Bed<D>, f64); 3] {
+    let centre = Vector::<f64, D>::from_element(0.5 * len);
+    let r2 = move |x: &Vector<f64, D>| (x - centre).norm_squared();
+    [
+        ("bump", Box::new(move |x| 0.3 * (-r2(x) / 0.5).exp()), 0.6),
+        (
+            "step",
+            Box::new(move |x| if x[0] > 0.4 * len { 0.25 } else { 0.0 }),
+            0.5,
+        ),
+        ("island", Box::new(move |x| 0.8 * (-r2(x) / 0.8).exp()), 0.5),
+    ]
+}
+
+fn lake_stays_at_rest<const D: usize>(len: f64, dx: f64, steps: u64) {
+    for (name, bed, level) in beds::<D>(len) {
+        // At half the particle spacing the step's ramp is one raster cell, and the particles
+        // sit on nodes: the case that grew without the bed's dissipation weight.
+        let bed = raster::<D>(len, 0.5 * dx, bed);
+        let initial = lake(len, dx, &bed, level, Vector::zeros());
+        let min_depth = initial.depth.iter().cloned().fold(f64::INFINITY, f64::min);
+        let terrain = Terrain {
+            bed: Some(bed),
+            manning: None,
+        };
+        let mut sim = Simulation::build(
+            domain(len, Side::Wall),
+            initial,
+            config(min_depth),
+            None,
+            terrain,
+        )
+        .unwrap();
+        let volume = sim.diagnostics().volume;
+        sim.advance_limited(f64::MAX, None, Some(steps)).unwrap();
+        assert_eq!(sim.steps(), steps);
+        // Round-off only: the pressure and bed sums cancel term by term (1e-16 of g A / h per
+        // step, a random walk far below the bound over 1e4 steps).
+        let speed = max_speed(&sim);
+        assert!(
+            speed < 1e-10,
+            "{D}D {name}: max |v| = {speed:e} m/s after {steps} steps"
+        );
+        assert_eq!(sim.diagnostics().volume, volume);
+    }
+}
+
+#[test]
+fn a_lake_at_rest_over_a_bump_a_step_and_an_island_stays_at_rest_in_1d() {
+    lake_stays_at_rest::<1>(4.0, 0.02, 10_000);
+}
+
+#[test]
+fn a_lake_at_rest_over_a_bump_a_step_and_an_island_stays_at_rest_in_2d() {
+    lake_stays_at_rest::<2>(4.0, 0.2, 10_000);
+}
+
+/// Manning's uniform current in a periodic flat channel: u(t) = u0 / (1 + g n^2 u0 t / h^(4/3)).
+fn manning_decays_a_current_exactly<const D: usize>() {
+    let (len, dx, depth, n, u0, g) = (2.0, 0.1, 0.5, 0.03, 1.0, 9.81);
+    let flat = Raster::<f64, D>::uniform(0.0);
+    let mut u = Vector::<f64, D>::zeros();
+    u[0] = u0;
+    let initial = lake(len, dx, &flat, depth, u);
+    let terrain = Terrain {
+        bed: None,
+        manning: Some(Raster::uniform(n)),
+    };
+    let mut sim = Simulation::build(
+        domain(len, Side::Periodic),
+        initial,
+        config(depth),
+        None,
+        terrain,
+    )
+    .unwrap();
+    let k = g * n * n / f64::powf(depth, 4.0 / 3.0);
+    let halving = 1.0 / (k * u0);
+    for t in [0.25, 0.5, 0.75, 1.0].map(|f| f * halving) {
+        sim.advance(t, None).unwrap();
+        let exact = u0 / (1.0 + k * u0 * t);
+        for v in &sim.state().v {
+            let error = (v[0] - exact).abs() / exact;
+            // The split integration is exact for a uniform current (the depth stays uniform).
+            assert!(
+                error < 1e-9,
+                "{D}D at t = {t:.2} s: u = {} against {exact}",
+                v[0]
+            );
+        }
+    }
+}
+
+#[test]
+fn manning_friction_decays_a_uniform_current_as_the_exact_solution_in_1d_and_2d() {
+    manning_decays_a_current_exactly::<1>();
+    manning_decays_a_current_exactly::<2>();
+}
+
+#[test]
+fn a_bed_needs_the_riemann_scheme() {
+    let bed = raster::<1>(4.0, 0.05, |x| 0.1 * x[0]);
+    let initial = lake(4.0, 0.1, &bed, 1.0, Vector::zeros());
+    let terrain = Terrain {
+        bed: Some(bed),
+        manning: None,
+    };
+    let continuity = Config {
+        formulation: Formulation::Continuity(PressureForm::Difference),
+        ..config(0.0)
+    };
+    let err = Simulation::build(domain(4.0, Side::Wall), initial, continuity, None, terrain)
+        .err()
+        .unwrap();
+    assert!(err.to_string().contains("riemann"), "{err}");
+}
