@@ -176,8 +176,10 @@ class Simulation:
         if not isinstance(scene, Scene):
             raise TypeError(f"`scene` must be a shallowsph.Scene, got {type(scene).__name__}")
         state = scene.initial_state()
-        resolved = _options.resolve(options, layered=bool(scene.layers),
-                                    min_depth=float(np.min(state["depth"])))
+        # Over a bed the water has free edges, where the dry side's pressure is zero: no
+        # background pressure (docs/coast.md).
+        min_depth = 0.0 if scene.bed is not None else float(np.min(state["depth"]))
+        resolved = _options.resolve(options, layered=bool(scene.layers), min_depth=min_depth)
         check_scales(scene, state, resolved)
         layout = _options.core_layout(scene)
         core = CoreSimulation(

@@ -108,19 +108,13 @@ fn lake_stays_at_rest<const D: usize>(len: f64, dx: f64, steps: u64) {
         // sit on nodes: the case that grew without the bed's dissipation weight.
         let bed = raster::<D>(len, 0.5 * dx, bed);
         let initial = lake(len, dx, &bed, level, Vector::zeros());
-        let min_depth = initial.depth.iter().cloned().fold(f64::INFINITY, f64::min);
         let terrain = Terrain {
             bed: Some(bed),
             manning: None,
         };
-        let mut sim = Simulation::build(
-            domain(len, Side::Wall),
-            initial,
-            config(min_depth),
-            None,
-            terrain,
-        )
-        .unwrap();
+        let mut sim =
+            Simulation::build(domain(len, Side::Wall), initial, config(0.0), None, terrain)
+                .unwrap();
         let volume = sim.diagnostics().volume;
         sim.advance_limited(f64::MAX, None, Some(steps)).unwrap();
         assert_eq!(sim.steps(), steps);

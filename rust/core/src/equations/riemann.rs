@@ -324,12 +324,13 @@ pub fn continuity<R: Real, const D: usize>(
 pub fn depth_gradient<R: Real, const D: usize>(
     k: usize,
     sums: Sums<'_, R, D>,
-) -> (Matrix<R, D>, Vector<R, D>, Vector<R, D>) {
+) -> (Matrix<R, D>, Vector<R, D>, Vector<R, D>, Vector<R, D>) {
     let cloud = sums.cloud;
     let ai = cloud.depth[k];
     let mut moment = Matrix::<R, D>::zeros();
     let mut da = Vector::<R, D>::zeros();
     let mut db = Vector::<R, D>::zeros();
+    let mut completeness = Vector::<R, D>::zeros();
     let bed = !cloud.bed.is_empty();
     sums.each_pair(k, |j, r, _, g| {
         let area_grad = r * (cloud.mass[j] / cloud.depth[j] * g);
@@ -337,11 +338,18 @@ pub fn depth_gradient<R: Real, const D: usize>(
         da += area_grad * (cloud.depth[j] - ai);
         if bed {
             db += area_grad * (cloud.bed[j] - cloud.bed[k]);
+            completeness += area_grad;
         }
     });
     let correction = moment.try_inverse().unwrap_or_else(Matrix::identity);
     let bt = correction.transpose();
-    (correction, bt * da, bt * db)
+    (correction, bt * da, bt * db, completeness)
+}
+
+/// A particle's edge weight (see [`edge_weight`]) from its kernel incompleteness
+/// sum_j V_j grad W_ij and smoothing length `h`.
+pub fn edge_of<R: Real, const D: usize>(completeness: &Vector<R, D>, h: R) -> R {
+    edge_weight(completeness.norm() * h)
 }
 
 /// Acceleration of entry `k` with the Riemann pressure P*, from the cloud's corrections and
@@ -433,6 +441,11 @@ pub fn force<R: Real, const D: usize>(
             bed_sum += r * (area * g * term);
         }
     });
+    if bed {
+        // At a free edge the dry side pushes through the conservative sum (see
+        // crate::equations::shoreline).
+        sensor_max = sensor_max.max(cloud.dry_side[k]);
+    }
     let pressure = match form {
         PressureForm::Symmetric => conservative,
         PressureForm::Difference => bi * consistent,

@@ -40,6 +40,8 @@ pub struct Cloud<R: Real, const D: usize> {
     pub grad_bed: Vec<Vector<R, D>>,
     /// Free-edge weight in [0, 1] (the Riemann scheme over a bed; empty otherwise).
     pub edge: Vec<R>,
+    /// The weight of the dry side at a free edge, in [0, 1] (over a bed; empty otherwise).
+    pub dry_side: Vec<R>,
     /// Kernel correction B (schemes that correct gradients; empty otherwise).
     pub correction: Vec<crate::equations::riemann::Matrix<R, D>>,
     /// Index of the real particle this entry is (or mirrors).
@@ -98,6 +100,7 @@ impl<R: Real, const D: usize> Cloud<R, D> {
             + heap_bytes(&self.bed)
             + heap_bytes(&self.grad_bed)
             + heap_bytes(&self.edge)
+            + heap_bytes(&self.dry_side)
             + heap_bytes(&self.source)
             + heap_bytes(&self.flip)
     }
@@ -118,6 +121,7 @@ impl<R: Real, const D: usize> Cloud<R, D> {
         self.bed.clear();
         self.grad_bed.clear();
         self.edge.clear();
+        self.dry_side.clear();
         self.source.clear();
         self.flip.clear();
     }

@@ -24,6 +24,7 @@ use crate::boundary::{mirrored, mirrored_gradient};
 use crate::engine::Engine;
 use crate::equations::pressure::PressureForm;
 use crate::equations::riemann::{self, Matrix};
+use crate::equations::shoreline;
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
 use crate::neighbours::{Neighbours, Sums};
@@ -201,25 +202,39 @@ fn depth_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) {
     let mut b = std::mem::take(&mut c.correction);
     let mut grad = std::mem::take(&mut c.grad);
     let mut grad_bed = std::mem::take(&mut c.grad_bed);
-    let sums = Sums::of(&e.nb, &e.kernel);
-    let flip = &e.nb.cloud.flip;
+    let mut dry = std::mem::take(&mut c.dry_side);
     let m = b.len();
+    dry.resize(grad_bed.len(), R::zero());
+    let sums = Sums::of(&e.nb, &e.kernel);
+    let cloud = &e.nb.cloud;
     b.par_iter_mut()
-        .zip(grad.par_iter_mut().zip(slots(&mut grad_bed, m)))
+        .zip(grad.par_iter_mut())
+        .zip(slots(&mut grad_bed, m).zip(slots(&mut dry, m)))
         .enumerate()
-        .filter(|(k, _)| flip[*k] == 0)
-        .for_each(|(k, (b, (g, gb)))| {
-            let (correction, grad_depth, grad_bed) = riemann::depth_gradient(k, sums);
-            (*b, *g) = (correction, grad_depth);
-            if let Some(gb) = gb {
+        .filter(|(k, _)| cloud.flip[*k] == 0)
+        .for_each(|(k, ((b, gd), (gb, dry)))| {
+            let (correction, grad_depth, grad_bed, completeness) = riemann::depth_gradient(k, sums);
+            (*b, *gd) = (correction, grad_depth);
+            if let (Some(gb), Some(dry), Some(bed)) = (gb, dry, &e.terrain.bed) {
                 *gb = grad_bed;
+                let h = cloud.h[k];
+                *dry = shoreline::dry_side(
+                    bed,
+                    &cloud.x[k],
+                    cloud.depth[k],
+                    cloud.bed[k],
+                    h,
+                    &completeness,
+                    riemann::edge_of(&completeness, h),
+                );
             }
         });
     mirror_into_images(&e.nb, &mut b, mirrored_gradient);
     mirror_into_images(&e.nb, &mut grad, mirrored);
     mirror_into_images(&e.nb, &mut grad_bed, mirrored);
+    mirror_into_images(&e.nb, &mut dry, |d, _| *d);
     let c = &mut e.nb.cloud;
-    (c.correction, c.grad, c.grad_bed) = (b, grad, grad_bed);
+    (c.correction, c.grad, c.grad_bed, c.dry_side) = (b, grad, grad_bed, dry);
 }
 
 /// The entries of a column that only a bed needs, one per cloud entry: the column's own
