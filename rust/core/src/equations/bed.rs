@@ -39,3 +39,27 @@ pub fn pair<R: Real, const D: usize>(
     let slope = cloud.grad_bed[j] * aj - cloud.grad_bed[k] * ai;
     gravity * (w * (ai + aj) * (cloud.bed[j] - cloud.bed[k]) + slope.dot(r) * high)
 }
+
+/// The consistent pressure and bed pair terms together in the surface form,
+/// g A_i [(eta_j - eta_i) + (grad eta_j - grad eta_i) . (x_i - x_j) `high`], summed as
+/// [`pair`] is: -g grad eta exactly for a linear surface however much the depth varies
+/// across the pair. [`crate::equations::riemann::force`] takes it at a free edge, where the
+/// depth falls to zero within a kernel: there the impedance weight of the pressure sum,
+/// w = Z_i / (Z_i + Z_j) ~ (A_i / A_j)^(3/2), all but removes the force on the shallowest
+/// particle, and the shoreline of Thacker's oscillation left its edge particles behind (52 dx
+/// off after three periods). In the interior the impedance-weighted form is kept: the surface
+/// form grew a lake at rest around an island from round-off to 4e-3 m/s in 2D.
+#[inline(always)]
+pub fn surface_pair<R: Real, const D: usize>(
+    cloud: &Cloud<R, D>,
+    k: usize,
+    j: usize,
+    r: &Vector<R, D>,
+    gravity: R,
+    high: R,
+) -> R {
+    let (ai, aj) = (cloud.depth[k], cloud.depth[j]);
+    let eta = aj + cloud.bed[j] - ai - cloud.bed[k];
+    let slope = cloud.grad[j] + cloud.grad_bed[j] - cloud.grad[k] - cloud.grad_bed[k];
+    gravity * ai * (eta + slope.dot(r) * high)
+}

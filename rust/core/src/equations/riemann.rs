@@ -304,7 +304,7 @@ pub fn continuity<R: Real, const D: usize>(
         };
         let area_grad = r * (area * g);
         // x_j - x_i = -r.
-        let difference = cloud.v[j] - vi + (grad_v[j] - gvi) * r * (third * (R::one() - s));
+        let difference = cloud.v[j] - vi + (grad_v[j] - gvi) * r * (third * (R::one() - s_flux));
         dv += difference * area_grad.transpose();
         let (cl, cr) = ((gravity * left).sqrt(), (gravity * right).sqrt());
         let impedance = left * cl + right * cr;
@@ -393,6 +393,7 @@ pub fn force<R: Real, const D: usize>(
     let mut sensor_max = R::zero();
     let bed = !cloud.bed.is_empty();
     let mut bed_sum = Vector::<R, D>::zeros();
+    let mut surface_sum = Vector::<R, D>::zeros();
     sums.each_pair(k, |j, r, r2, g| {
         if r2 == R::zero() {
             return;
@@ -418,7 +419,17 @@ pub fn force<R: Real, const D: usize>(
         let jump = cloud.v[j] - vi - (cloud.grad_v[k] + cloud.grad_v[j]) * (-r) * half;
         let normal = -jump.dot(&n);
         let gate = (R::of(NORMAL_GATE) * s).min(R::one());
-        let z = two * zi * zj / (zi + zj);
+        let mut z = two * zi * zj / (zi + zj);
+        if bed {
+            // Where the dissipation is there for an edge or the bed rather than a shock, the
+            // impedance is Rusanov's, the mean depth times the larger wave speed: the harmonic
+            // mean, ~ 2 Z_i for a particle much shallower than its neighbour, left the
+            // shallow particles of a staircase shoreline undamped against the full surface
+            // gradient, and a beach at rest at 30 degrees to the lattice grew 0.27 m/s in 4 s.
+            let q = s_damp - s;
+            let c_max = cloud.sound[k].max(cloud.sound[j]);
+            z = z * (R::one() - q) + q * half * (ai + aj) * c_max;
+        }
         let dissipation = z * (s_damp * du + smooth * gate * R::of(NORMAL_DAMPING) * normal);
         let area = cloud.mass[j] / aj;
         let grad_bar = (bi + cloud.correction[j].transpose()) * (r * (half * g));
@@ -428,7 +439,10 @@ pub fn force<R: Real, const D: usize>(
             - tangential * (area * z * smooth * R::of(SHEAR_DAMPING) * g.abs() * dist);
         // 2 P* with P* from the acoustic solver at equal weights Z_R P_L + Z_L P_R.
         let p_star = (zj * pi + zi * pj) / (zi + zj);
-        let high = (cloud.grad[j] * (gravity * aj) - grad_pi).dot(&r) * (third * smooth);
+        // The fourth-order terms presume smooth fields on a full support: weighted out where
+        // the dissipation is (a front, a free edge, a bed the particles do not resolve).
+        let smooth_high = R::one() - s_damp;
+        let high = (cloud.grad[j] * (gravity * aj) - grad_pi).dot(&r) * (third * smooth_high);
         if form != PressureForm::Difference {
             conservative += grad_bar * (area * (two * (p_star - background) + high));
         }
@@ -437,8 +451,10 @@ pub fn force<R: Real, const D: usize>(
         }
         if bed {
             let weight = zi / (zi + zj);
-            let term = bed::pair(cloud, k, j, &r, gravity, weight, smooth * third);
+            let term = bed::pair(cloud, k, j, &r, gravity, weight, smooth_high * third);
             bed_sum += r * (area * g * term);
+            surface_sum +=
+                r * (area * g * bed::surface_pair(cloud, k, j, &r, gravity, smooth_high * third));
         }
     });
     if bed {
@@ -453,5 +469,14 @@ pub fn force<R: Real, const D: usize>(
             conservative * sensor_max + bi * consistent * (R::one() - sensor_max)
         }
     };
-    -(shared + pressure + bi * bed_sum) / ai
+    if bed {
+        // The surface form at a free edge, by the particle's edge weight (see crate::equations::bed).
+        let edge = cloud.edge[k];
+        let inner = pressure + bi * bed_sum;
+        let at_edge = conservative * sensor_max
+            + cloud.grad_bed[k] * (sensor_max * ai * gravity)
+            + bi * surface_sum * (R::one() - sensor_max);
+        return -(shared + inner * (R::one() - edge) + at_edge * edge) / ai;
+    }
+    -(shared + pressure) / ai
 }
