@@ -76,6 +76,9 @@ def _physical_memory() -> int:
 #: long before), it keeps the counts' arithmetic exact.
 MAX_PER_AXIS = 1e15
 
+#: Lattice points nearer the shoreline than this fraction of a spacing are left dry.
+SHORE_GAP = 0.1
+
 #: Thinnest absorbing layer, in particle spacings (measured: one particle diverged within
 #: 5 s, two ran; three leaves a margin).
 MIN_LAYER_PARTICLES = 3
@@ -548,6 +551,16 @@ class Scene:
         area = np.full(n, math.prod(self.spacing))
         return {"position": p, "velocity": velocity, "depth": depth, "area": area}
 
+    def _bed_rise(self, p: np.ndarray) -> np.ndarray:
+        """The bed's rise over one particle spacing at ``p`` [m] (|grad z_b| dx, by central
+        differences of the sampled bed)."""
+        slope2 = np.zeros(len(p))
+        for a, step in enumerate(self.spacing):
+            offset = np.zeros(self.dim)
+            offset[a] = 0.5 * step
+            slope2 += (self.bed_at(p + offset) - self.bed_at(p - offset)) ** 2
+        return np.sqrt(slope2)
+
     def _wet_state(self, p: np.ndarray, eta: np.ndarray, inside: np.ndarray) -> dict:
         """The particles of a scene over a bed: the lattice points where the water depth
         ``level + eta - bed`` is positive, with that depth."""
@@ -566,7 +579,11 @@ class Scene:
                 )
             if layer.depth_out is not None:
                 depth[mask] = layer.depth_out
-        wet = depth > 0
+        # A point nearer the shoreline than a tenth of a spacing (depth below a tenth of the
+        # bed's rise over one spacing) is left dry: such a particle, a hundred times
+        # shallower than its neighbours, is not resolved, and on a beach at rest it grew
+        # from round-off (docs/coast.md).
+        wet = depth > SHORE_GAP * self._bed_rise(p)
         if not np.any(wet):
             raise ValueError(
                 f"no water: `level` ({self.level:g} m) plus `eta` lies below the bed "

@@ -378,6 +378,7 @@ pub fn force<R: Real, const D: usize>(
     gravity: R,
     form: PressureForm,
     background: R,
+    step: R,
 ) -> Vector<R, D> {
     let cloud = sums.cloud;
     let (half, third, two) = (R::of(0.5), R::one() / R::of(3.0), R::of(2.0));
@@ -394,6 +395,7 @@ pub fn force<R: Real, const D: usize>(
     let bed = !cloud.bed.is_empty();
     let mut bed_sum = Vector::<R, D>::zeros();
     let mut surface_sum = Vector::<R, D>::zeros();
+    let mut damping_rate = R::zero();
     sums.each_pair(k, |j, r, r2, g| {
         if r2 == R::zero() {
             return;
@@ -422,10 +424,11 @@ pub fn force<R: Real, const D: usize>(
         let mut z = two * zi * zj / (zi + zj);
         if bed {
             // Where the dissipation is there for an edge or the bed rather than a shock, the
-            // impedance is Rusanov's, the mean depth times the larger wave speed: the harmonic
-            // mean, ~ 2 Z_i for a particle much shallower than its neighbour, left the
+            // impedance takes the larger wave speed, as Rusanov's flux does: the harmonic
+            // mean, ~ 2 A_i c_i for a particle much shallower than its neighbour, left the
             // shallow particles of a staircase shoreline undamped against the full surface
-            // gradient, and a beach at rest at 30 degrees to the lattice grew 0.27 m/s in 4 s.
+            // gradient (a beach at rest at 30 degrees to the lattice grew 0.27 m/s in 4 s).
+            // A nearly dry particle's damping rate is then large; see `step` below.
             let q = s_damp - s;
             let c_max = cloud.sound[k].max(cloud.sound[j]);
             z = z * (R::one() - q) + q * half * (ai + aj) * c_max;
@@ -435,6 +438,9 @@ pub fn force<R: Real, const D: usize>(
         let grad_bar = (bi + cloud.correction[j].transpose()) * (r * (half * g));
         // The shear stress, along the tangential jump, with |grad W| = |g| |r|.
         let tangential = jump + n * normal;
+        if bed {
+            damping_rate += area * z * s_damp * grad_bar.norm();
+        }
         shared += grad_bar * (area * dissipation)
             - tangential * (area * z * smooth * R::of(SHEAR_DAMPING) * g.abs() * dist);
         // 2 P* with P* from the acoustic solver at equal weights Z_R P_L + Z_L P_R.
@@ -469,6 +475,15 @@ pub fn force<R: Real, const D: usize>(
             conservative * sensor_max + bi * consistent * (R::one() - sensor_max)
         }
     };
+    if bed && step > R::zero() {
+        // The dissipation is explicit in the step: a rate beyond 1 / dt would overshoot and
+        // grow (a particle 2e-4 m deep beside 1e-2 m grew 2000-fold every 10 steps). Only
+        // nearly dry particles come near it; their damping is limited to what dt integrates.
+        let rate = damping_rate / ai * step;
+        if rate > R::one() {
+            shared /= rate;
+        }
+    }
     if bed {
         // The surface form at a free edge, by the particle's edge weight (see crate::equations::bed).
         let edge = cloud.edge[k];

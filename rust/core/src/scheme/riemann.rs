@@ -99,11 +99,13 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         let sums = Sums::of(&e.nb, &e.kernel);
         let (g, form) = (e.config.gravity, self.form);
         let p0 = e.config.background_pressure();
+        // The step the forces' kick will take, about the last one (none at t = 0).
+        let kick = e.dt_next;
         e.state
             .accel
             .par_iter_mut()
             .zip(e.nb.slot.par_iter())
-            .for_each(|(a, &k)| *a = riemann::force(k as usize, sums, g, form, p0));
+            .for_each(|(a, &k)| *a = riemann::force(k as usize, sums, g, form, p0, kick));
         e.set_next_dt();
         Ok(())
     }
