@@ -9,7 +9,8 @@ import numpy as np
 
 from ._radial import radial_shallow_water
 
-__all__ = ["dalembert", "stoker", "stoker_star_state", "radial_shallow_water"]
+__all__ = ["dalembert", "stoker", "stoker_star_state", "radial_shallow_water", "ritter",
+           "thacker_planar"]
 
 
 def dalembert(
@@ -114,3 +115,66 @@ def stoker(x, t: float, h_left: float, h_right: float, x_dam: float = 0.0, gravi
     h = np.where(fan, (2.0 * c_left - xi) ** 2 / (9.0 * g), h)
     u = np.where(fan, 2.0 / 3.0 * (xi + c_left), u)
     return h, u
+
+
+def ritter(x, t: float, h0: float, x_dam: float = 0.0, gravity: float = 9.81):
+    """Ritter's exact solution of the dam break onto a dry flat bed.
+
+    Parameters
+    ----------
+    x : array_like
+        Positions [m].
+    t : float
+        Time after the dam is removed [s], > 0.
+    h0 : float
+        Depth behind the dam (at ``x < x_dam``) [m].
+
+    Returns
+    -------
+    depth, velocity : numpy.ndarray
+        [m] and [m/s]; the front is at ``x_dam + 2 sqrt(g h0) t``, where the depth is 0.
+    """
+    x = np.asarray(x, dtype=float) - x_dam
+    c0 = np.sqrt(gravity * h0)
+    xi = x / t
+    fan = (xi >= -c0) & (xi <= 2 * c0)
+    depth = np.where(xi < -c0, h0, np.where(fan, (2 * c0 - xi) ** 2 / (9 * gravity), 0.0))
+    velocity = np.where(fan, 2.0 / 3.0 * (xi + c0), 0.0)
+    return depth, velocity
+
+
+def thacker_planar(x, t: float, a: float, h0: float, amplitude: float, gravity: float = 9.81):
+    """Thacker's planar oscillation in a parabolic bowl (Thacker 1981; SWASHES, Delestre et
+    al. 2013): the bed z_b = h0 (r^2 / a^2 - 1) about the origin, a planar surface tilting
+    along x and a uniform current u = amplitude sin(omega t), omega = sqrt(2 g h0) / a.
+
+    Parameters
+    ----------
+    x : array_like
+        x coordinates [m] (the solution does not depend on y, also in a 2D bowl).
+    t : float
+        Time [s].
+    a : float
+        The bowl's radius at the still level [m].
+    h0 : float
+        Depth at the centre at rest [m].
+    amplitude : float
+        The current's amplitude [m/s].
+
+    Returns
+    -------
+    surface : numpy.ndarray
+        Surface elevation eta [m] where the water is (compare where ``surface > bed``).
+    velocity : float
+        The uniform current u [m/s].
+    shorelines : tuple of float
+        The x of the two shorelines on the axis y = 0 [m].
+    """
+    omega = np.sqrt(2 * gravity * h0) / a
+    alpha = amplitude * omega / gravity * np.cos(omega * t)
+    beta = amplitude**2 / (2 * gravity) * np.sin(omega * t) ** 2
+    surface = -alpha * np.asarray(x, dtype=float) + beta
+    # h0 x^2 / a^2 - h0 = -alpha x + beta
+    qa, qb, qc = h0 / a**2, alpha, -h0 - beta
+    root = np.sqrt(qb * qb - 4 * qa * qc)
+    return surface, amplitude * np.sin(omega * t), ((-qb - root) / (2 * qa), (-qb + root) / (2 * qa))

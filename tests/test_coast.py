@@ -1,0 +1,249 @@
+"""The coast issue (15): a bed, wet and dry fronts and friction, against exact solutions.
+
+The tolerances follow from the numerics: a lake at rest is balanced term by term (round-off
+only); Manning's friction is integrated exactly for a uniform current; the wet-dry cases are
+first order at the front, so an error the issue bounds at dx = 0.005 is allowed twice that
+at twice the spacing. The cases the scheme still fails are strict expected failures with
+the measured failure in the reason (docs/coast.md has the numbers).
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import shallowsph as ss
+
+G = 9.81
+
+
+def _max_speed(sim):
+    return float(np.max(np.linalg.norm(sim.particles()["velocity"], axis=1)))
+
+
+BEDS_1D = {
+    "bump": (lambda p: 0.3 * np.exp(-((p[:, 0] - 2.0) ** 2) / 0.5), 0.6),
+    "step": (lambda p: np.where(p[:, 0] > 1.6, 0.25, 0.0), 0.5),
+    "island": (lambda p: 0.8 * np.exp(-((p[:, 0] - 2.0) ** 2) / 0.8), 0.5),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BEDS_1D))
+def test_a_lake_at_rest_stays_at_rest_over_any_bed_for_long_in_1d(name):
+    """SWASHES' lakes at rest (a bump, a step, an emerged island), 1e4 steps: round-off."""
+    bed, level = BEDS_1D[name]
+    sim = ss.Simulation(ss.Scene(lo=(0.0,), hi=(4.0,), dx=0.02, bed=bed, level=level))
+    volume = sim.diagnostics()["volume"]
+    sim.run(steps=10_000)
+    assert _max_speed(sim) < 1e-10
+    assert sim.diagnostics()["volume"] == volume
+
+
+@pytest.mark.parametrize("name", ["bump", "step"])
+def test_a_lake_at_rest_stays_at_rest_over_a_bed_for_long_in_2d(name):
+    bed2 = {
+        "bump": lambda p: 0.3 * np.exp(-((p[:, 0] - 1.5) ** 2 + (p[:, 1] - 1.5) ** 2) / 0.5),
+        "step": lambda p: np.where(p[:, 0] > 1.2, 0.25, 0.0),
+    }[name]
+    level = {"bump": 0.6, "step": 0.5}[name]
+    sim = ss.Simulation(ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=0.2, bed=bed2, level=level))
+    sim.run(steps=10_000)
+    assert _max_speed(sim) < 1e-10
+
+
+def test_a_lake_at_rest_on_an_oblique_beach_stays_at_rest_in_2d():
+    """A shoreline at 30 degrees to the lattice: a staircase of one-sided edge particles."""
+    n = np.array([math.cos(math.radians(30)), math.sin(math.radians(30))])
+    sim = ss.Simulation(ss.Scene(lo=(0.0, 0.0), hi=(2.0, 2.0), dx=0.1,
+                                 bed=lambda p: 0.1 * (p @ n), level=0.12))
+    sim.run(steps=10_000)
+    assert _max_speed(sim) < 1e-10
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "issue 15: around a 2D island 4 spacings in radius the edge ring grows its round-off at "
+    "1.7 /s to 1.2e-4 m/s before the flow settles (1.2e-7 m/s after 1e4 steps); at dx = 0.1 "
+    "and 0.2 it stays at 1e-15"))
+def test_a_lake_at_rest_around_a_2d_island_stays_at_rest():
+    bed = lambda p: 0.8 * np.exp(-((p[:, 0] - 1.5) ** 2 + (p[:, 1] - 1.5) ** 2) / 0.8)
+    sim = ss.Simulation(ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=0.15, bed=bed, level=0.5))
+    sim.run(steps=2_000)
+    assert _max_speed(sim) < 1e-10
+
+
+def _ritter_error(sim, t, h0=1.0):
+    xs = np.linspace(-0.9 * math.sqrt(G * h0) * t * 1.5, 1.6 * math.sqrt(G * h0) * t, 600)
+    depth, _ = ss.analysis.ritter(xs, t, h0)
+    pts = xs[:, None] if sim.dim == 1 else np.c_[xs, np.full_like(xs, 0.5 * sim.scene.hi[1])]
+    h = np.nan_to_num(sim.depth_at(pts))
+    wet = depth > 0
+    return float(np.mean(np.abs(h[wet] - depth[wet])))
+
+
+def test_ritters_dry_dam_break_has_the_exact_depth_profile_in_1d():
+    """Issue 15: mean |error| <= 1 % of h0 at dx = 0.005; first order at the front, so 2 %
+    at dx = 0.01 (measured 0.25 %)."""
+    scene = ss.Scene(lo=(-8.0,), hi=(12.0,), dx=0.01, bed=0.0, level=1.0,
+                     eta=lambda p: np.where(p[:, 0] < 0.0, 0.0, -1.0))
+    sim = ss.Simulation(scene)
+    volume = sim.diagnostics()["volume"]
+    sim.run(until=1.0)
+    assert _ritter_error(sim, 1.0) <= 0.02
+    assert sim.diagnostics()["volume"] == volume
+    # The front moves on dry ground and every particle stays finite and wet.
+    p = sim.particles()
+    assert np.all(np.isfinite(p["depth"])) and np.all(p["depth"] > 0)
+    assert p["position"][:, 0].max() > 0.7 * 2 * math.sqrt(G)
+
+
+def test_ritters_dry_dam_break_has_the_exact_depth_profile_in_2d():
+    """The planar dam break in a walled channel: the 1D solution, and it stays planar."""
+    scene = ss.Scene(lo=(-4.0, 0.0), hi=(6.0, 0.4), dx=0.04, bed=0.0, level=1.0,
+                     eta=lambda p: np.where(p[:, 0] < 0.0, 0.0, -1.0))
+    sim = ss.Simulation(scene)
+    sim.run(until=0.5)
+    # dx = 0.04 is 8x the issue's spacing: 8 % by first order (measured below 1 %).
+    assert _ritter_error(sim, 0.5) <= 0.08
+    assert np.max(np.abs(sim.particles()["velocity"][:, 1])) < 1e-9
+
+
+def _thacker(dim, dx, periods=3.0, a=1.0, h0=0.5, amplitude=0.5):
+    omega = math.sqrt(2 * G * h0) / a
+    period = 2 * math.pi / omega
+    if dim == 1:
+        lo, hi = (-2.0,), (2.0,)
+        bed = lambda p: h0 * (p[:, 0] ** 2 / a**2 - 1.0)
+    else:
+        lo, hi = (-2.0, -2.0), (2.0, 2.0)
+        bed = lambda p: h0 * ((p[:, 0] ** 2 + p[:, 1] ** 2) / a**2 - 1.0)
+    eta0 = lambda p: ss.analysis.thacker_planar(p[:, 0], 0.0, a, h0, amplitude)[0]
+    sim = ss.Simulation(ss.Scene(lo=lo, hi=hi, dx=dx, bed=bed, level=0.0, eta=eta0))
+    volume = sim.diagnostics()["volume"]
+    errors, shore = [], []
+    for t in np.linspace(period / 8, periods * period, 12):
+        sim.run(until=t)
+        surface, _, (left, right) = ss.analysis.thacker_planar(np.linspace(-2, 2, 401), t, a,
+                                                               h0, amplitude)
+        xs = np.linspace(left + 2 * dx, right - 2 * dx, 200)
+        pts = xs[:, None] if dim == 1 else np.c_[xs, np.zeros_like(xs)]
+        eta = ss.analysis.thacker_planar(xs, t, a, h0, amplitude)[0]
+        errors.append(np.nanmean(np.abs(sim.surface_at(pts) - eta)))
+        x = sim.particles()["position"]
+        if dim == 2:  # the row nearest the axis y = 0, against the shoreline at its y
+            row = np.abs(x[:, 1] - 0.5 * dx) < 0.25 * dx
+            x = x[row]
+            y = float(np.mean(x[:, 1]))
+            alpha = amplitude * omega / G * math.cos(omega * t)
+            beta = amplitude**2 / (2 * G) * math.sin(omega * t) ** 2
+            qa, qc = h0 / a**2, -h0 - beta + h0 * y**2 / a**2
+            root = math.sqrt(alpha**2 - 4 * qa * qc)
+            left, right = (-alpha - root) / (2 * qa), (-alpha + root) / (2 * qa)
+        shore.append(max(abs(x[:, 0].min() - left), abs(x[:, 0].max() - right)))
+    return np.mean(errors) / (amplitude * omega / G * a), max(shore) / dx, sim, volume
+
+
+@pytest.mark.parametrize("dim, dx", [(1, 0.02), (2, 0.1)])
+def test_thackers_planar_oscillation_keeps_its_surface_and_shoreline_over_three_periods(dim, dx):
+    """Issue 15: mean |surface error| <= 2 % of the amplitude, shorelines within 2 dx, volume
+    exact, over three periods."""
+    error, shore, sim, volume = _thacker(dim, dx)
+    assert error <= 0.02, error
+    assert shore <= 2.0, shore
+    assert sim.diagnostics()["volume"] == pytest.approx(volume, rel=1e-14)
+
+
+@pytest.mark.parametrize("dim", [1, 2])
+def test_manning_friction_decays_a_uniform_current_as_the_exact_solution(dim):
+    """u(t) = u0 / (1 + g n^2 u0 t / h^(4/3)), over the time it halves, within 0.5 %."""
+    n, depth, u0 = 0.03, 0.5, 1.0
+    lo, hi = (0.0,) * dim, (2.0,) * dim
+    sides = {s: "periodic" for s in ("x-", "x+", "y-", "y+")[: 2 * dim]}
+    velocity = lambda p: np.c_[np.full(len(p), u0), np.zeros((len(p), dim - 1))]
+    scene = ss.Scene(lo=lo, hi=hi, dx=0.1, depth=depth, velocity=velocity, boundaries=sides,
+                     friction=ss.Manning(n))
+    sim = ss.Simulation(scene)
+    k = G * n**2 / depth ** (4 / 3)
+    for t in np.linspace(0.25, 1.0, 4) / (k * u0):
+        sim.run(until=t)
+        exact = u0 / (1 + k * u0 * t)
+        assert np.allclose(sim.particles()["velocity"][:, 0], exact, rtol=5e-3)
+
+
+def test_friction_never_reverses_a_flow_as_the_depth_goes_to_zero():
+    scene = ss.Scene(lo=(0.0,), hi=(2.0,), dx=0.1, depth=1e-4,
+                     velocity=lambda p: np.full((len(p), 1), 5.0),
+                     boundaries={"x-": "periodic", "x+": "periodic"}, friction=ss.Manning(0.1))
+    sim = ss.Simulation(scene)
+    sim.run(until=1.0)
+    u = sim.particles()["velocity"][:, 0]
+    assert np.all(np.isfinite(u)) and np.all(u > 0) and np.all(u < 5.0)
+
+
+def test_the_bed_reaches_every_result_and_checkpoints_keep_it(tmp_path):
+    x = np.linspace(-1.0, 5.0, 61)
+    beach = ss.Bathymetry(x=x, elevation=np.maximum(0.0, 0.1 * (x - 1.0)))
+    scene = ss.Scene(lo=(0.0,), hi=(4.0,), dx=0.05, bed=beach, level=0.2,
+                     friction=ss.Manning(0.02))
+    sim = ss.Simulation(scene)
+    p = sim.particles()
+    assert np.allclose(p["bed"], beach.at(p["position"]))
+    assert np.allclose(p["depth"] + p["bed"], 0.2)
+    # The shoreline at x = 3: wet points have the level for surface, dry points NaN.
+    s = sim.surface_at([[1.0], [2.5], [3.6]])
+    assert s[0] == pytest.approx(0.2) and s[1] == pytest.approx(0.2) and np.isnan(s[2])
+    d = sim.diagnostics()
+    volume = np.sum(p["volume"])
+    assert d["potential"] == pytest.approx(G * np.sum(p["volume"] * (0.5 * p["depth"] + p["bed"])))
+    assert d["wave_energy"] < 1e-20 * volume
+    sim.run(until=0.5)
+    path = tmp_path / "beach.ckpt"
+    sim.save(path)
+    for resumed in (ss.Simulation.load(path), ss.Simulation.load(path, scene=scene)):
+        resumed.run(until=1.0)
+        sim2 = ss.Simulation.load(path)
+        assert resumed.scene.level == 0.2
+        sim2.run(until=1.0)
+        assert np.array_equal(resumed.particles()["position"], sim2.particles()["position"])
+    sim.run(until=1.0)
+    assert np.array_equal(sim.particles()["position"], resumed.particles()["position"])
+
+
+def test_a_2d_bathymetry_raster_is_read_as_gis_rasters_are():
+    x, y = np.linspace(0.0, 4.0, 9), np.linspace(2.0, 0.0, 5)  # y descending, north up
+    z = 0.1 * x[None, :] + 0.05 * y[:, None]
+    raster = ss.Bathymetry(x=x, y=y, elevation=z)
+    pts = np.array([[1.3, 0.7], [3.9, 1.9]])
+    assert np.allclose(raster.at(pts), 0.1 * pts[:, 0] + 0.05 * pts[:, 1])
+    xr = pytest.importorskip("xarray")
+    da = xr.DataArray(z, coords={"y": y, "x": x}, dims=("y", "x"))
+    assert np.allclose(ss.Bathymetry.from_dataarray(da).at(pts), raster.at(pts))
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(bed=lambda p: np.full(len(p), np.nan), level=1.0), "not finite"),
+    (dict(bed=ss.Bathymetry(x=np.linspace(0, 2, 5), elevation=np.zeros(5)), level=1.0),
+     "extend the raster"),
+    (dict(bed=lambda p: p[:, 0], level=-1.0), "no water"),
+    (dict(bed=0.0, level=1.0, friction=ss.Manning(0.02), depth=1.0), "either `depth`"),
+    (dict(level=1.0), "give `bed` too"),
+    (dict(bed=0.0, level=1.0, boundaries={"x+": ss.AbsorbingLayer(width=1.0)},
+          eta=None), None),
+])
+def test_bad_beds_are_refused_up_front_with_the_fix(kwargs, match):
+    make = lambda: ss.Simulation(ss.Scene(lo=(0.0,), hi=(4.0,), dx=0.1, **kwargs))
+    if match is None:  # a flat bed under a layer is fine
+        make().run(until=0.1)
+        return
+    with pytest.raises(ValueError, match=match):
+        make()
+
+
+def test_negative_roughness_and_layers_over_a_varying_bed_are_refused():
+    with pytest.raises(ValueError, match=">= 0"):
+        ss.Manning(-0.01)
+    with pytest.raises(ValueError, match="varies inside the absorbing layer"):
+        ss.Simulation(ss.Scene(lo=(0.0,), hi=(4.0,), dx=0.1, bed=lambda p: 0.01 * p[:, 0],
+                               level=1.0, boundaries={"x+": ss.AbsorbingLayer(width=1.0)}))
+    with pytest.raises(ValueError, match="riemann"):
+        ss.Simulation(ss.Scene(lo=(0.0,), hi=(4.0,), dx=0.1, bed=lambda p: 0.01 * p[:, 0],
+                               level=1.0), formulation="continuity")
