@@ -247,3 +247,44 @@ def test_negative_roughness_and_layers_over_a_varying_bed_are_refused():
     with pytest.raises(ValueError, match="riemann"):
         ss.Simulation(ss.Scene(lo=(0.0,), hi=(4.0,), dx=0.1, bed=lambda p: 0.01 * p[:, 0],
                                level=1.0), formulation="continuity")
+
+
+def test_a_scene_file_holds_the_bed_level_and_friction(tmp_path):
+    text = """
+[scene]
+lo = [0.0]
+hi = [4.0]
+dx = 0.1
+level = 0.2
+bed = {shape = "linear", value = 0.0, gradient = [0.1]}
+friction = {manning = 0.02}
+"""
+    scene = ss.Scene.from_toml(text)
+    assert scene.level == 0.2 and isinstance(scene.friction, ss.Manning)
+    again = ss.Scene.from_toml(scene.to_toml())
+    assert np.array_equal(again.initial_state()["depth"], scene.initial_state()["depth"])
+    # A raster from a NetCDF file, relative to the scene file's folder.
+    xr = pytest.importorskip("xarray")
+    pytest.importorskip("netCDF4")
+    x = np.linspace(0.0, 4.0, 41)
+    xr.Dataset({"z": ("x", 0.1 * x)}, coords={"x": x}).to_netcdf(tmp_path / "dem.nc")
+    path = tmp_path / "beach.toml"
+    path.write_text(text.replace('bed = {shape = "linear", value = 0.0, gradient = [0.1]}',
+                                 'bed = {file = "dem.nc", variable = "z"}'))
+    from_file = ss.Scene.from_toml(path)
+    assert np.allclose(from_file.initial_state()["depth"], scene.initial_state()["depth"])
+    with pytest.raises(ss.SceneFileError, match="variable"):
+        ss.Scene.from_toml(text.replace('bed = {shape = "linear", value = 0.0, gradient = [0.1]}',
+                                        'bed = {file = "dem.nc"}'))
+
+
+def test_the_run_file_carries_the_bed_and_the_surface_above_the_level(tmp_path):
+    xr = pytest.importorskip("xarray")
+    pytest.importorskip("netCDF4")
+    scene = ss.Scene(lo=(0.0,), hi=(4.0,), dx=0.1, bed=ss.shape("linear", value=0.0,
+                     gradient=[0.1]), level=0.2)
+    sim = ss.Simulation(scene)
+    sim.run(until=0.2, output=tmp_path / "run.nc")
+    with xr.open_dataset(tmp_path / "run.nc") as ds:
+        assert np.allclose(ds["bed"].isel(time=-1), sim.particles()["bed"])
+        assert float(np.max(np.abs(ds["eta"].isel(time=-1)))) < 1e-12

@@ -126,8 +126,11 @@ def _snapshot_fields(sim) -> dict:
     dim = sim.dim
     p = sim.particles()
     d = sim.diagnostics()
-    still = sim.scene.still_depth(np.asarray(p["position"], dtype=np.float64))
-    eta = (p["depth"] - still).astype(p["depth"].dtype)
+    if "bed" in p:  # over a bed: the surface's height above the still level
+        eta = (p["depth"] + p["bed"] - sim.scene.level).astype(p["depth"].dtype)
+    else:
+        still = sim.scene.still_depth(np.asarray(p["position"], dtype=np.float64))
+        eta = (p["depth"] - still).astype(p["depth"].dtype)
     per = ("particle",)
     out = {}
     for a in range(dim):
@@ -147,6 +150,11 @@ def _snapshot_fields(sim) -> dict:
         "standard_name": "sea_surface_height_above_mean_sea_level",
         "long_name": "surface elevation above the still water", "units": "m",
     })
+    if "bed" in p:
+        out["bed"] = (per, p["bed"], {
+            "standard_name": "bedrock_altitude",
+            "long_name": "bed elevation under the particle (up positive)", "units": "m",
+        })
     out["volume"] = (per, p["volume"], {
         "long_name": "water volume carried by the particle (per unit width in 1D)",
         "units": _units_power(dim + 1),

@@ -83,6 +83,40 @@ def _field(where: str, value, dim: int, vector: bool):
     return _bad_field(where, value, dim, vector)
 
 
+def _bed(where: str, value, dim: int, path=None):
+    """A bed (or a gridded roughness): a number, a shape, or a raster read from a NetCDF file,
+    ``{file = "dem.nc", variable = "z"}`` (the file relative to the scene file's folder)."""
+    if isinstance(value, Mapping) and "file" in value:
+        _unknown(where, value, ("file", "variable", "x", "y"))
+        if "variable" not in value:
+            raise SceneFileError(f"`{where}` names a file; it also needs `variable`, the name of "
+                                 "the raster in it")
+        from .terrain import Bathymetry
+
+        file = value["file"]
+        if path is not None and not os.path.isabs(file):
+            file = os.path.join(os.path.dirname(os.fspath(path)), file)
+        try:
+            return Bathymetry.from_netcdf(file, value["variable"], x=value.get("x", "x"),
+                                          y=value.get("y", "y"))
+        except (OSError, ValueError, TypeError) as exc:
+            raise SceneFileError(f"`{where}`: {exc}") from None
+    return _field(where, value, dim, vector=False)
+
+
+def _friction(where: str, value, dim: int, path=None):
+    """``{manning = n}`` with n a number, a shape or a raster file (as :func:`_bed`)."""
+    from .terrain import Manning
+
+    if not isinstance(value, Mapping) or set(value) != {"manning"}:
+        raise SceneFileError(f"`{where}` must be a table {{manning = n}} (n in s/m^(1/3)), got "
+                             f"{_short(value)}")
+    try:
+        return Manning(_bed(f"{where}.manning", value["manning"], dim, path))
+    except (TypeError, ValueError) as exc:
+        raise SceneFileError(f"`{where}`: {exc}") from None
+
+
 def _bad_field(where, value, dim, vector):
     what = f"a list of {dim} numbers" if vector else "a number"
     raise SceneFileError(
@@ -143,7 +177,7 @@ def _boundaries(where: str, table, sides) -> dict:
     return out
 
 
-def _scene(table: Mapping, scene_class):
+def _scene(table: Mapping, scene_class, path=None):
     if not isinstance(table, Mapping):
         raise SceneFileError(f"`scene` must be a table, got {table!r}")
     keys = _scene_keys(scene_class)
@@ -176,6 +210,12 @@ def _scene(table: Mapping, scene_class):
         args["eta"] = _field("scene.eta", args["eta"], dim, vector=False)
     if "velocity" in args:
         args["velocity"] = _field("scene.velocity", args["velocity"], dim, vector=True)
+    if "bed" in args:
+        args["bed"] = _bed("scene.bed", args["bed"], dim, path)
+    if "level" in args:
+        args["level"] = _number("scene.level", args["level"])
+    if "friction" in args:
+        args["friction"] = _friction("scene.friction", args["friction"], dim, path)
     sides = [s for axis in SIDES[:dim] for s in axis]
     if "boundaries" in args:
         args["boundaries"] = _boundaries("scene.boundaries", args["boundaries"], sides)
@@ -343,7 +383,7 @@ def read(text: str, scene_class, *, path=None, overrides=None) -> tuple:
         _unknown("(top level)", doc, TABLES)
         if "scene" not in doc:
             raise SceneFileError("a scene file needs a [scene] table (with lo, hi and dx)")
-        scene = _scene(doc["scene"], scene_class)
+        scene = _scene(doc["scene"], scene_class, path)
         simulation = _simulation(doc.get("simulation", {}))
         run = _run(doc.get("run", {}), scene.dim)
     except SceneFileError as exc:
@@ -400,6 +440,12 @@ def scene_table(scene) -> dict:
         value = _field_toml(name, getattr(scene, name))
         if value is not None:
             out[name] = value
+    if scene.bed is not None:
+        out.pop("depth", None)
+        out["bed"] = _ground_toml("bed", scene.bed)
+        out["level"] = scene.level
+    if scene.friction is not None:
+        out["friction"] = {"manning": _ground_toml("friction", scene.friction.n)}
     if scene.gravity != 9.81:
         out["gravity"] = scene.gravity
     if scene.corners != "sum":
@@ -408,6 +454,22 @@ def scene_table(scene) -> dict:
         side: (_layer_toml(kind) if isinstance(kind, AbsorbingLayer) else kind)
         for side, kind in scene.boundaries.items()
     }
+    return out
+
+
+def _ground_toml(name: str, value):
+    """A bed or roughness as TOML: a number or a shape (a raster or function cannot be)."""
+    from .terrain import Bathymetry
+
+    if isinstance(value, Bathymetry):
+        raise SceneFileError(
+            f"`{name}` is a raster, which a scene file refers to by its NetCDF file "
+            "({file = ..., variable = ...}) and cannot hold itself; write the scene file by hand"
+        )
+    out = _field_toml(name, value)
+    if out is None:
+        raise SceneFileError(f"`{name}` is a Python function; scene files hold numbers and "
+                             "shapes (ss.shape)")
     return out
 
 

@@ -109,7 +109,11 @@ class Gauges:
                 f"gauge {self.names[bad]!r} at {self.points[bad].tolist()} lies outside {where}"
             )
         self._sim = sim
-        self._still = scene.still_depth(self.points)
+        # The reference the surface elevation is taken from: the still depth, or over a bed
+        # level - bed (negative on dry ground, so that a gauge the run-up wets reads the
+        # surface's height above the level, depth + bed - level).
+        self._still = (scene.still_depth(self.points) if scene.bed is None
+                       else scene.level - scene.bed_at(self.points))
 
     def record(self, sim) -> None:
         """Samples ``sim`` now (once per simulated time: a repeated time is skipped)."""

@@ -9,7 +9,7 @@ from typing import Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from . import _toml
-from ._checks import is_number, number
+from ._checks import field as _field, is_number, number
 from .layers import BOUNDARY_KINDS, SIDES, AbsorbingLayer
 from .terrain import Manning, field_raster, sample
 
@@ -86,56 +86,6 @@ MIN_LAYER_PARTICLES = 3
 
 def _positive(name: str, value) -> float:
     return number(name, value, low=0.0, low_open=True)
-
-
-def _field(name: str, f, points: np.ndarray, shape: tuple) -> np.ndarray:
-    """Evaluates an initial-condition callable (or broadcasts a constant) and checks it.
-
-    A callable must return exactly ``shape`` (an ``eta`` written with ``p[0]`` for
-    ``p[:, 0]``, or returning a number, would broadcast to a field it does not mean); a
-    constant is a real number (or an array) broadcast to ``shape``. Complex values, strings
-    and booleans are refused, not converted."""
-    if callable(f):
-        try:
-            value = f(points.copy())
-        except Exception as exc:  # the user's function failed: say which argument it was
-            raise ValueError(f"`{name}` raised {type(exc).__name__}: {exc}") from exc
-        what = f"the function given as `{name}`"
-    else:
-        value = f
-        what = f"`{name}`"
-    if isinstance(value, (str, bytes)):
-        raise TypeError(f"{what} must be real numbers, got the string {value!r}")
-    try:
-        array = np.asarray(value)
-    except ValueError as exc:  # ragged nested lists
-        raise ValueError(f"{what} must give an array of shape {shape}: {exc}") from None
-    if array.dtype.kind == "c":
-        raise TypeError(f"{what} gave complex values; the initial state is real: pass the real "
-                        "part (np.real) if that is what is meant")
-    if array.dtype.kind not in "iuf":
-        raise TypeError(f"{what} must give real numbers, got an array of {array.dtype}")
-    if callable(f) and array.shape != shape:
-        if len(shape) == 2 and array.shape == shape[:1]:
-            hint = " (a velocity has one column per axis, also in 1D)"
-        elif array.ndim == 0 or array.shape[0] != shape[0]:
-            hint = (" (a function of p, shape (N, dim), takes the x coordinate as p[:, 0], "
-                    "not p[0])")
-        else:
-            hint = ""
-        raise ValueError(
-            f"{what} must return an array of shape {shape} (one value per point), got "
-            f"{array.shape}{hint}"
-        )
-    try:
-        value = np.broadcast_to(array.astype(np.float64), shape)
-    except ValueError as exc:
-        raise ValueError(f"`{name}` must give an array of shape {shape}, got "
-                         f"{array.shape}") from exc
-    if not np.all(np.isfinite(value)):
-        bad = int(np.flatnonzero(~np.isfinite(value.reshape(shape[0], -1)).any(axis=1))[0])
-        raise ValueError(f"`{name}` is not finite at the point {points[bad].tolist()}")
-    return np.ascontiguousarray(value)
 
 
 class Scene:

@@ -14,6 +14,7 @@ from typing import Callable, Optional, Sequence
 
 import numpy as np
 
+from . import _checks
 from ._checks import is_number, number
 
 __all__ = ["Bathymetry", "Manning"]
@@ -213,9 +214,7 @@ def field_raster(name: str, field, lo: Sequence[float], hi: Sequence[float], dx:
     axes = [l + spacing * np.arange(n) for l, n in zip(lo, counts)]
     grids = np.meshgrid(*axes, indexing="xy")
     nodes = np.stack([g.ravel() for g in grids], axis=1)
-    from .scene import _field  # the initial-condition checks: shape, real, finite
-
-    values = _field(name, field, nodes, (len(nodes),))
+    values = _checks.field(name, field, nodes, (len(nodes),))
     if check is not None:
         check(values)
     return [float(a[0]) for a in axes], [spacing] * dim, counts, values
