@@ -288,3 +288,57 @@ def test_the_run_file_carries_the_bed_and_the_surface_above_the_level(tmp_path):
     with xr.open_dataset(tmp_path / "run.nc") as ds:
         assert np.allclose(ds["bed"].isel(time=-1), sim.particles()["bed"])
         assert float(np.max(np.abs(ds["eta"].isel(time=-1)))) < 1e-12
+
+
+@pytest.mark.parametrize("ratio", [0.019, 0.01])
+def test_a_solitary_wave_runs_up_a_plane_beach_as_synolakis_law(ratio):
+    """NTHMP benchmark 1 (Synolakis 1987): a solitary wave of H/d = 0.019 and one lower (both
+    below breaking, H/d < 0.818 cot(beta)^(-10/9) = 0.030) on a 1:19.85 beach. The runup,
+    the bed's height at the farthest the water reaches, within 5 % of R/d = 2.831
+    sqrt(cot beta) (H/d)^(5/4) (measured at dx = 0.05: -0.0 % and +1.3 %)."""
+    d, cot = 1.0, 19.85
+    height = ratio * d
+    gamma = math.sqrt(3 * height / (4 * d**3))
+    centre = -math.acosh(math.sqrt(20.0)) / gamma
+    c = math.sqrt(G * (d + height))
+    eta = lambda p: height / np.cosh(gamma * (p[:, 0] - centre)) ** 2
+    scene = ss.Scene(lo=(centre - 25.0,), hi=(cot * (d + 0.25),), dx=0.05,
+                     bed=lambda p: -d + np.maximum(0.0, p[:, 0] / cot), level=0.0, eta=eta,
+                     velocity=lambda p: (c * eta(p) / (d + eta(p)))[:, None])
+    sim = ss.Simulation(scene)
+    runup = -d
+    while sim.time < 22.0:
+        sim.run(until=sim.time + 0.05)
+        p = sim.particles()
+        runup = max(runup, float(p["bed"][np.argmax(p["position"][:, 0])]))
+    law = 2.831 * math.sqrt(cot) * ratio**1.25 * d
+    assert abs(runup / law - 1.0) <= 0.05, (runup, law)
+
+
+def test_thackers_radial_oscillation_keeps_its_surface_and_shoreline_in_2d():
+    """The curved-surface oscillation in a paraboloid over three periods (SWASHES: a = 1 m,
+    h0 = 0.1 m, r0 = 0.8 m): mean |surface error| along a ray <= 2 % of the amplitude
+    (measured 11.2, 3.2, 1.03 % at dx = 0.1, 0.05, 0.025), shoreline within 2 dx, volume
+    exact."""
+    a, h0, r0, dx = 1.0, 0.1, 0.8, 0.025
+    omega = math.sqrt(8 * G * h0) / a
+    period = 2 * math.pi / omega
+    radial = lambda r, t: ss.analysis.thacker_radial(r, t, a, h0, r0)
+    scene = ss.Scene(lo=(-2.0, -2.0), hi=(2.0, 2.0), dx=dx,
+                     bed=lambda p: h0 * ((p[:, 0] ** 2 + p[:, 1] ** 2) / a**2 - 1.0), level=0.0,
+                     eta=lambda p: radial(np.hypot(p[:, 0], p[:, 1]), 0.0)[0])
+    sim = ss.Simulation(scene)
+    volume = sim.diagnostics()["volume"]
+    centre = [radial(np.zeros(1), t)[0][0] for t in np.linspace(0.0, period, 64)]
+    amplitude = 0.5 * (max(centre) - min(centre))
+    errors, shore = [], []
+    for t in np.linspace(period / 8, 3 * period, 12):
+        sim.run(until=t)
+        rs = radial(np.zeros(1), t)[2]
+        r = np.linspace(0.0, rs - 2 * dx, 100)
+        errors.append(np.nanmean(np.abs(sim.surface_at(np.c_[r, np.zeros_like(r)]) - radial(r, t)[0])))
+        x = sim.particles()["position"]
+        shore.append(abs(np.hypot(x[:, 0], x[:, 1]).max() - rs))
+    assert np.mean(errors) <= 0.02 * amplitude
+    assert max(shore) <= 2 * dx
+    assert sim.diagnostics()["volume"] == pytest.approx(volume, rel=1e-14)

@@ -10,7 +10,7 @@ import numpy as np
 from ._radial import radial_shallow_water
 
 __all__ = ["dalembert", "stoker", "stoker_star_state", "radial_shallow_water", "ritter",
-           "thacker_planar"]
+           "thacker_planar", "thacker_radial"]
 
 
 def dalembert(
@@ -178,3 +178,28 @@ def thacker_planar(x, t: float, a: float, h0: float, amplitude: float, gravity: 
     qa, qb, qc = h0 / a**2, alpha, -h0 - beta
     root = np.sqrt(qb * qb - 4 * qa * qc)
     return surface, amplitude * np.sin(omega * t), ((-qb - root) / (2 * qa), (-qb + root) / (2 * qa))
+
+
+def thacker_radial(r, t: float, a: float, h0: float, r0: float, gravity: float = 9.81):
+    """Thacker's radially symmetric oscillation in a paraboloid (Thacker 1981; SWASHES,
+    Delestre et al. 2013): the bed z_b = h0 (r^2 / a^2 - 1), a curved surface breathing in
+    and out with omega = sqrt(8 g h0) / a; ``r0`` sets its amplitude through SWASHES'
+    A = (a^2 - r0^2) / (a^2 + r0^2). The water starts at rest.
+
+    Returns
+    -------
+    surface : numpy.ndarray
+        Surface elevation eta(r, t) [m] (compare where it lies above the bed).
+    radial_velocity : numpy.ndarray
+        u_r(r, t) [m/s].
+    shoreline : float
+        The shoreline's radius [m].
+    """
+    r = np.asarray(r, dtype=float)
+    omega = np.sqrt(8 * gravity * h0) / a
+    big = (a**2 - r0**2) / (a**2 + r0**2)
+    q = 1 - big * np.cos(omega * t)
+    surface = h0 * (np.sqrt(1 - big**2) / q - 1 - r**2 / a**2 * ((1 - big**2) / q**2 - 1))
+    velocity = omega * r * big * np.sin(omega * t) / (2 * q)
+    shoreline = a * np.sqrt(q / np.sqrt(1 - big**2))
+    return surface, velocity, shoreline
