@@ -94,6 +94,9 @@ def test_ritters_dry_dam_break_has_the_exact_depth_profile_in_1d():
     p = sim.particles()
     assert np.all(np.isfinite(p["depth"])) and np.all(p["depth"] > 0)
     assert p["position"][:, 0].max() > 0.7 * 2 * math.sqrt(G)
+    # The thinning tip's smoothing length stays bounded (unlimited, it was 36x the lattice's).
+    from shallowsph.scene import MAX_SMOOTHING_GROWTH
+    assert p["smoothing_length"].max() <= MAX_SMOOTHING_GROWTH * 1.3 * 0.01 * (1 + 1e-12)
 
 
 def test_ritters_dry_dam_break_has_the_exact_depth_profile_in_2d():

@@ -82,9 +82,12 @@ def to_bytes(sim, where: str = "") -> bytes:
     arrays = {k: v for k, v in data.items() if isinstance(v, np.ndarray)}
     meta["scalars"] = {k: v for k, v in data.items() if not isinstance(v, np.ndarray)}
     arrays["still_depth"] = sim._still_depth
-    terrain = scene.terrain() or {}
+    terrain = scene.terrain(sim.user_options["smoothing"]) or {}
     meta["terrain"] = {}
-    for name, raster in terrain.items():
+    if terrain.get("max_smoothing") is not None:
+        meta["terrain"]["max_smoothing"] = terrain["max_smoothing"]
+    for name in ("bed", "manning"):
+        raster = terrain.get(name)
         if raster is not None:
             origin, spacing, shape, values = raster
             meta["terrain"][name] = dict(origin=list(origin), spacing=list(spacing),
@@ -239,6 +242,8 @@ def _terrain(meta: dict, arrays: dict) -> Optional[dict]:
                 raise CheckpointError(f"the checkpoint's {name} raster is missing")
             r = stored[name]
             terrain[name] = (r["origin"], r["spacing"], r["shape"], values)
+    if terrain and "max_smoothing" in stored:
+        terrain["max_smoothing"] = float(stored["max_smoothing"])
     return terrain or None
 
 

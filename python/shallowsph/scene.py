@@ -76,6 +76,13 @@ def _physical_memory() -> int:
 #: long before), it keeps the counts' arithmetic exact.
 MAX_PER_AXIS = 1e15
 
+#: Over a bed, a particle's smoothing length grows with its volume up to this many times the
+#: lattice's (the water can thin towards zero depth at a front or a receding shoreline).
+#: Measured on Ritter's dam break at dx = 0.005 (docs/coast.md): 4x stalled the front's tip
+#: (depth error 0.57 %, not converging), 8x 0.22 %, 16x 0.11 %, unlimited 0.13 % with the
+#: leading particle's h 36x the lattice's.
+MAX_SMOOTHING_GROWTH = 16.0
+
 #: Lattice points nearer the shoreline than this fraction of a spacing are left dry.
 SHORE_GAP = 0.1
 
@@ -427,11 +434,17 @@ class Scene:
             return len(self.initial_state()["position"])
         return math.prod(self.box_counts)
 
-    def terrain(self) -> Optional[dict]:
-        """The bed and friction rasters as the core takes them (None for neither)."""
+    def terrain(self, smoothing: float = 1.3) -> Optional[dict]:
+        """The bed and friction rasters as the core takes them (None for neither), and over
+        a bed the largest smoothing length a thinning particle may grow to,
+        :data:`MAX_SMOOTHING_GROWTH` times the lattice's, ``smoothing * dx``."""
         if self._bed_raster is None and self._manning_raster is None:
             return None
-        return {"bed": self._bed_raster, "manning": self._manning_raster}
+        limit = None
+        if self._bed_raster is not None:
+            limit = MAX_SMOOTHING_GROWTH * smoothing * min(self.spacing)
+        return {"bed": self._bed_raster, "manning": self._manning_raster,
+                "max_smoothing": limit}
 
     def bed_at(self, points) -> np.ndarray:
         """Bed elevation z_b at ``points`` (M, dim) [m], as the simulation samples it (0 over

@@ -187,7 +187,7 @@ class Simulation:
             velocity=state["velocity"],
             depth=state["depth"],
             area=state["area"],
-            terrain=scene.terrain(),
+            terrain=scene.terrain(resolved["smoothing"]),
             **_options.core_arguments(layout, _options.core_options(resolved, scene.gravity),
                                       resolved["precision"]),
         )

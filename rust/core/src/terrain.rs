@@ -109,6 +109,12 @@ pub struct Terrain<R: Real, const D: usize> {
     pub bed: Option<Raster<R, D>>,
     /// Manning's roughness n [s/m^(1/3)], >= 0; absent: no bed friction.
     pub manning: Option<Raster<R, D>>,
+    /// The largest smoothing length [m] a particle may grow to as its water thins, for
+    /// scenes whose water can dry out (a bed): without a limit the leading particle of a
+    /// front onto dry ground grew 36-fold in 1 s, and it grows without bound as the water
+    /// thins, while the largest smoothing length sets the neighbour grid's cell for all.
+    /// Absent: no limit.
+    pub max_smoothing: Option<R>,
 }
 
 impl<R: Real, const D: usize> Terrain<R, D> {
@@ -116,6 +122,14 @@ impl<R: Real, const D: usize> Terrain<R, D> {
     pub fn validate(&self) -> Result<()> {
         if let Some(bed) = &self.bed {
             bed.validate("bed")?;
+        }
+        if let Some(h) = self.max_smoothing {
+            if !(h.is_finite() && h > R::zero()) {
+                return Err(Error::invalid(
+                    "max_smoothing",
+                    format!("must be a finite length > 0 m, got {h}"),
+                ));
+            }
         }
         if let Some(n) = &self.manning {
             n.validate("friction")?;
@@ -178,6 +192,7 @@ mod tests {
         let t = Terrain::<f64, 1> {
             bed: None,
             manning: Some(Raster::uniform(-0.01)),
+            max_smoothing: None,
         };
         assert!(t.validate().is_err());
     }

@@ -127,6 +127,7 @@ fn lake_stays_at_rest<const D: usize>(len: f64, dx: f64, steps: u64, only: &[&st
         let terrain = Terrain {
             bed: Some(bed),
             manning: None,
+            max_smoothing: Some(16.0 * 1.3 * dx),
         };
         let mut sim =
             Simulation::build(domain(len, Side::Wall), initial, config(0.0), None, terrain)
@@ -168,6 +169,7 @@ fn manning_decays_a_current_exactly<const D: usize>() {
     let terrain = Terrain {
         bed: None,
         manning: Some(Raster::uniform(n)),
+        max_smoothing: None,
     };
     let mut sim = Simulation::build(
         domain(len, Side::Periodic),
@@ -207,6 +209,7 @@ fn a_bed_needs_the_riemann_scheme() {
     let terrain = Terrain {
         bed: Some(bed),
         manning: None,
+        max_smoothing: None,
     };
     let continuity = Config {
         formulation: Formulation::Continuity(PressureForm::Difference),

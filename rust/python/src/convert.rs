@@ -147,8 +147,13 @@ pub fn terrain<R: Real, const D: usize>(
     let Some(dict) = dict else {
         return Ok(Terrain::default());
     };
+    let max_smoothing = match dict.get_item("max_smoothing")? {
+        Some(h) if !h.is_none() => Some(R::of(h.extract::<f64>()?)),
+        _ => None,
+    };
     Ok(Terrain {
         bed: raster("bed", dict.get_item("bed")?)?,
         manning: raster("manning", dict.get_item("manning")?)?,
+        max_smoothing,
     })
 }

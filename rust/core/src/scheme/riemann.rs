@@ -45,7 +45,11 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         }
         e.build_cloud(R::one())?;
         let isolated = corrected_gradients(e);
-        if let Some(k) = isolated {
+        // Over a bed a particle the water left behind on dry ground (a puddle, the tip of a
+        // front) may have no neighbours: it keeps its velocity and the bed's pull (its
+        // correction falls back to the identity), and is no error once the run has started.
+        let stranded = e.terrain.bed.is_some() && e.dt_next != R::zero();
+        if let Some(k) = isolated.filter(|_| !stranded) {
             return Err(isolated_particle(e, k));
         }
         // The sensor of pass 2 reads the wave speeds at the depths the cloud was built with.
@@ -120,10 +124,12 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
 /// the pair terms stay antisymmetric.
 fn follow_spacing<R: Real, const D: usize>(e: &mut Engine<R, D>) {
     let (eta, power) = (e.config.smoothing, R::one() / R::of(D as f64));
+    // Where water can dry out, a limit (crate::terrain::Terrain::max_smoothing).
+    let limit = e.terrain.max_smoothing.unwrap_or(R::of(f64::INFINITY));
     let st = &mut e.state;
     st.h.par_iter_mut()
         .zip(st.mass.par_iter().zip(st.depth.par_iter()))
-        .for_each(|(h, (&m, &a))| *h = h.max(eta * (m / a).powf(power)));
+        .for_each(|(h, (&m, &a))| *h = h.max((eta * (m / a).powf(power)).min(limit)));
 }
 
 /// Pass 1: every particle's kernel correction and corrected depth and velocity gradients,
