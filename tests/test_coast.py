@@ -241,12 +241,12 @@ def test_bad_beds_are_refused_up_front_with_the_fix(kwargs, match):
         make()
 
 
-def test_negative_roughness_and_layers_over_a_varying_bed_are_refused():
+def test_negative_roughness_and_a_layer_on_dry_ground_are_refused():
     with pytest.raises(ValueError, match=">= 0"):
         ss.Manning(-0.01)
-    with pytest.raises(ValueError, match="varies inside the absorbing layer"):
-        ss.Simulation(ss.Scene(lo=(0.0,), hi=(4.0,), dx=0.1, bed=lambda p: 0.01 * p[:, 0],
-                               level=1.0, boundaries={"x+": ss.AbsorbingLayer(width=1.0)}))
+    with pytest.raises(ValueError, match="inner edge is dry"):
+        ss.Simulation(ss.Scene(lo=(0.0,), hi=(4.0,), dx=0.1, bed=lambda p: 0.5 * p[:, 0] - 1.0,
+                               level=0.0, boundaries={"x+": ss.AbsorbingLayer(width=1.0)}))
     with pytest.raises(ValueError, match="riemann"):
         ss.Simulation(ss.Scene(lo=(0.0,), hi=(4.0,), dx=0.1, bed=lambda p: 0.01 * p[:, 0],
                                level=1.0), formulation="continuity")
@@ -345,3 +345,27 @@ def test_thackers_radial_oscillation_keeps_its_surface_and_shoreline_in_2d():
     assert np.mean(errors) <= 0.02 * amplitude
     assert max(shore) <= 2 * dx
     assert sim.diagnostics()["volume"] == pytest.approx(volume, rel=1e-14)
+
+
+def test_a_layer_over_a_deepening_bed_absorbs_and_keeps_a_lake_at_rest():
+    """Over a bed each layer particle relaxes to its own still depth (level - bed), its sigma
+    scaled by its wave speed. 1D: a pulse runs offshore into a layer over a 1:50 slope; the
+    layered run against the same bed in a domain long enough that nothing returns (measured
+    0.21 % of the amplitude after the pulse left; over a flat bed the layer leaves 0.016 %).
+    2D: a lake at rest over a bed that varies inside every layer stays at rest."""
+    bed = lambda p: -1.0 - 0.02 * np.maximum(0.0, p[:, 0] - 10.0)
+    eta = lambda p: 1e-3 * np.exp(-((p[:, 0] - 8.0) / 1.0) ** 2)
+    layered = ss.Simulation(ss.Scene(lo=(0.0,), hi=(20.0,), dx=0.05, bed=bed, level=0.0, eta=eta,
+                                     boundaries={"x+": ss.AbsorbingLayer(width=4.0)}))
+    unbounded = ss.Simulation(ss.Scene(lo=(0.0,), hi=(60.0,), dx=0.05, bed=bed, level=0.0,
+                                       eta=eta))
+    xs = np.linspace(0.5, 19.5, 300)[:, None]
+    for sim in (layered, unbounded):
+        sim.run(until=9.0)
+    assert np.nanmax(np.abs(layered.surface_at(xs) - unbounded.surface_at(xs))) <= 0.005 * 1e-3
+    bed2 = lambda p: -1.0 + 0.2 * np.sin(p[:, 0]) * np.cos(0.7 * p[:, 1])
+    lake = ss.Simulation(ss.Scene(lo=(0.0, 0.0), hi=(4.0, 4.0), dx=0.2, bed=bed2, level=0.0,
+                                  boundaries={s: ss.AbsorbingLayer(width=1.0)
+                                              for s in ("x-", "x+", "y-", "y+")}))
+    lake.run(steps=3000)
+    assert _max_speed(lake) < 1e-10

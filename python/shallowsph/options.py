@@ -181,7 +181,7 @@ def core_layout(scene) -> dict:
     absorbing layers. Checkpoints store it, so a run resumes without the scene's functions."""
     layered = scene.layers
     first = next(iter(layered.values()), None)
-    return dict(
+    layout = dict(
         box_lo=list(scene.box_lo),
         box_hi=list(scene.box_hi),
         sides=[[s, "wall" if s in layered else scene.boundaries[s]] for s in scene.boundaries],
@@ -192,6 +192,10 @@ def core_layout(scene) -> dict:
         split=None if first is None else first.split,
         tangential=None if first is None else first.tangential,
     )
+    if layered and scene.bed is not None:
+        # Over a bed each layer particle relaxes to its own still depth, level - bed.
+        layout["level"] = scene.level
+    return layout
 
 
 def core_arguments(layout: Mapping[str, Any], options: Mapping[str, Any], precision: str) -> dict:
@@ -210,7 +214,7 @@ def core_arguments(layout: Mapping[str, Any], options: Mapping[str, Any], precis
     if layout["layers"] is not None:
         absorbing = dict(layers=layout["layers"], corners=layout["corners"],
                          lo=list(layout["lo"]), hi=list(layout["hi"]), split=layout["split"],
-                         tangential=layout["tangential"])
+                         tangential=layout["tangential"], level=layout.get("level"))
     return dict(
         lo=list(layout["box_lo"]),
         hi=list(layout["box_hi"]),

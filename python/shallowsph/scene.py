@@ -532,14 +532,6 @@ class Scene:
             layer = self.layers[SIDES[spec["axis"]][int(spec["high"])]]
             into = p[:, spec["axis"]] - spec["inner"] if spec["high"] else spec["inner"] - p[:, spec["axis"]]
             mask = into > 0
-            bed = self.bed_at(p[mask])
-            if np.ptp(bed) > 1e-9 * max(1.0, abs(self.level)):
-                raise ValueError(
-                    f"`boundaries`: the bed varies inside the absorbing layer on the side "
-                    f"{SIDES[spec['axis']][int(spec['high'])]!r} (from {bed.min():g} to "
-                    f"{bed.max():g} m); a layer over a varying bed is not modelled yet: make the "
-                    "bed flat there (continue it flat from the layer's inner edge)"
-                )
             if layer.depth_out is not None:
                 depth[mask] = layer.depth_out
         # A point nearer the shoreline than a tenth of a spacing (depth below a tenth of the
@@ -581,7 +573,22 @@ class Scene:
             inner = self.hi[axis] if high else self.lo[axis]
             edge = np.array(self.hi if high else self.lo, dtype=float)[None, :]
             edge[0, axis] = inner
-            depth_out = layer.depth_out or float(self.still_depth(edge)[0])
+            if self.bed is not None and layer.depth_out is None:
+                # Over a bed each particle relaxes to its own still depth; the profile's
+                # scale is the deepest water along the inner edge.
+                along = np.repeat(edge, 201, axis=0)
+                for b in range(self.dim):
+                    if b != axis:
+                        along[:, b] = np.linspace(self.lo[b], self.hi[b], 201)
+                depth_out = float(np.max(self.still_depth(along)))
+                if not depth_out > 0:
+                    raise ValueError(
+                        f"`boundaries[{side!r}]`: the absorbing layer's inner edge is dry "
+                        f"(the bed stands above `level` = {self.level:g} m all along it); put "
+                        "layers where the water is"
+                    )
+            else:
+                depth_out = layer.depth_out or float(self.still_depth(edge)[0])
             c = math.sqrt(self.gravity * depth_out)
             resized = AbsorbingLayer(width, profile=layer.profile, order=layer.order,
                                      sigma_max=layer.sigma_max, damp=layer.damp,

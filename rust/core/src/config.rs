@@ -388,6 +388,7 @@ impl<R: Real, const D: usize> Layers<R, D> {
             hi: o.vector("hi")?,
             split: o.flag("split")?,
             tangential: o.real("tangential")?,
+            level: o.optional_real("level")?,
         };
         layers.validate()?;
         Ok(layers)
@@ -515,6 +516,15 @@ impl Options {
                 usize::try_from(*i).map_err(|_| self.invalid(key, format!("{i} is too large")))
             }
             other => Err(self.expected(key, "a whole number >= 0", other)),
+        }
+    }
+
+    /// [`Options::real`], or `None` when absent or not given at all (a key added after
+    /// older option tables, such as a checkpoint's, were written).
+    pub fn optional_real<R: Real>(&self, key: &str) -> Result<Option<R>> {
+        match self.entries.iter().find(|(k, _)| k == key).map(|(_, v)| v) {
+            None | Some(Value::Absent) => Ok(None),
+            Some(_) => self.real(key).map(Some),
         }
     }
 

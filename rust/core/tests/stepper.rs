@@ -264,6 +264,7 @@ fn layered_2d() -> (Domain<f64, 2>, Layers<f64, 2>) {
         hi: Vector::from_element(7.0),
         split: false,
         tangential: 1.0,
+        level: None,
     };
     (domain(8.0, Side::Wall), layers)
 }

@@ -121,6 +121,11 @@ pub struct Layers<R: Real, const D: usize> {
     /// well-posed (in 2D its tangential parts slowly grow noise); 1 is the unsplit sponge with
     /// summed corners.
     pub tangential: R,
+    /// Over a bed, the still-water level [m]: each particle's sink then relaxes to its own
+    /// still depth, level - z_b, and its sigma scales with its wave speed there,
+    /// sigma sqrt((level - z_b) / depth_out) (the profile is resolved for depth_out, the
+    /// still depth at the layer's inner edge). None over a flat bed.
+    pub level: Option<R>,
 }
 
 /// The sink at one point: combined sigma and the dominant layer's outer state.
@@ -276,6 +281,7 @@ impl<R: Real, const D: usize> Layers<R, D> {
     /// nothing there (only their sum enters the dynamics) and lets a particle enter a layer
     /// with a balanced split.
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     pub fn apply_depth(
         &self,
         x: &Vector<R, D>,
@@ -283,6 +289,7 @@ impl<R: Real, const D: usize> Layers<R, D> {
         parts: Option<&mut Vector<R, D>>,
         mass: R,
         dt: R,
+        bed: Option<R>,
     ) -> R {
         let new_depth = match parts {
             Some(q) => {
@@ -294,8 +301,10 @@ impl<R: Real, const D: usize> Layers<R, D> {
                 }
                 for a in 0..D {
                     if layer[a] != usize::MAX && self.layers[layer[a]].damp_depth {
-                        let target = self.layers[layer[a]].depth_out * share;
-                        q[a] = target + (q[a] - target) * (-sigma[a] * dt).exp();
+                        let l = &self.layers[layer[a]];
+                        let (still, scale) = self.local(l, bed);
+                        let target = still * share;
+                        q[a] = target + (q[a] - target) * (-sigma[a] * scale * dt).exp();
                     }
                 }
                 q.sum()
@@ -308,7 +317,8 @@ impl<R: Real, const D: usize> Layers<R, D> {
                 if !l.damp_depth {
                     return mass;
                 }
-                l.depth_out + (*depth - l.depth_out) * (-sink.sigma * dt).exp()
+                let (still, scale) = self.local(l, bed);
+                still + (*depth - still) * (-sink.sigma * scale * dt).exp()
             }
         };
         let new_mass = mass * (new_depth / *depth);
@@ -319,20 +329,38 @@ impl<R: Real, const D: usize> Layers<R, D> {
     /// The velocity sink over `dt` on one particle, integrated exactly: the split form damps
     /// each component with its own axis' sigma, the unsplit form the whole vector.
     #[inline]
-    pub fn apply_velocity(&self, x: &Vector<R, D>, v: &mut Vector<R, D>, dt: R) {
+    pub fn apply_velocity(&self, x: &Vector<R, D>, v: &mut Vector<R, D>, dt: R, bed: Option<R>) {
         if self.split {
             let (sigma, layer) = self.sigma_axes(x);
             for a in 0..D {
                 if layer[a] != usize::MAX && self.layers[layer[a]].damp_velocity {
-                    let out = self.layers[layer[a]].velocity_out[a];
-                    v[a] = out + (v[a] - out) * (-sigma[a] * dt).exp();
+                    let l = &self.layers[layer[a]];
+                    let out = l.velocity_out[a];
+                    let scale = self.local(l, bed).1;
+                    v[a] = out + (v[a] - out) * (-sigma[a] * scale * dt).exp();
                 }
             }
         } else if let Some(sink) = self.sink(x) {
             let l = &self.layers[sink.layer];
             if l.damp_velocity {
-                *v = l.velocity_out + (*v - l.velocity_out) * (-sink.sigma * dt).exp();
+                let scale = self.local(l, bed).1;
+                *v = l.velocity_out + (*v - l.velocity_out) * (-sink.sigma * scale * dt).exp();
             }
+        }
+    }
+
+    /// The still depth a particle on the bed `bed` relaxes to in layer `l`, and the factor
+    /// on sigma for its wave speed there: over a bed (a level and the particle's bed
+    /// elevation), level - z_b and sqrt((level - z_b) / depth_out); else depth_out and 1. A
+    /// particle on ground above the level is not damped.
+    #[inline]
+    fn local(&self, l: &Layer<R, D>, bed: Option<R>) -> (R, R) {
+        match (self.level, bed) {
+            (Some(level), Some(z)) => {
+                let still = (level - z).max(R::zero());
+                (still, (still / l.depth_out).sqrt())
+            }
+            _ => (l.depth_out, R::one()),
         }
     }
 }
@@ -364,6 +392,7 @@ mod tests {
             hi: Vector::<f64, 2>::new(10.0, 10.0),
             split,
             tangential: 0.0,
+            level: None,
         }
     }
 
@@ -392,8 +421,8 @@ mod tests {
         let x = Vector::<f64, 2>::new(11.0, 5.0);
         let mut v = Vector::<f64, 2>::new(0.3, -0.2);
         let mut depth = 1.2;
-        let m = layers.apply_depth(&x, &mut depth, None, 0.12, 0.01);
-        layers.apply_velocity(&x, &mut v, 0.01);
+        let m = layers.apply_depth(&x, &mut depth, None, 0.12, 0.01, None);
+        layers.apply_velocity(&x, &mut v, 0.01, None);
         assert_eq!(depth, 1.0);
         assert_eq!(v, Vector::<f64, 2>::zeros());
         assert!((m - 0.1).abs() < 1e-15);
@@ -401,7 +430,7 @@ mod tests {
         let inside = Vector::<f64, 2>::new(9.0, 5.0);
         let mut depth = 1.2;
         assert_eq!(
-            layers.apply_depth(&inside, &mut depth, None, 0.12, 0.01),
+            layers.apply_depth(&inside, &mut depth, None, 0.12, 0.01, None),
             0.12
         );
         assert_eq!(depth, 1.2);
@@ -427,8 +456,8 @@ mod tests {
         let mut v = Vector::<f64, 2>::new(0.3, -0.2);
         let mut parts = Vector::<f64, 2>::new(0.7, 0.6);
         let mut depth = 1.3;
-        let m = layers.apply_depth(&x, &mut depth, Some(&mut parts), 0.13, 0.01);
-        layers.apply_velocity(&x, &mut v, 0.01);
+        let m = layers.apply_depth(&x, &mut depth, Some(&mut parts), 0.13, 0.01, None);
+        layers.apply_velocity(&x, &mut v, 0.01, None);
         // The x-layer removes the x part of the disturbance and the normal velocity only.
         assert_eq!(v, Vector::<f64, 2>::new(0.0, -0.2));
         assert_eq!(parts, Vector::<f64, 2>::new(0.5, 0.6));
@@ -437,7 +466,7 @@ mod tests {
         let inside = Vector::<f64, 2>::new(9.0, 5.0);
         let mut depth = 1.3;
         assert_eq!(
-            layers.apply_depth(&inside, &mut depth, Some(&mut parts), 0.13, 0.01),
+            layers.apply_depth(&inside, &mut depth, Some(&mut parts), 0.13, 0.01, None),
             0.13
         );
         assert_eq!(parts, Vector::<f64, 2>::new(0.65, 0.65));

@@ -37,24 +37,26 @@ impl<R: Real, const D: usize> Absorber<R, D> {
     /// summed in particle order.
     pub fn absorb_depth(&mut self, st: &mut State<R, D>, dt: R) {
         let layers = &self.layers;
+        let bed = &st.bed;
         let fields =
             st.x.par_iter()
                 .zip(st.depth.par_iter_mut())
-                .zip(st.mass.par_iter_mut());
+                .zip(st.mass.par_iter_mut())
+                .enumerate();
         let sink: Vec<f64> = if layers.split {
             fields
                 .zip(st.depth_parts.par_iter_mut())
-                .map(|(((x, depth), mass), q)| {
+                .map(|((i, ((x, depth), mass)), q)| {
                     let old = *mass;
-                    *mass = layers.apply_depth(x, depth, Some(q), old, dt);
+                    *mass = layers.apply_depth(x, depth, Some(q), old, dt, bed.get(i).copied());
                     mass.to_f64() - old.to_f64()
                 })
                 .collect()
         } else {
             fields
-                .map(|((x, depth), mass)| {
+                .map(|(i, ((x, depth), mass))| {
                     let old = *mass;
-                    *mass = layers.apply_depth(x, depth, None, old, dt);
+                    *mass = layers.apply_depth(x, depth, None, old, dt, bed.get(i).copied());
                     mass.to_f64() - old.to_f64()
                 })
                 .collect()
@@ -64,10 +66,11 @@ impl<R: Real, const D: usize> Absorber<R, D> {
 
     /// The sink over `dt` on the velocity, integrated exactly.
     pub fn absorb_velocity(&self, st: &mut State<R, D>, dt: R) {
-        let layers = &self.layers;
+        let (layers, bed) = (&self.layers, &st.bed);
         st.x.par_iter()
             .zip(st.v.par_iter_mut())
-            .for_each(|(x, v)| layers.apply_velocity(x, v, dt));
+            .enumerate()
+            .for_each(|(i, (x, v))| layers.apply_velocity(x, v, dt, bed.get(i).copied()));
     }
 
     /// Water carried across the physical domain's edges by particles this step.
