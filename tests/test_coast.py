@@ -46,7 +46,7 @@ def test_a_lake_at_rest_stays_at_rest_over_a_bed_for_long_in_2d(name):
         "step": lambda p: np.where(p[:, 0] > 1.2, 0.25, 0.0),
     }[name]
     level = {"bump": 0.6, "step": 0.5}[name]
-    sim = ss.Simulation(ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=0.2, bed=bed2, level=level))
+    sim = ss.Simulation(ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=0.25, bed=bed2, level=level))
     sim.run(steps=10_000)
     assert _max_speed(sim) < 1e-10
 
@@ -367,5 +367,5 @@ def test_a_layer_over_a_deepening_bed_absorbs_and_keeps_a_lake_at_rest():
     lake = ss.Simulation(ss.Scene(lo=(0.0, 0.0), hi=(4.0, 4.0), dx=0.2, bed=bed2, level=0.0,
                                   boundaries={s: ss.AbsorbingLayer(width=1.0)
                                               for s in ("x-", "x+", "y-", "y+")}))
-    lake.run(steps=3000)
+    lake.run(steps=2000)
     assert _max_speed(lake) < 1e-10

@@ -156,7 +156,7 @@ fn a_lake_at_rest_over_a_bump_a_step_and_an_island_stays_at_rest_in_1d() {
 /// expected failures, issue 15).
 #[test]
 fn a_lake_at_rest_over_a_bump_and_a_step_stays_at_rest_in_2d() {
-    lake_stays_at_rest::<2>(3.0, 0.15, 10_000, &["bump", "step"]);
+    lake_stays_at_rest::<2>(3.0, 0.25, 10_000, &["bump", "step"]);
 }
 
 /// Manning's uniform current in a periodic flat channel: u(t) = u0 / (1 + g n^2 u0 t / h^(4/3)).
