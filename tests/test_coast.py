@@ -105,7 +105,7 @@ def test_ritters_dry_dam_break_has_the_exact_depth_profile_in_2d():
                      eta=lambda p: np.where(p[:, 0] < 0.0, 0.0, -1.0))
     sim = ss.Simulation(scene)
     sim.run(until=0.5)
-    # dx = 0.04 is 8x the spacing: 8 % by first order (measured below 1 %).
+    # dx = 0.04 is 8x the spacing: 8 % by first order (measured 2.8 %).
     assert _ritter_error(sim, 0.5) <= 0.08
     assert np.max(np.abs(sim.particles()["velocity"][:, 1])) < 1e-9
 
