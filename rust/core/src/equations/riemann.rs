@@ -395,6 +395,8 @@ pub fn force<R: Real, const D: usize>(
     let bed = !cloud.bed.is_empty();
     let mut bed_sum = Vector::<R, D>::zeros();
     let mut surface_sum = Vector::<R, D>::zeros();
+    // The surface form is only blended in at a free edge; inside it is not summed at all.
+    let edge = if bed { cloud.edge[k] } else { R::zero() };
     let mut damping_rate = R::zero();
     sums.each_pair(k, |j, r, r2, g| {
         if r2 == R::zero() {
@@ -459,8 +461,10 @@ pub fn force<R: Real, const D: usize>(
             let weight = zi / (zi + zj);
             let term = bed::pair(cloud, k, j, &r, gravity, weight, smooth_high * third);
             bed_sum += r * (area * g * term);
-            surface_sum +=
-                r * (area * g * bed::surface_pair(cloud, k, j, &r, gravity, smooth_high * third));
+            if edge > R::zero() {
+                surface_sum += r
+                    * (area * g * bed::surface_pair(cloud, k, j, &r, gravity, smooth_high * third));
+            }
         }
     });
     if bed {
@@ -485,9 +489,11 @@ pub fn force<R: Real, const D: usize>(
         }
     }
     if bed {
-        // The surface form at a free edge, by the particle's edge weight (see crate::equations::bed).
-        let edge = cloud.edge[k];
         let inner = pressure + bi * bed_sum;
+        if edge == R::zero() {
+            return -(shared + inner) / ai;
+        }
+        // The surface form at a free edge, by the particle's edge weight (see crate::equations::bed).
         let at_edge = conservative * sensor_max
             + cloud.grad_bed[k] * (sensor_max * ai * gravity)
             + bi * surface_sum * (R::one() - sensor_max);
