@@ -61,10 +61,10 @@ def test_a_lake_at_rest_on_an_oblique_beach_stays_at_rest_in_2d():
 
 
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "issue 15: around a 2D island 4 spacings in radius the edge ring grows its round-off at "
-    "1.7 /s to 1.2e-4 m/s before the flow settles (1.2e-7 m/s after 1e4 steps); at dx = 0.1 "
-    "and 0.2 it stays at 1e-15, and at cfl 0.15 or less too: a time-step limit of the edge "
-    "terms below the CFL's"))
+    "issue 15: around a 2D island 4 spacings in radius the shallowest ring has a static mode "
+    "(a real eigenvalue of the step, 0.69 /s at every cfl; bench/shoreline_modes.py): it "
+    "drifts up the beach while the one-sided divergence drains its depth; from round-off "
+    "max |v| reaches 1.2e-4 m/s and settles at 1e-7 after 1e4 steps"))
 def test_a_lake_at_rest_around_a_2d_island_stays_at_rest():
     bed = lambda p: 0.8 * np.exp(-((p[:, 0] - 1.5) ** 2 + (p[:, 1] - 1.5) ** 2) / 0.8)
     sim = ss.Simulation(ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=0.15, bed=bed, level=0.5))
