@@ -173,6 +173,34 @@ def test_manning_friction_decays_a_uniform_current_as_the_exact_solution(dim):
         assert np.allclose(sim.particles()["velocity"][:, 0], exact, rtol=5e-3)
 
 
+def test_a_gridded_roughness_decays_each_column_of_a_current_at_its_own_rate():
+    """A raster of Manning's n varying across a 2D channel (n = 0.02 ... 0.04 over x), the
+    current along y, periodic, over the time the roughest column's current halves (25 s):
+    each particle's current decays as the exact solution at the n the raster gives under it,
+    but for the scheme's shear stress between columns of different speeds. That is O(dx^2)
+    of the profile's curvature (measured 2.6 % at dx 0.1, 0.6 % at 0.05), so the error must
+    fall at order >= 1.5 and be at most 1 % at dx 0.05."""
+    depth, u0 = 0.5, 1.0
+    xs = np.linspace(0.0, 2.0, 81)
+    n_x = 0.03 + 0.01 * np.cos(np.pi * xs)
+    roughness = ss.Bathymetry(x=xs, y=np.array([0.0, 2.0]), elevation=np.tile(n_x, (2, 1)))
+    sides = {s: "periodic" for s in ("x-", "x+", "y-", "y+")}
+    errors = []
+    for dx in (0.1, 0.05):
+        scene = ss.Scene(lo=(0.0, 0.0), hi=(2.0, 2.0), dx=dx, depth=depth,
+                         velocity=lambda p: np.c_[np.zeros(len(p)), np.full(len(p), u0)],
+                         boundaries=sides, friction=ss.Manning(roughness))
+        sim = ss.Simulation(scene)
+        x = sim.particles()["position"][:, 0]
+        k = G * np.interp(x, xs, n_x) ** 2 / depth ** (4 / 3)
+        halving = 1.0 / (k.max() * u0)
+        sim.run(until=halving)
+        exact = u0 / (1 + k * u0 * halving)
+        errors.append(float(np.max(np.abs(sim.particles()["velocity"][:, 1] / exact - 1))))
+    assert math.log2(errors[0] / errors[1]) >= 1.5, errors
+    assert errors[1] <= 0.01, errors
+
+
 def test_friction_never_reverses_a_flow_as_the_depth_goes_to_zero():
     scene = ss.Scene(lo=(0.0,), hi=(2.0,), dx=0.1, depth=1e-4,
                      velocity=lambda p: np.full((len(p), 1), 5.0),

@@ -24,6 +24,7 @@ SCRIPTS = {
     # The docs' study scripts, coarse: a few minutes, writing into the temporary folder.
     "absorbing_study.py": ["--quick"],
     "tradeoffs.py": ["--quick"],
+    "coast_validation.py": ["--quick"],
 }
 NOT_RUN_HERE = set()
 

@@ -82,6 +82,8 @@ def scene_attributes(scene, sim=None) -> dict:
         "box_hi": np.array(scene.box_hi, dtype=np.float64),
         "gravity": np.float64(scene.gravity),
         "layers": ", ".join(f"{side}: {layer!r}" for side, layer in scene.layers.items()) or "none",
+        # eta is measured from the still level over a bed; its elevation [m].
+        **({"level": np.float64(scene.level)} if scene.bed is not None else {}),
     }
 
 

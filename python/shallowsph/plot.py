@@ -106,11 +106,18 @@ def profiles(data, times: Optional[Sequence[float]] = None, *, ax=None, offset: 
     step = 1.2 * (amp if amp > 0 else 1.0) if offset is None else float(offset)
     style = {"color": "C0", "lw": 1.0}
     style.update(line)
+    # Over a bed (issue 15) each profile has its bed under it: the bed beneath the particles
+    # (the run file's `bed`), relative to the still level as eta is.
+    bed = ds["bed"].values - float(ds.attrs.get("level", 0.0)) if "bed" in ds else None
     for k, i in enumerate(idx):
         keep = np.ones(len(x[i]), bool) if layers else ~in_layer[i]
+        keep &= np.isfinite(x[i])
         order = np.argsort(x[i][keep])
         shift = -step * k
         ax.plot(x[i][keep][order], eta[i][keep][order] + shift, **style)
+        if bed is not None:
+            ax.plot(x[i][keep][order], bed[i][keep][order] + shift, color="0.45", lw=0.8,
+                    label="bed (under the water)" if k == 0 else None)
         if label_times:
             ax.text(float(np.nanmax(x[i])), shift + 0.15 * step if step else shift,
                     f"t = {t_all[i]:.3g} s", ha="right", va="bottom", fontsize=8)

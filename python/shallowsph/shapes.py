@@ -27,6 +27,7 @@ __all__ = [
     "DamBreak",
     "Box",
     "Linear",
+    "Paraboloid",
     "Cosine",
     "Pulses",
     "SHAPES",
@@ -264,15 +265,17 @@ class Box(Shape):
 
 
 class Linear(Shape):
-    """``value + gradient . (p - origin)``: a sloping bed or a tilted surface."""
+    """``value + gradient . (p - origin)``: a sloping bed or a tilted surface, clipped to
+    ``[min, max]`` where those are given (a plane beach off a flat bottom:
+    ``min`` = the bottom)."""
 
     name = "linear"
     required = ("value", "gradient")
-    optional = {"origin": None}
+    optional = {"origin": None, "min": None, "max": None}
     value_keys = ("value",)
 
     def _check(self, where, key, value):
-        if key == "value":
+        if key in ("value", "min", "max"):
             return _number(where, value)
         return super()._check(where, key, value)
 
@@ -280,7 +283,32 @@ class Linear(Shape):
         p = np.asarray(p, dtype=np.float64)
         origin = self.params["origin"]
         origin = np.zeros(p.shape[1]) if origin is None else np.asarray(origin)
-        return self.params["value"] + (p - origin) @ np.asarray(self.params["gradient"])
+        values = self.params["value"] + (p - origin) @ np.asarray(self.params["gradient"])
+        low, high = self.params.get("min"), self.params.get("max")
+        if low is not None or high is not None:
+            values = np.clip(values, low, high)
+        return values
+
+
+class Paraboloid(Shape):
+    """``value + curvature |p - center|^2``: a parabolic bowl (Thacker's basin) or a curved
+    surface; ``curvature`` [1/m] > 0 opens upwards."""
+
+    name = "paraboloid"
+    required = ("value", "curvature")
+    optional = {"center": None}
+    value_keys = ("value",)
+
+    def _check(self, where, key, value):
+        if key in ("value", "curvature"):
+            return _number(where, value)
+        return super()._check(where, key, value)
+
+    def __call__(self, p):
+        p = np.asarray(p, dtype=np.float64)
+        center = self.params["center"]
+        center = np.zeros(p.shape[1]) if center is None else np.asarray(center)
+        return self.params["value"] + self.params["curvature"] * np.sum((p - center) ** 2, axis=1)
 
 
 class Cosine(Shape):
@@ -296,7 +324,8 @@ class Cosine(Shape):
 
 
 #: Shape name -> class.
-SHAPES = {cls.name: cls for cls in (Uniform, Gaussian, Sech2, DamBreak, Box, Linear, Cosine)}
+SHAPES = {cls.name: cls for cls in (Uniform, Gaussian, Sech2, DamBreak, Box, Linear, Paraboloid,
+                                     Cosine)}
 
 
 class Pulses:
@@ -331,7 +360,7 @@ def shape(name: str, **params) -> Shape:
 
     Parameters
     ----------
-    name : {"uniform", "gaussian", "sech2", "dam_break", "box", "linear", "cosine"}
+    name : {"uniform", "gaussian", "sech2", "dam_break", "box", "linear", "paraboloid", "cosine"}
         The shape.
     **params
         Its keys: ``uniform(value)``, ``gaussian(center, width, amplitude)``,
