@@ -25,6 +25,7 @@ SCRIPTS = {
     "absorbing_study.py": ["--quick"],
     "tradeoffs.py": ["--quick"],
     "coast_validation.py": ["--quick"],
+    "wave_tank.py": ["--quick"],
 }
 NOT_RUN_HERE = set()
 

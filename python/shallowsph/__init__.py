@@ -18,6 +18,7 @@ from .errors import (CheckpointError, OutputError, SceneFileError, ShallowSphErr
 from .layers import AbsorbingLayer
 from .scene import Scene
 from .terrain import Bathymetry, Manning
+from .waves import IrregularWave, RegularWave
 from .simulation import Simulation
 from .reflection import Reflection, reflection, infinity_scene
 from .gauges import Gauges
@@ -30,6 +31,8 @@ __all__ = [
     "Scene",
     "Bathymetry",
     "Manning",
+    "RegularWave",
+    "IrregularWave",
     "Simulation",
     "Reflection",
     "reflection",

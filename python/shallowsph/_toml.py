@@ -148,6 +148,11 @@ def _layer(where: str, table: Mapping) -> AbsorbingLayer:
             f"`{where}`: an absorbing layer needs `width` [m] (keys: {', '.join(keys)})"
         )
     try:
+        table = dict(table)
+        if isinstance(table.get("incident"), Mapping):
+            from .waves import from_dict
+
+            table["incident"] = from_dict(table["incident"])
         return AbsorbingLayer(**table)
     except (TypeError, ValueError) as exc:
         raise SceneFileError(f"`{where}`: {exc}") from None
@@ -424,6 +429,8 @@ def _layer_toml(layer: AbsorbingLayer) -> dict:
             continue
         if value is None:
             continue
+        if key == "incident":
+            value = value.to_dict()
         out[key] = list(value) if isinstance(value, tuple) else value
     return out
 

@@ -60,7 +60,7 @@ def to_bytes(sim, where: str = "") -> bytes:
     scene = sim.scene
     data = sim._sim.checkpoint()
     boundaries = {
-        side: ({"absorbing_layer": dict(vars(kind))} if isinstance(kind, AbsorbingLayer) else kind)
+        side: ({"absorbing_layer": _layer_data(kind)} if isinstance(kind, AbsorbingLayer) else kind)
         for side, kind in scene.boundaries.items()
     }
     meta = dict(
@@ -262,10 +262,28 @@ def _bathymetry(raster) -> "Bathymetry":
     return Bathymetry(x=axes[0], y=axes[1], elevation=np.reshape(values, (shape[1], shape[0])))
 
 
+def _layer_data(layer: AbsorbingLayer) -> dict:
+    """A layer as JSON data (its wave as the wave's dict)."""
+    data = dict(vars(layer))
+    if data.get("incident") is not None:
+        data["incident"] = data["incident"].to_dict()
+    return data
+
+
+def _layer(data: dict) -> AbsorbingLayer:
+    """The layer of :func:`_layer_data`."""
+    from .waves import from_dict
+
+    data = dict(data)
+    if data.get("incident") is not None:
+        data["incident"] = from_dict(data["incident"])
+    return AbsorbingLayer(**data)
+
+
 def _scene(s: dict, terrain: Optional[dict] = None) -> Scene:
     """The scene stored in a checkpoint's metadata (its depth only if it was a number)."""
     boundaries = {
-        side: (AbsorbingLayer(**kind["absorbing_layer"]) if isinstance(kind, dict) else kind)
+        side: (_layer(kind["absorbing_layer"]) if isinstance(kind, dict) else kind)
         for side, kind in s["boundaries"].items()
     }
     terrain = terrain or {}

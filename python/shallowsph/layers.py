@@ -21,6 +21,11 @@ DAMPED = ("both", "depth", "velocity")
 
 #: sigma_max = K c / L when not given, for the polynomial and constant profiles.
 DEFAULT_SIGMA_SCALE = 10.0
+#: The same for a generating layer. Its outer wall cannot move with the wave it prescribes:
+#: there the state departs from the target by the whole wave, and that departure reaches the
+#: domain damped once by exp(-int sigma / c), which the generated wave lacks: 0.7 % at
+#: K = 10 (linear profile), 5e-5 at K = 20 (docs/wave-tank.md).
+DEFAULT_SIGMA_SCALE_GENERATING = 20.0
 
 
 class AbsorbingLayer:
@@ -47,7 +52,8 @@ class AbsorbingLayer:
     sigma_max : float, optional
         Peak damping rate [1/s] of the polynomial and constant profiles; default
         ``10 c / L``, for which the continuum reflection exp(-2/c int sigma) is below 0.2 %
-        for order <= 2.
+        for order <= 2; ``20 c / L`` for a generating layer, whose generated wave falls short
+        by exp(-1/c int sigma) (0.7 % at 10 c / L, 5e-5 at 20 c / L).
     damp : {"both", "depth", "velocity"}
         Which fields the sink acts on. ``"both"`` is the matched form that does not reflect in
         the continuum; the one-sided forms are there to show that they reflect.
@@ -68,6 +74,11 @@ class AbsorbingLayer:
         0.08 %) but is only weakly well-posed: its undamped tangential parts grew noise
         400-fold between t = 25 and 100 s in 2D. 1 is the unsplit sponge (17 %). The default
         stays bounded in 150 s runs and leaves 2 % (docs/absorbing-layers.md).
+    incident : RegularWave or IrregularWave, optional
+        A wave for the layer to generate (a wave maker): the layer relaxes to still water
+        plus this wave instead of still water, so the wave enters the domain while what the
+        domain sends back is absorbed as before (a relaxation zone; docs/wave-tank.md).
+        Its wavelength must span at least 10 particle spacings.
 
     References
     ----------
@@ -88,6 +99,7 @@ class AbsorbingLayer:
         velocity_out: Optional[Sequence[float]] = None,
         split: bool = True,
         tangential: float = 0.05,
+        incident=None,
     ):
         self.width = number("width", width, low=0.0, low_open=True)
         self.profile = choice("profile", profile, PROFILES)
@@ -104,6 +116,14 @@ class AbsorbingLayer:
         self.velocity_out = velocity_out
         self.split = boolean("split", split)
         self.tangential = number("tangential", tangential, low=0.0, high=1.0)
+        from .waves import _Wave
+
+        if incident is not None and not isinstance(incident, _Wave):
+            raise TypeError(
+                f"`incident` must be a wave such as ss.RegularWave(amplitude=0.01, period=4.0) "
+                f"or ss.IrregularWave.jonswap(hs, tp), got {type(incident).__name__}"
+            )
+        self.incident = incident
 
     def sigma(self, xi, gravity: float = 9.81, depth_out: float = 1.0):
         """sigma(xi) [1/s] at distances ``xi`` into the layer [m] (array or float)."""
@@ -123,8 +143,12 @@ class AbsorbingLayer:
         return sigma_max * (xi / length) ** self.order
 
     def resolved_sigma_max(self, c: float) -> float:
-        """sigma_max [1/s], with the default ``10 c / L`` filled in."""
-        return DEFAULT_SIGMA_SCALE * c / self.width if self.sigma_max is None else self.sigma_max
+        """sigma_max [1/s], with the default ``10 c / L`` filled in (``20 c / L`` for a
+        generating layer)."""
+        if self.sigma_max is not None:
+            return self.sigma_max
+        scale = DEFAULT_SIGMA_SCALE if self.incident is None else DEFAULT_SIGMA_SCALE_GENERATING
+        return scale * c / self.width
 
     def continuum_reflection(self, gravity: float = 9.81, depth_out: float = 1.0) -> float:
         """R = exp(-2/c int_0^L sigma dxi): reflection of the continuum layer with a wall behind
@@ -142,7 +166,8 @@ class AbsorbingLayer:
         return (
             f"AbsorbingLayer(width={self.width}, profile={self.profile!r}, order={self.order}, "
             f"sigma_max={self.sigma_max}, damp={self.damp!r}, depth_out={self.depth_out}, "
-            f"velocity_out={self.velocity_out}, split={self.split}, tangential={self.tangential})"
+            f"velocity_out={self.velocity_out}, split={self.split}, tangential={self.tangential}"
+            + ("" if self.incident is None else f", incident={self.incident!r}") + ")"
         )
 
     def __eq__(self, other) -> bool:

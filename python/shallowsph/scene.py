@@ -12,6 +12,7 @@ from . import _toml
 from ._checks import field as _field, is_number, number
 from .layers import BOUNDARY_KINDS, SIDES, AbsorbingLayer
 from .terrain import Manning, field_raster, sample
+from .waves import MIN_POINTS_PER_WAVELENGTH
 
 __all__ = ["Scene"]
 
@@ -249,6 +250,8 @@ class Scene:
                 "machine's, or a container's or ulimit's limit). Increase `dx` or shrink the "
                 "domain"
             )
+        if any(layer.incident is not None for layer in self.layers.values()):
+            self.layer_specs()  # a wave the scene cannot carry is refused here, up front
 
     @classmethod
     def from_particles(
@@ -593,7 +596,8 @@ class Scene:
             resized = AbsorbingLayer(width, profile=layer.profile, order=layer.order,
                                      sigma_max=layer.sigma_max, damp=layer.damp,
                                      depth_out=depth_out, velocity_out=layer.velocity_out,
-                                     split=layer.split, tangential=layer.tangential)
+                                     split=layer.split, tangential=layer.tangential,
+                                     incident=layer.incident)
             velocity_out = layer.velocity_out or (0.0,) * self.dim
             if len(velocity_out) != self.dim:
                 raise ValueError(
@@ -605,12 +609,46 @@ class Scene:
                     f"`boundaries[{side!r}].velocity_out` must have no component normal to the "
                     "layer: its outer edge is a wall, which no current can cross"
                 )
+            incident = None
+            if layer.incident is not None:
+                incident = [self._incident_spec(side, layer.incident, axis, high, inner,
+                                                width, depth_out)]
             specs.append(dict(
                 axis=axis, high=high, inner=inner, width=width, profile=layer.profile,
                 order=layer.order, sigma_max=resized.resolved_sigma_max(c), c=c,
                 depth_out=depth_out, velocity_out=list(velocity_out), damp=layer.damp,
+                incident=incident,
             ))
         return specs
+
+    def _incident_spec(self, side, wave, axis, high, inner, width, depth_out) -> dict:
+        """The core's spec of the wave the layer on ``side`` generates, checked against the
+        scene: one that the particles resolve and that points into the domain."""
+        where = f"`boundaries[{side!r}].incident`"
+        c = math.sqrt(self.gravity * depth_out)
+        shortest = c * wave.shortest_period
+        if shortest < MIN_POINTS_PER_WAVELENGTH * self.spacing[axis]:
+            raise ValueError(
+                f"{where}: its shortest wave, {shortest:.3g} m long (period "
+                f"{wave.shortest_period:.3g} s in {depth_out:g} m of water), spans fewer than "
+                f"{MIN_POINTS_PER_WAVELENGTH} particle spacings ({self.spacing[axis]:g} m): "
+                "the particles cannot carry it; use dx <= "
+                f"{shortest / MIN_POINTS_PER_WAVELENGTH:.3g} m or a longer period"
+            )
+        if self.dim == 1 and np.any(wave.direction != 0.0):
+            raise ValueError(f"{where}: in 1D a wave can only travel along x (direction = 0)")
+        amplitude = float(np.sum(wave.amplitude))
+        if amplitude >= depth_out:
+            raise ValueError(
+                f"{where}: its crest (sum of amplitudes {amplitude:g} m) reaches the still "
+                f"depth {depth_out:g} m, so its troughs would dry the bed; a linear wave needs "
+                "amplitude << depth"
+            )
+        # The reference point: the middle of the layer's inner edge.
+        origin = [0.5 * (a + b) for a, b in zip(self.lo, self.hi)]
+        origin[axis] = inner
+        inward = [[0.0, math.pi], [0.5 * math.pi, -0.5 * math.pi]][axis][int(high)]
+        return wave.spec(inward, origin, self.dim, self.gravity)
 
     def __repr__(self) -> str:
         return (

@@ -8,6 +8,7 @@
 use std::str::FromStr;
 
 use crate::boundary::absorbing::{CornerRule, Layer, Layers, Profile};
+use crate::boundary::incident::Incident;
 use crate::boundary::{Side, SIDE_NAMES};
 use crate::equations::pressure::PressureForm;
 use crate::equations::viscosity::MorrisMonaghan;
@@ -365,6 +366,36 @@ impl<R: Real, const D: usize> Layer<R, D> {
     }
 }
 
+impl<R: Real, const D: usize> Incident<R, D> {
+    /// A generating layer's wave from its spec (keys as `python/shallowsph/waves.py` writes
+    /// them): `amplitude`, `omega`, `phase` (one number per component), `direction` (D numbers
+    /// per component, one after the other), `origin` (D numbers), `ramp` and `gravity`.
+    pub fn from_options(o: &Options) -> Result<Self> {
+        let flat = o.numbers("direction")?;
+        if flat.len() % D != 0 {
+            return Err(o.invalid(
+                "direction",
+                format!("must hold {D} numbers per component, got {}", flat.len()),
+            ));
+        }
+        let direction = flat
+            .chunks(D)
+            .map(|c| Vector::from_fn(|a, _| R::of(c[a])))
+            .collect();
+        let wave = Self {
+            amplitude: o.numbers("amplitude")?,
+            omega: o.numbers("omega")?,
+            direction,
+            phase: o.numbers("phase")?,
+            origin: o.vector("origin")?,
+            ramp: o.number("ramp")?,
+            gravity: o.number("gravity")?,
+        };
+        wave.validate()?;
+        Ok(wave)
+    }
+}
+
 impl<R: Real, const D: usize> Layers<R, D> {
     /// The layers of a scene from their spec: `layers` (a table per layer, see
     /// [`Layer::from_options`]), `corners`, the physical domain's `lo` and `hi`, `split` and
@@ -381,8 +412,24 @@ impl<R: Real, const D: usize> Layers<R, D> {
                 Layer::from_options(&spec.within(&format!("boundaries['{side}']")))
             })
             .collect::<Result<Vec<_>>>()?;
+        // A generating layer's wave (a key added after older checkpoints were written).
+        let incident = o
+            .tables("layers")?
+            .iter()
+            .map(|spec| {
+                spec.optional_table("incident")?
+                    .map(|w| Incident::from_options(&w))
+                    .transpose()
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let incident = if incident.iter().any(|w| w.is_some()) {
+            incident
+        } else {
+            Vec::new()
+        };
         let layers = Self {
             layers,
+            incident,
             corners: o.choice("corners")?,
             lo: o.vector("lo")?,
             hi: o.vector("hi")?,
@@ -564,6 +611,27 @@ impl Options {
         match self.get(key)? {
             Value::Tables(t) => Ok(t),
             other => Err(self.expected(key, "a list of tables", other)),
+        }
+    }
+
+    /// The one table of `key`, or `None` when absent or not given at all.
+    pub fn optional_table(&self, key: &str) -> Result<Option<Options>> {
+        match self.entries.iter().find(|(k, _)| k == key).map(|(_, v)| v) {
+            None | Some(Value::Absent) => Ok(None),
+            Some(Value::Tables(t)) if t.len() == 1 => {
+                Ok(Some(t[0].within(&format!("{}{key}", self.prefix))))
+            }
+            Some(other) => Err(self.expected(key, "one table", other)),
+        }
+    }
+
+    /// A list of numbers (a single number is a list of one).
+    pub fn numbers(&self, key: &str) -> Result<Vec<f64>> {
+        match self.get(key)? {
+            Value::Numbers(x) => Ok(x.clone()),
+            Value::Number(x) => Ok(vec![*x]),
+            Value::Integer(i) => Ok(vec![*i as f64]),
+            other => Err(self.expected(key, "a list of numbers", other)),
         }
     }
 }

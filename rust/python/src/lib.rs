@@ -14,6 +14,7 @@ use pyo3::prelude::*;
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<simulation::CoreSimulation>()?;
     m.add_function(wrap_pyfunction!(simulation::sample_raster, m)?)?;
+    m.add_function(wrap_pyfunction!(simulation::incident_wave, m)?)?;
     errors::register(m)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

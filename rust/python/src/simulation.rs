@@ -7,8 +7,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use shallowsph_core::{
-    Checkpoint, ColumnData, ColumnKind, ColumnRef, Config, Domain, InitialState, Layers, Options,
-    Real, Side, Simulation, State, Terrain, Vector,
+    Checkpoint, ColumnData, ColumnKind, ColumnRef, Config, Domain, Incident, InitialState, Layers,
+    Options, Real, Side, Simulation, State, Terrain, Vector,
 };
 
 use crate::convert::{scalar_array, scalars, table, terrain, vector_array, vectors};
@@ -519,4 +519,41 @@ pub fn sample_raster<'py>(
         }
     };
     Ok(numpy::PyArray1::from_vec(py, values).into_any())
+}
+
+/// A generating layer's wave (its spec, as `shallowsph.waves` writes it) at `points`
+/// (M, dim) [m], time `t` [s] and still depths `still` (M,) [m], as the core prescribes it
+/// in the layer: the surface eta (M,) and velocity (M, dim).
+#[pyfunction]
+pub fn incident_wave<'py>(
+    py: Python<'py>,
+    spec: Bound<'py, PyDict>,
+    points: PyReadonlyArray2<'py, f64>,
+    t: f64,
+    still: PyReadonlyArray1<'py, f64>,
+) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    fn evaluate<'py, const D: usize>(
+        py: Python<'py>,
+        spec: &Bound<'py, PyDict>,
+        points: &PyReadonlyArray2<'py, f64>,
+        t: f64,
+        still: &PyReadonlyArray1<'py, f64>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let wave =
+            Incident::<f64, D>::from_options(&table(spec)?.within("incident")).map_err(to_py)?;
+        let p = vectors::<f64, D>("points", points)?;
+        let h = scalars::<f64>("still", still, p.len())?;
+        let states: Vec<_> =
+            py.detach(|| p.iter().zip(&h).map(|(x, &d)| wave.at(x, t, d)).collect());
+        let eta: Vec<f64> = states.iter().map(|s| s.eta).collect();
+        let v: Vec<Vector<f64, D>> = states.iter().map(|s| s.velocity).collect();
+        Ok((scalar_array(py, &eta), vector_array(py, &v)?))
+    }
+    match points.as_array().ncols() {
+        1 => evaluate::<1>(py, &spec, &points, t, &still),
+        2 => evaluate::<2>(py, &spec, &points, t, &still),
+        n => Err(PyValueError::new_err(format!(
+            "`points` must have 1 or 2 columns, got {n}"
+        ))),
+    }
 }

@@ -10,6 +10,7 @@
 //! reflecting (docs/absorbing-layers.md). The sink is integrated exactly over a step,
 //! (A - A_out) <- (A - A_out) exp(-sigma dt), so no sigma, however large, limits dt.
 
+use super::incident::Incident;
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
 
@@ -126,6 +127,10 @@ pub struct Layers<R: Real, const D: usize> {
     /// sigma sqrt((level - z_b) / depth_out) (the profile is resolved for depth_out, the
     /// still depth at the layer's inner edge). None over a flat bed.
     pub level: Option<R>,
+    /// The incident wave each layer generates (by index into `layers`), or none: a
+    /// generating layer relaxes to still water plus its wave (see [`Incident`]). Empty when
+    /// no layer generates.
+    pub incident: Vec<Option<Incident<R, D>>>,
 }
 
 /// The sink at one point: combined sigma and the dominant layer's outer state.
@@ -189,6 +194,20 @@ impl<R: Real, const D: usize> Layers<R, D> {
                      a wall, which no current can cross; a current along the layer is allowed",
                 ));
             }
+            if let Some(Some(wave)) = self.incident.get(k) {
+                wave.validate().map_err(|e| match e {
+                    Error::InvalidArgument { message, .. } => {
+                        Error::invalid(arg("incident"), message)
+                    }
+                    other => other,
+                })?;
+            }
+        }
+        if !self.incident.is_empty() && self.incident.len() != self.layers.len() {
+            return Err(Error::invalid(
+                "incident",
+                "needs one entry (a wave or none) per layer",
+            ));
         }
         Ok(())
     }
@@ -290,6 +309,7 @@ impl<R: Real, const D: usize> Layers<R, D> {
         mass: R,
         dt: R,
         bed: Option<R>,
+        time: f64,
     ) -> R {
         let new_depth = match parts {
             Some(q) => {
@@ -303,7 +323,8 @@ impl<R: Real, const D: usize> Layers<R, D> {
                     if layer[a] != usize::MAX && self.layers[layer[a]].damp_depth {
                         let l = &self.layers[layer[a]];
                         let (still, scale) = self.local(l, bed);
-                        let target = still * share;
+                        let wave = self.wave(layer[a], x, time, still);
+                        let target = still * share + wave.map_or(R::zero(), |w| w.parts[a]);
                         q[a] = target + (q[a] - target) * (-sigma[a] * scale * dt).exp();
                     }
                 }
@@ -318,7 +339,9 @@ impl<R: Real, const D: usize> Layers<R, D> {
                     return mass;
                 }
                 let (still, scale) = self.local(l, bed);
-                still + (*depth - still) * (-sink.sigma * scale * dt).exp()
+                let wave = self.wave(sink.layer, x, time, still);
+                let target = still + wave.map_or(R::zero(), |w| w.eta);
+                target + (*depth - target) * (-sink.sigma * scale * dt).exp()
             }
         };
         let new_mass = mass * (new_depth / *depth);
@@ -327,26 +350,58 @@ impl<R: Real, const D: usize> Layers<R, D> {
     }
 
     /// The velocity sink over `dt` on one particle, integrated exactly: the split form damps
-    /// each component with its own axis' sigma, the unsplit form the whole vector.
+    /// each component with its own axis' sigma, the unsplit form the whole vector. A
+    /// generating layer relaxes to its outer current plus its wave's velocity at `time` [s].
     #[inline]
-    pub fn apply_velocity(&self, x: &Vector<R, D>, v: &mut Vector<R, D>, dt: R, bed: Option<R>) {
+    pub fn apply_velocity(
+        &self,
+        x: &Vector<R, D>,
+        v: &mut Vector<R, D>,
+        dt: R,
+        bed: Option<R>,
+        time: f64,
+    ) {
         if self.split {
             let (sigma, layer) = self.sigma_axes(x);
             for a in 0..D {
                 if layer[a] != usize::MAX && self.layers[layer[a]].damp_velocity {
                     let l = &self.layers[layer[a]];
-                    let out = l.velocity_out[a];
-                    let scale = self.local(l, bed).1;
+                    let (still, scale) = self.local(l, bed);
+                    let wave = self.wave(layer[a], x, time, still);
+                    let out = l.velocity_out[a] + wave.map_or(R::zero(), |w| w.velocity[a]);
                     v[a] = out + (v[a] - out) * (-sigma[a] * scale * dt).exp();
                 }
             }
         } else if let Some(sink) = self.sink(x) {
             let l = &self.layers[sink.layer];
             if l.damp_velocity {
-                let scale = self.local(l, bed).1;
-                *v = l.velocity_out + (*v - l.velocity_out) * (-sink.sigma * scale * dt).exp();
+                let (still, scale) = self.local(l, bed);
+                let wave = self.wave(sink.layer, x, time, still);
+                let out = l.velocity_out + wave.map_or(Vector::zeros(), |w| w.velocity);
+                *v = out + (*v - out) * (-sink.sigma * scale * dt).exp();
             }
         }
+    }
+
+    /// Layer `k`'s incident wave at `x` and `time` over the still depth `still`, if it
+    /// generates one.
+    #[inline]
+    fn wave(
+        &self,
+        k: usize,
+        x: &Vector<R, D>,
+        time: f64,
+        still: R,
+    ) -> Option<super::incident::WaveState<R, D>> {
+        match self.incident.get(k) {
+            Some(Some(wave)) => Some(wave.at(x, time, still)),
+            _ => None,
+        }
+    }
+
+    /// Whether any layer generates a wave.
+    pub fn generates(&self) -> bool {
+        self.incident.iter().any(|w| w.is_some())
     }
 
     /// The still depth a particle on the bed `bed` relaxes to in layer `l`, and the factor
@@ -393,6 +448,7 @@ mod tests {
             split,
             tangential: 0.0,
             level: None,
+            incident: Vec::new(),
         }
     }
 
@@ -421,8 +477,8 @@ mod tests {
         let x = Vector::<f64, 2>::new(11.0, 5.0);
         let mut v = Vector::<f64, 2>::new(0.3, -0.2);
         let mut depth = 1.2;
-        let m = layers.apply_depth(&x, &mut depth, None, 0.12, 0.01, None);
-        layers.apply_velocity(&x, &mut v, 0.01, None);
+        let m = layers.apply_depth(&x, &mut depth, None, 0.12, 0.01, None, 0.0);
+        layers.apply_velocity(&x, &mut v, 0.01, None, 0.0);
         assert_eq!(depth, 1.0);
         assert_eq!(v, Vector::<f64, 2>::zeros());
         assert!((m - 0.1).abs() < 1e-15);
@@ -430,7 +486,7 @@ mod tests {
         let inside = Vector::<f64, 2>::new(9.0, 5.0);
         let mut depth = 1.2;
         assert_eq!(
-            layers.apply_depth(&inside, &mut depth, None, 0.12, 0.01, None),
+            layers.apply_depth(&inside, &mut depth, None, 0.12, 0.01, None, 0.0),
             0.12
         );
         assert_eq!(depth, 1.2);
@@ -456,8 +512,8 @@ mod tests {
         let mut v = Vector::<f64, 2>::new(0.3, -0.2);
         let mut parts = Vector::<f64, 2>::new(0.7, 0.6);
         let mut depth = 1.3;
-        let m = layers.apply_depth(&x, &mut depth, Some(&mut parts), 0.13, 0.01, None);
-        layers.apply_velocity(&x, &mut v, 0.01, None);
+        let m = layers.apply_depth(&x, &mut depth, Some(&mut parts), 0.13, 0.01, None, 0.0);
+        layers.apply_velocity(&x, &mut v, 0.01, None, 0.0);
         // The x-layer removes the x part of the disturbance and the normal velocity only.
         assert_eq!(v, Vector::<f64, 2>::new(0.0, -0.2));
         assert_eq!(parts, Vector::<f64, 2>::new(0.5, 0.6));
@@ -466,7 +522,7 @@ mod tests {
         let inside = Vector::<f64, 2>::new(9.0, 5.0);
         let mut depth = 1.3;
         assert_eq!(
-            layers.apply_depth(&inside, &mut depth, Some(&mut parts), 0.13, 0.01, None),
+            layers.apply_depth(&inside, &mut depth, Some(&mut parts), 0.13, 0.01, None, 0.0),
             0.13
         );
         assert_eq!(parts, Vector::<f64, 2>::new(0.65, 0.65));

@@ -1,8 +1,10 @@
 //! Boundaries of the computational box: reflecting walls (mirror ghost particles) and periodic
 //! axes (minimum image in the neighbour search, no ghosts), here; absorbing layers in
-//! [`absorbing`] (their profiles and sink) and [`sink`] (the sink at work and its budget).
+//! [`absorbing`] (their profiles and sink), [`incident`] (the wave a generating layer
+//! prescribes) and [`sink`] (the sink at work and its budget).
 
 pub mod absorbing;
+pub mod incident;
 pub mod sink;
 
 use rayon::prelude::*;

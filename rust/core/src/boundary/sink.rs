@@ -34,8 +34,9 @@ impl<R: Real, const D: usize> Absorber<R, D> {
 
     /// The sink over `dt` on the depth, integrated exactly; a particle keeps its area, so its
     /// water volume follows its depth. Adds the volume the sink changed to the budget,
-    /// summed in particle order.
-    pub fn absorb_depth(&mut self, st: &mut State<R, D>, dt: R) {
+    /// summed in particle order. A generating layer's target is its wave at `time` [s] (the
+    /// middle of the interval the sink covers).
+    pub fn absorb_depth(&mut self, st: &mut State<R, D>, dt: R, time: f64) {
         let layers = &self.layers;
         let bed = &st.bed;
         let fields =
@@ -48,7 +49,8 @@ impl<R: Real, const D: usize> Absorber<R, D> {
                 .zip(st.depth_parts.par_iter_mut())
                 .map(|((i, ((x, depth), mass)), q)| {
                     let old = *mass;
-                    *mass = layers.apply_depth(x, depth, Some(q), old, dt, bed.get(i).copied());
+                    *mass =
+                        layers.apply_depth(x, depth, Some(q), old, dt, bed.get(i).copied(), time);
                     mass.to_f64() - old.to_f64()
                 })
                 .collect()
@@ -56,7 +58,7 @@ impl<R: Real, const D: usize> Absorber<R, D> {
             fields
                 .map(|(i, ((x, depth), mass))| {
                     let old = *mass;
-                    *mass = layers.apply_depth(x, depth, None, old, dt, bed.get(i).copied());
+                    *mass = layers.apply_depth(x, depth, None, old, dt, bed.get(i).copied(), time);
                     mass.to_f64() - old.to_f64()
                 })
                 .collect()
@@ -64,13 +66,14 @@ impl<R: Real, const D: usize> Absorber<R, D> {
         self.volume_sink += sink.iter().sum::<f64>();
     }
 
-    /// The sink over `dt` on the velocity, integrated exactly.
-    pub fn absorb_velocity(&self, st: &mut State<R, D>, dt: R) {
+    /// The sink over `dt` on the velocity, integrated exactly (a generating layer's target
+    /// at `time` [s]).
+    pub fn absorb_velocity(&self, st: &mut State<R, D>, dt: R, time: f64) {
         let (layers, bed) = (&self.layers, &st.bed);
         st.x.par_iter()
             .zip(st.v.par_iter_mut())
             .enumerate()
-            .for_each(|(i, (x, v))| layers.apply_velocity(x, v, dt, bed.get(i).copied()));
+            .for_each(|(i, (x, v))| layers.apply_velocity(x, v, dt, bed.get(i).copied(), time));
     }
 
     /// Water carried across the physical domain's edges by particles this step.

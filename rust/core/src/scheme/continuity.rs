@@ -98,8 +98,10 @@ pub(super) fn refresh_after_depth_drift<R: Real, const D: usize>(
     if let Some(dt) = step {
         let half = R::of(0.5) * dt;
         if let Some(a) = &mut e.absorber {
-            a.absorb_depth(&mut e.state, half);
-            a.absorb_velocity(&mut e.state, half);
+            // The second halves cover [t + dt/2, t + dt] (e.time is still the step's start).
+            let middle = e.time + 0.75 * dt.to_f64();
+            a.absorb_depth(&mut e.state, half, middle);
+            a.absorb_velocity(&mut e.state, half, middle);
         }
         e.predict_velocity(half);
     }

@@ -1,0 +1,121 @@
+"""The wave tank of docs/wave-tank.md (issue 12): a generating layer in a flume and in a 2D
+basin, measured against the target wave, with the figures of the page.
+
+    python examples/wave_tank.py            # the page's figures and numbers (about 2 minutes)
+    python examples/wave_tank.py --quick    # coarse and short, for the tests
+
+1. The flume of examples/wave_flume_1d.toml (a regular wave, a = 1 mm, T = 4 s, from a
+   maker one wavelength wide, an absorbing end): the first-harmonic amplitude along the
+   flume, and the tank's own reflection by least squares over the gauges; the same flume
+   at a = 1 cm, where the shallow-water equations steepen the wave (Fubini's solution).
+2. A 2D basin, periodic in y, with the wave entering at 30 degrees: the surface.
+"""
+
+import argparse
+import math
+import pathlib
+
+import numpy as np
+
+import shallowsph as ss
+from shallowsph import plot
+
+HERE = pathlib.Path(__file__).resolve().parent
+G, H = 9.81, 1.0
+C = math.sqrt(G * H)
+
+
+def first_harmonic(sim, points, start, periods, period, per_period=40):
+    """Complex first-harmonic amplitude of eta at ``points`` over whole periods, and the
+    record (times, eta)."""
+    sim.run(until=start)
+    times, eta = [], []
+    for j in range(periods * per_period):
+        sim.run(until=start + j * period / per_period)
+        times.append(sim.time)
+        eta.append(sim.depth_at(points) - H)
+    times, eta = np.array(times), np.array(eta)
+    return 2 * np.mean(eta * np.exp(2j * math.pi * times / period)[:, None], axis=0), eta
+
+
+def flume(quick, plt):
+    sf = ss.scenefile.load(HERE / "wave_flume_1d.toml",
+                           overrides={"scene.dx": 0.2} if quick else None)
+    wave = sf.scene.layers["x-"].incident
+    period, lam = wave.period, C * wave.period
+    xs = np.linspace(0.5 * lam, 5.5 * lam, 41)
+    start = wave.ramp + sf.scene.hi[0] / C + 2 * period
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    out = {}
+    for a in (0.001, 0.01):
+        overrides = {"scene.boundaries.x-.incident.amplitude": a}
+        if quick:
+            overrides["scene.dx"] = 0.2
+        sim = ss.scenefile.load(HERE / "wave_flume_1d.toml", overrides=overrides).make_simulation()
+        z, eta = first_harmonic(sim, xs[:, None], start, 2 if quick else 10, period)
+        amplitude = np.abs(z) / a
+        ax.plot(xs / lam, amplitude, ".-", label=f"a / H = {a / H:g}")
+        if a == 0.001:
+            middle = (xs > lam) & (xs < 5 * lam)
+            split = ss.analysis.separate_waves_ls(eta[:, middle].T, xs[middle], H,
+                                                  dt=period / 40,
+                                                  band=(0.8 / period, 1.2 / period))
+            out.update({"amplitude at 5 wavelengths - 1": amplitude[np.argmin(np.abs(xs - 5 * lam))] - 1,
+                        "envelope max / min - 1": amplitude.max() / amplitude.min() - 1,
+                        "reflection": split.reflection})
+        else:
+            s = xs / (2 * H * C / (3 * a * 2 * math.pi / period))
+            fubini = 1 - s**2 / 8 + s**4 / 192 - s**6 / 9216
+            ax.plot(xs / lam, fubini, "k--", lw=0.8, label="Fubini 2 J1(s)/s (NSWE steepening)")
+            out["steep wave / Fubini - 1 (max)"] = float(np.max(np.abs(amplitude / fubini - 1)))
+    ax.set(xlabel="distance from the maker / wavelength", ylabel="first harmonic / target",
+           title=f"Flume: regular wave T = {period:g} s from a maker one wavelength wide")
+    ax.legend(fontsize=8)
+    return fig, out
+
+
+def basin(quick, plt):
+    period, theta = 4.0, math.radians(30.0)
+    lam = C * period
+    wave = ss.RegularWave(amplitude=0.001, period=period, direction=theta)
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(3 * lam, 2 * lam), dx=0.5 if quick else 0.25, depth=H,
+                     boundaries={"x-": ss.AbsorbingLayer(width=lam, incident=wave),
+                                 "x+": ss.AbsorbingLayer(width=lam),
+                                 "y-": "periodic", "y+": "periodic"})
+    sim = ss.Simulation(scene)
+    start = wave.ramp + 3 * lam / C / math.cos(theta) + 2 * period
+    X, Y = np.meshgrid(np.linspace(0.5, 2.5, 9) * lam, np.linspace(0.2, 1.8, 5) * lam)
+    points = np.c_[X.ravel(), Y.ravel()]
+    z, _ = first_harmonic(sim, points, start, 1 if quick else 6, period, per_period=20)
+    k = 2 * math.pi / lam * np.array([math.cos(theta), math.sin(theta)])
+    phase = np.angle(z * np.exp(-1j * (points @ k)))
+    fig, ax = plt.subplots(figsize=(7, 4.2))
+    p = sim.particles()
+    inside = ~p["in_layer"]
+    sc = ax.scatter(p["position"][inside, 0], p["position"][inside, 1],
+                    c=p["depth"][inside] - H, s=2, cmap="RdBu_r", vmin=-1.2e-3, vmax=1.2e-3)
+    fig.colorbar(sc, ax=ax, label="eta [m]")
+    ax.set(aspect="equal", xlabel="x [m]", ylabel="y [m]",
+           title=f"2D basin: a wave entering at 30 degrees, t = {sim.time:.0f} s")
+    return fig, {"amplitude - 1 (mean)": float(np.mean(np.abs(z)) / 0.001 - 1),
+                 "phase spread [rad]": float(np.ptp(np.angle(np.exp(1j * (phase - phase[0])))))}
+
+
+def main(argv=None):
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--outdir", type=pathlib.Path, default=HERE.parent / "docs" / "figures")
+    args = parser.parse_args(argv)
+    plt = plot._plt()
+    args.outdir.mkdir(parents=True, exist_ok=True)
+    for name, case in (("flume", flume), ("basin", basin)):
+        fig, figures = case(args.quick, plt)
+        fig.tight_layout()
+        path = args.outdir / f"wave_tank_{name}.png"
+        plot.save(fig, path)
+        plt.close(fig)
+        print(f"{name:6s} " + ", ".join(f"{k} = {v:.3g}" for k, v in figures.items()) + f"  -> {path}")
+
+
+if __name__ == "__main__":
+    main()

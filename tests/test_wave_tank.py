@@ -1,0 +1,191 @@
+"""The wave tank (issue 12): generating layers send a wave in and absorb what comes back.
+
+The tolerances follow from the numerics. In the linear regime (a / H = 0.1 %: the NSWE
+steepening distance 2 H c / (3 a w) is 1300 m, a hundred wavelengths) a generating layer's
+wave falls short by its outer wall's departure, damped once by exp(-int sigma / c) = 5e-5
+at the default sigma, plus the scheme's O((k h)^2) smoothing: the issue's bounds (2 %
+amplitude, 1 % envelope, 0.5 % reflection) hold with wide margins at 60 points per
+wavelength and more; in 2D at 25 points per wavelength the second-order error is ~2 %.
+"""
+
+import math
+
+import numpy as np
+import pytest
+
+import shallowsph as ss
+
+G, H = 9.81, 1.0
+C = math.sqrt(G * H)
+
+
+def _flume(dx, period, amplitude, width=1.0, length=6.0, **maker):
+    """A flat 1D flume, ``length`` wavelengths long, a maker layer of ``width`` wavelengths
+    at x- and an absorbing one at x+."""
+    lam = C * period
+    wave = ss.RegularWave(amplitude=amplitude, period=period, **maker)
+    return ss.Scene(lo=(0.0,), hi=(length * lam,), dx=dx, depth=H,
+                    boundaries={"x-": ss.AbsorbingLayer(width=width * lam, incident=wave),
+                                "x+": ss.AbsorbingLayer(width=width * lam)}), lam
+
+
+def _record(sim, points, start, periods, period, per_period=40):
+    """eta at ``points`` every period / per_period over ``periods`` whole periods from
+    ``start``: (times, (samples, points))."""
+    sim.run(until=start)
+    times, eta = [], []
+    for j in range(periods * per_period):
+        sim.run(until=start + j * period / per_period)
+        times.append(sim.time)
+        eta.append(sim.depth_at(points) - H)
+    return np.array(times), np.array(eta)
+
+
+def _amplitude(times, eta, period):
+    """The amplitude at the wave's frequency of each column of ``eta`` (whole periods)."""
+    phase = np.exp(2j * math.pi * times / period)
+    return np.abs(2 * np.mean(eta * phase[:, None], axis=0))
+
+
+def test_a_maker_sends_a_regular_wave_down_a_flume_at_its_amplitude():
+    """Generation (issue 12's targets): 5 wavelengths from the maker the amplitude is within
+    2 % of the target (measured -0.1 % at dx = lambda / 125), the envelope along the flume is
+    flat within 1 % (0.06 %: no standing wave), and the tank's own reflection, by
+    least-squares separation over gauges, is at most 0.5 % (0.003 %)."""
+    period, a = 4.0, 0.001
+    scene, lam = _flume(0.1, period, a)
+    sim = ss.Simulation(scene)
+    xs = np.linspace(0.5 * lam, 5.5 * lam, 41)
+    start = 2 * period + 6 * lam / C + 2 * period  # ramp, transit, settling
+    times, eta = _record(sim, xs[:, None], start, 10, period)
+    amplitude = _amplitude(times, eta, period) / a
+    at_five = amplitude[np.argmin(np.abs(xs - 5 * lam))]
+    assert abs(at_five - 1) <= 0.02, at_five
+    assert amplitude.max() / amplitude.min() - 1 <= 0.01, amplitude
+    middle = (xs > lam) & (xs < 5 * lam)
+    split = ss.analysis.separate_waves_ls(eta[:, middle].T, xs[middle], H, dt=period / 40,
+                                          band=(0.8 / period, 1.2 / period))
+    assert split.reflection <= 0.005, split.reflection
+    assert abs(split.incident_amplitude / a - 1) <= 0.02
+
+
+def test_a_steep_wave_loses_its_first_harmonic_as_the_shallow_water_equations_say():
+    """At a / H = 1 % the NSWE steepen a sine within 2 H c / (3 a w) = 133 m (T = 4 s): its
+    first harmonic falls as Fubini's 2 J1(s) / s with s = x / 133 m, to 0.954 at 6.5
+    wavelengths; the generated wave follows it within 1 % (what a flat envelope cannot be in
+    this model; docs/wave-tank.md)."""
+    period, a = 4.0, 0.01
+    scene, lam = _flume(0.1, period, a, length=7.0)
+    sim = ss.Simulation(scene)
+    xs = np.array([0.5, 3.5, 6.5]) * lam
+    times, eta = _record(sim, xs[:, None], 2 * period + 7 * lam / C + 2 * period, 10, period)
+    amplitude = _amplitude(times, eta, period) / a
+    breaking = 2 * H * C / (3 * a * 2 * math.pi / period)
+    s = xs / breaking
+    fubini = 1 - s**2 / 8 + s**4 / 192 - s**6 / 9216  # 2 J1(s) / s
+    assert np.all(np.abs(amplitude / fubini - 1) <= 0.01), (amplitude, fubini)
+
+
+def test_an_oblique_wave_enters_a_2d_basin_at_its_angle_and_amplitude():
+    """30 degrees from the maker's normal into a channel periodic in y (its period, two
+    wavelengths, fits the wave's): amplitude within 3 % (25 points per wavelength, second
+    order: measured -1.6 %, -0.4 % at 50) and the phase of a plane wave in that direction
+    within 0.05 rad everywhere."""
+    period, a, theta = 4.0, 0.001, math.radians(30.0)
+    lam = C * period
+    wave = ss.RegularWave(amplitude=a, period=period, direction=theta)
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(3 * lam, 2 * lam), dx=0.5, depth=H,
+                     boundaries={"x-": ss.AbsorbingLayer(width=lam, incident=wave),
+                                 "x+": ss.AbsorbingLayer(width=lam),
+                                 "y-": "periodic", "y+": "periodic"})
+    sim = ss.Simulation(scene)
+    X, Y = np.meshgrid(np.linspace(0.5, 2.5, 9) * lam, np.linspace(0.2, 1.8, 5) * lam)
+    points = np.c_[X.ravel(), Y.ravel()]
+    start = 2 * period + 3 * lam / C / math.cos(theta) + 2 * period
+    times, eta = _record(sim, points, start, 6, period, per_period=20)
+    z = 2 * np.mean(eta * np.exp(2j * math.pi * times / period)[:, None], axis=0)
+    assert np.all(np.abs(np.abs(z) / a - 1) <= 0.03), np.abs(z) / a
+    k = 2 * math.pi / lam * np.array([math.cos(theta), math.sin(theta)])
+    phase = np.angle(z * np.exp(-1j * (points @ k)))
+    assert np.ptp(np.angle(np.exp(1j * (phase - phase[0])))) <= 0.05
+
+
+def test_a_maker_runs_for_hundreds_of_periods_without_drift_and_keeps_its_budget():
+    """The long run: 200 periods (800 s, 4e4 steps) at 62 points per wavelength; the
+    amplitude in the last periods equals that of the first ones (within 0.2 %: nothing grows
+    or decays in the layers), and the water budget closes to round-off (volume now =
+    volume at t = 0 + what the sinks added)."""
+    period, a = 4.0, 0.001
+    scene, lam = _flume(0.2, period, a, length=3.0)
+    sim = ss.Simulation(scene)
+    d = sim.diagnostics()
+    total = d["volume"] + d["volume_layers"]
+    start = 2 * period + 3 * lam / C + 2 * period
+    points = np.array([[1.5 * lam]])
+    early = _amplitude(*_record(sim, points, start, 5, period), period)
+    late = _amplitude(*_record(sim, points, 195 * period, 5, period), period)
+    assert abs(late[0] / early[0] - 1) <= 0.002, (early, late)
+    d = sim.diagnostics()
+    budget = d["volume"] + d["volume_layers"] - total - d["volume_sink"]
+    assert abs(budget) <= 1e-9 * total, d
+
+
+def test_a_jonswap_sea_has_its_significant_height_and_enters_at_it():
+    """The spectrum's components hold 4 sqrt(m0) = Hs exactly, on whole multiples of df;
+    in a flume the incident Hm0 separated from two gauges over one repeat of the record is
+    within 5 % of Hs (the band's highest waves, 10-20 points per wavelength, are smoothed
+    by O((k h)^2); measured -1 %), and the reflected part under 1 %."""
+    sea = ss.IrregularWave.jonswap(hs=0.004, tp=8.0, components=64, seed=3)
+    assert 4 * math.sqrt(np.sum(sea.amplitude**2) / 2) == pytest.approx(0.004, rel=1e-12)
+    df = 1.0 / sea.repeat
+    assert np.allclose(sea.frequency / df, np.round(sea.frequency / df), atol=1e-9)
+    lam = C * 8.0
+    scene = ss.Scene(lo=(0.0,), hi=(3 * lam,), dx=0.2, depth=H,
+                     boundaries={"x-": ss.AbsorbingLayer(width=lam, incident=sea),
+                                 "x+": ss.AbsorbingLayer(width=lam)})
+    sim = ss.Simulation(scene)
+    points = np.array([[1.2 * lam], [1.2 * lam + 0.2 * lam]])
+    start = sea.ramp + 3 * lam / C
+    samples = 1024
+    dt = sea.repeat / samples
+    sim.run(until=start)
+    eta = []
+    for j in range(samples):
+        sim.run(until=start + j * dt)
+        eta.append(sim.depth_at(points) - H)
+    eta = np.array(eta)
+    split = ss.analysis.separate_waves(eta[:, 0], eta[:, 1], 0.2 * lam, H, dt=dt)
+    assert abs(split.incident_height / 0.004 - 1) <= 0.05, split.incident_height
+    assert split.reflection <= 0.01, split.reflection
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda: _flume(0.5, 1.0, 0.001), "fewer than 10 particle spacings"),
+    (lambda: _flume(0.1, 4.0, 1.2), "dry the bed"),
+    (lambda: _flume(0.1, 4.0, 0.001, direction=0.3), "only travel along x"),
+    (lambda: ss.RegularWave(amplitude=0.01, period=4.0, direction=2.0), "point into the domain"),
+    (lambda: ss.RegularWave(amplitude=-0.01, period=4.0), "amplitude"),
+    (lambda: ss.RegularWave(amplitude=0.01, period=0.0), "period"),
+    (lambda: ss.IrregularWave([0.1, 0.2], [0.01]), "same length"),
+    (lambda: ss.IrregularWave.jonswap(hs=0.1, tp=8.0, band=(2.0, 1.0)), "band"),
+])
+def test_waves_the_scene_cannot_carry_are_refused_with_the_fix(make, match):
+    with pytest.raises(ValueError, match=match):
+        make()
+
+
+def test_a_layer_takes_only_a_wave_as_incident():
+    with pytest.raises(TypeError, match="RegularWave"):
+        ss.AbsorbingLayer(width=3.0, incident=lambda p, t: (p[:, 0], p))
+
+
+def test_a_generating_run_resumes_from_its_checkpoint_bitwise(tmp_path):
+    scene, lam = _flume(0.2, 4.0, 0.001, length=2.0)
+    sim = ss.Simulation(scene)
+    sim.run(until=5.0)
+    sim.save(tmp_path / "c.ssc")
+    sim.run(until=9.0)
+    again = ss.Simulation.load(tmp_path / "c.ssc")
+    again.run(until=9.0)
+    assert np.array_equal(again.particles()["depth"], sim.particles()["depth"])
+    assert again.scene.layers["x-"].incident == scene.layers["x-"].incident
