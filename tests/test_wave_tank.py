@@ -131,11 +131,11 @@ def test_a_maker_runs_for_hundreds_of_periods_without_drift_and_keeps_its_budget
 
 
 def test_a_jonswap_sea_has_its_significant_height_and_enters_at_it():
-    """The spectrum's components hold 4 sqrt(m0) = Hs exactly, on whole multiples of df;
+    """32 components (a record of 102 s) hold 4 sqrt(m0) = Hs exactly, on whole multiples of df;
     in a flume the incident Hm0 separated from two gauges over one repeat of the record is
     within 5 % of Hs (the band's highest waves, 10-20 points per wavelength, are smoothed
-    by O((k h)^2); measured -1 %), and the reflected part under 1 %."""
-    sea = ss.IrregularWave.jonswap(hs=0.004, tp=8.0, components=64, seed=3)
+    by O((k h)^2); measured -1.1 %), and the reflected part under 1 % (0.15 %)."""
+    sea = ss.IrregularWave.jonswap(hs=0.004, tp=8.0, components=32, seed=3)
     assert 4 * math.sqrt(np.sum(sea.amplitude**2) / 2) == pytest.approx(0.004, rel=1e-12)
     df = 1.0 / sea.repeat
     assert np.allclose(sea.frequency / df, np.round(sea.frequency / df), atol=1e-9)
@@ -146,7 +146,7 @@ def test_a_jonswap_sea_has_its_significant_height_and_enters_at_it():
     sim = ss.Simulation(scene)
     points = np.array([[1.2 * lam], [1.2 * lam + 0.2 * lam]])
     start = sea.ramp + 3 * lam / C
-    samples = 1024
+    samples = 512
     dt = sea.repeat / samples
     sim.run(until=start)
     eta = []

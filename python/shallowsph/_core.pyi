@@ -106,3 +106,11 @@ class CoreSimulation:
         """Depth (M,) [m] and velocity (M, dim) [m/s] interpolated at ``points`` (M, dim)."""
     def diagnostics(self) -> _Diagnostics:
         """Totals: volume, momentum (dim,), kinetic and potential energy, layer budgets."""
+
+def sample_raster(raster: tuple, points: np.ndarray) -> np.ndarray:
+    """A raster ``(origin, spacing, shape, values)`` bilinear at ``points`` (M, dim)."""
+
+def incident_wave(spec: dict, points: np.ndarray, t: float,
+                  still: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """A generating layer's wave (its core spec) at ``points`` (M, dim), time ``t`` [s] and
+    still depths ``still`` (M,): eta (M,) and velocity (M, dim)."""
