@@ -635,9 +635,10 @@ class Scene:
                 "the particles cannot carry it; use dx <= "
                 f"{shortest / MIN_POINTS_PER_WAVELENGTH:.3g} m or a longer period"
             )
-        if self.dim == 1 and np.any(wave.direction != 0.0):
+        amplitudes, _, directions, _ = wave.components()
+        if self.dim == 1 and np.any(directions != 0.0):
             raise ValueError(f"{where}: in 1D a wave can only travel along x (direction = 0)")
-        amplitude = float(np.sum(wave.amplitude))
+        amplitude = float(np.sum(amplitudes))
         if amplitude >= depth_out:
             raise ValueError(
                 f"{where}: its crest (sum of amplitudes {amplitude:g} m) reaches the still "

@@ -30,19 +30,20 @@ MIN_POINTS_PER_WAVELENGTH = 10
 
 
 class _Wave:
-    """A sum of long-wave components; subclasses fill the arrays."""
+    """A sum of long-wave components; subclasses give them by :meth:`components`."""
 
-    #: Amplitudes [m], frequencies [Hz], directions [rad, from the layer's inward normal,
-    #: counterclockwise] and phases [rad], one per component.
-    amplitude: np.ndarray
-    frequency: np.ndarray
-    direction: np.ndarray
-    phase: np.ndarray
+    #: Ramp time [s].
     ramp: float
 
+    def components(self):
+        """The components as arrays: amplitudes [m], frequencies [Hz], directions [rad, from
+        the layer's inward normal, counterclockwise] and phases [rad]."""
+        raise NotImplementedError
+
     def _check_directions(self) -> None:
-        if not np.all(np.abs(self.direction) < 0.5 * math.pi):
-            bad = float(self.direction[np.argmax(np.abs(self.direction))])
+        direction = self.components()[2]
+        if not np.all(np.abs(direction) < 0.5 * math.pi):
+            bad = float(direction[np.argmax(np.abs(direction))])
             raise ValueError(
                 f"`direction` must point into the domain, within (-pi/2, pi/2) rad of the "
                 f"layer's inward normal; got {bad:g} rad ({math.degrees(bad):g} degrees)"
@@ -51,25 +52,26 @@ class _Wave:
     @property
     def shortest_period(self) -> float:
         """The period of the highest-frequency component [s]."""
-        return float(1.0 / np.max(self.frequency))
+        return float(1.0 / np.max(self.components()[1]))
 
     @property
     def longest_period(self) -> float:
         """The period of the lowest-frequency component [s]."""
-        return float(1.0 / np.min(self.frequency))
+        return float(1.0 / np.min(self.components()[1]))
 
     def spec(self, inward: float, origin: Sequence[float], dim: int, gravity: float) -> dict:
         """The core's spec of this wave for a layer whose inward normal points at the angle
         ``inward`` [rad] (0 along +x), with the reference point ``origin`` [m]."""
-        angles = inward + self.direction
+        amplitude, frequency, direction, phase = self.components()
+        angles = inward + direction
         if dim == 1:
-            direction = np.round(np.cos(angles))[:, None]
+            unit = np.round(np.cos(angles))[:, None]
         else:
-            direction = np.c_[np.cos(angles), np.sin(angles)]
-        return dict(amplitude=[float(a) for a in self.amplitude],
-                    omega=[float(2 * math.pi * f) for f in self.frequency],
-                    direction=[float(d) for d in direction.ravel()],
-                    phase=[float(p) for p in self.phase],
+            unit = np.c_[np.cos(angles), np.sin(angles)]
+        return dict(amplitude=[float(a) for a in amplitude],
+                    omega=[float(2 * math.pi * f) for f in frequency],
+                    direction=[float(d) for d in unit.ravel()],
+                    phase=[float(p) for p in phase],
                     origin=[float(o) for o in origin], ramp=float(self.ramp),
                     gravity=float(gravity))
 
@@ -115,14 +117,16 @@ class RegularWave(_Wave):
 
     def __init__(self, amplitude: float, period: float, direction: float = 0.0,
                  phase: float = 0.0, ramp: Optional[float] = None):
-        self.amplitude_ = number("amplitude", amplitude, low=0.0, low_open=True)
+        self.amplitude = number("amplitude", amplitude, low=0.0, low_open=True)
         self.period = number("period", period, low=0.0, low_open=True)
-        self.amplitude = np.array([self.amplitude_])
-        self.frequency = np.array([1.0 / self.period])
-        self.direction = np.array([number("direction", direction)])
-        self.phase = np.array([number("phase", phase)])
+        self.direction = number("direction", direction)
+        self.phase = number("phase", phase)
         self.ramp = 2.0 * self.period if ramp is None else number("ramp", ramp, low=0.0)
         self._check_directions()
+
+    def components(self):
+        return (np.array([self.amplitude]), np.array([1.0 / self.period]),
+                np.array([self.direction]), np.array([self.phase]))
 
     def wavelength(self, depth: float, gravity: float = 9.81) -> float:
         """The wavelength in still water of ``depth`` [m]."""
@@ -130,13 +134,12 @@ class RegularWave(_Wave):
 
     def to_dict(self) -> dict:
         """Plain data (JSON, TOML) that :func:`from_dict` turns back into this wave."""
-        return dict(kind="regular", amplitude=self.amplitude_, period=self.period,
-                    direction=float(self.direction[0]), phase=float(self.phase[0]),
-                    ramp=self.ramp)
+        return dict(kind="regular", amplitude=self.amplitude, period=self.period,
+                    direction=self.direction, phase=self.phase, ramp=self.ramp)
 
     def __repr__(self) -> str:
-        return (f"RegularWave(amplitude={self.amplitude_}, period={self.period}, "
-                f"direction={self.direction[0]}, phase={self.phase[0]}, ramp={self.ramp})")
+        return (f"RegularWave(amplitude={self.amplitude}, period={self.period}, "
+                f"direction={self.direction}, phase={self.phase}, ramp={self.ramp})")
 
     def __eq__(self, other) -> bool:
         return isinstance(other, RegularWave) and repr(self) == repr(other)
@@ -191,6 +194,9 @@ class IrregularWave(_Wave):
         self.ramp = 2.0 / float(np.min(self.frequency)) if ramp is None else \
             number("ramp", ramp, low=0.0)
         self._check_directions()
+
+    def components(self):
+        return self.amplitude, self.frequency, self.direction, self.phase
 
     @classmethod
     def jonswap(cls, hs: float, tp: float, gamma: float = 3.3, seed: int = 0, *,
