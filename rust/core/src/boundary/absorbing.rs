@@ -10,7 +10,7 @@
 //! reflecting (docs/absorbing-layers.md). The sink is integrated exactly over a step,
 //! (A - A_out) <- (A - A_out) exp(-sigma dt), so no sigma, however large, limits dt.
 
-use super::incident::Incident;
+use super::incident::{Incident, WaveState};
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
 
@@ -319,11 +319,13 @@ impl<R: Real, const D: usize> Layers<R, D> {
                     *q = Vector::from_element(*depth * share);
                     return mass;
                 }
+                // The axes of one layer share its wave: evaluated once per layer.
+                let mut last = (usize::MAX, None);
                 for a in 0..D {
                     if layer[a] != usize::MAX && self.layers[layer[a]].damp_depth {
                         let l = &self.layers[layer[a]];
                         let (still, scale) = self.local(l, bed);
-                        let wave = self.wave(layer[a], x, time, still);
+                        let wave = self.wave_cached(&mut last, layer[a], x, time, still);
                         let target = still * share + wave.map_or(R::zero(), |w| w.parts[a]);
                         q[a] = target + (q[a] - target) * (-sigma[a] * scale * dt).exp();
                     }
@@ -363,11 +365,12 @@ impl<R: Real, const D: usize> Layers<R, D> {
     ) {
         if self.split {
             let (sigma, layer) = self.sigma_axes(x);
+            let mut last = (usize::MAX, None);
             for a in 0..D {
                 if layer[a] != usize::MAX && self.layers[layer[a]].damp_velocity {
                     let l = &self.layers[layer[a]];
                     let (still, scale) = self.local(l, bed);
-                    let wave = self.wave(layer[a], x, time, still);
+                    let wave = self.wave_cached(&mut last, layer[a], x, time, still);
                     let out = l.velocity_out[a] + wave.map_or(R::zero(), |w| w.velocity[a]);
                     v[a] = out + (v[a] - out) * (-sigma[a] * scale * dt).exp();
                 }
@@ -386,22 +389,28 @@ impl<R: Real, const D: usize> Layers<R, D> {
     /// Layer `k`'s incident wave at `x` and `time` over the still depth `still`, if it
     /// generates one.
     #[inline]
-    fn wave(
-        &self,
-        k: usize,
-        x: &Vector<R, D>,
-        time: f64,
-        still: R,
-    ) -> Option<super::incident::WaveState<R, D>> {
+    fn wave(&self, k: usize, x: &Vector<R, D>, time: f64, still: R) -> Option<WaveState<R, D>> {
         match self.incident.get(k) {
             Some(Some(wave)) => Some(wave.at(x, time, still)),
             _ => None,
         }
     }
 
-    /// Whether any layer generates a wave.
-    pub fn generates(&self) -> bool {
-        self.incident.iter().any(|w| w.is_some())
+    /// [`Layers::wave`], reusing `last` (the layer it was taken for, and the wave) when `k`
+    /// is that layer.
+    #[inline]
+    fn wave_cached(
+        &self,
+        last: &mut (usize, Option<WaveState<R, D>>),
+        k: usize,
+        x: &Vector<R, D>,
+        time: f64,
+        still: R,
+    ) -> Option<WaveState<R, D>> {
+        if last.0 != k {
+            *last = (k, self.wave(k, x, time, still));
+        }
+        last.1
     }
 
     /// The still depth a particle on the bed `bed` relaxes to in layer `l`, and the factor
