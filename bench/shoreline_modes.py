@@ -1,6 +1,6 @@
 """Linear stability of a 2D lake at rest around an island: the eigenvalues of one step.
 
-Runs ``rust/core/examples/step_map.rs`` (the Jacobian of one leapfrog step of the default
+Runs ``rust/bench/examples/step_map.rs`` (the Jacobian of one leapfrog step of the default
 scheme about the lake at rest of tests/test_coast.py's island, by central differences on a
 checkpoint: state x, v, depth and the stored acceleration of every particle), then prints the
 largest eigenvalues of the step, their growth rate ln|lambda| / dt and where their modes live.
@@ -26,7 +26,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
 def step_map(dx, cfl, out, seed=None, amplitude=1e-9):
-    command = ["cargo", "run", "--quiet", "--release", "-p", "shallowsph-core",
+    command = ["cargo", "run", "--quiet", "--release", "-p", "shallowsph-bench",
                "--example", "step_map", "--", str(dx), str(cfl), str(out)]
     if seed is not None:
         command += [str(seed), str(amplitude)]

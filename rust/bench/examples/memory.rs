@@ -1,6 +1,6 @@
 //! Resident memory of the engine alone, per particle, on the 2D benchmark lattice:
 //!
-//!     cargo run --release -p shallowsph-core --example memory -- \
+//!     cargo run --release -p shallowsph-bench --example memory -- \
 //!         [SIDE] [summation|fixed|continuity] [rollback|no-rollback]
 //!
 //! Reads VmRSS and VmHWM from /proc/self/status (Linux) before building the initial state,
@@ -8,9 +8,7 @@
 
 use shallowsph_core::{Config, Formulation, PressureForm, Simulation, SmoothingLength};
 
-#[path = "../benches/support/lattice.rs"]
-mod support;
-use support::lattice;
+use shallowsph_bench::lattice;
 
 fn status(key: &str) -> f64 {
     let text = std::fs::read_to_string("/proc/self/status").expect("Linux /proc");

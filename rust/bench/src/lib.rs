@@ -1,6 +1,7 @@
-//! The benchmark lattice shared by `benches/pieces.rs` and `examples/memory.rs`: the scene of
-//! `bench/run.py` and `sph_limit.c` (dx = 1, a Gaussian bump of 0.1 m on 1 m of still water,
-//! walls).
+//! Benchmarks and diagnostics of the core, kept out of its crate so that `cargo test` never
+//! compiles Criterion. The benchmark lattice shared by `benches/pieces.rs` and
+//! `examples/memory.rs` is the scene of `bench/run.py` and `sph_limit.c` (dx = 1, a Gaussian
+//! bump of 0.1 m on 1 m of still water, walls).
 
 use shallowsph_core::{Domain, InitialState, Side, Vector};
 

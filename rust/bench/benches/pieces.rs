@@ -2,8 +2,8 @@
 //! step of each formulation, on the 2D lattice `bench/run.py` and `sph_limit.c` use (dx = 1,
 //! h = 1.3 dx, a small bump on still water, walls).
 //!
-//!     cargo bench -p shallowsph-core                  # everything (about 2 minutes)
-//!     cargo bench -p shallowsph-core -- step          # one group
+//!     cargo bench -p shallowsph-bench                 # everything (about 2 minutes)
+//!     cargo bench -p shallowsph-bench -- step         # one group
 //!
 //! Wall-clock numbers on a shared machine are noisy: compare benches of one run.
 
@@ -14,9 +14,7 @@ use shallowsph_core::kernels::Kernel;
 use shallowsph_core::neighbours::CellGrid;
 use shallowsph_core::{Config, Formulation, KernelKind, PressureForm, Simulation, SmoothingLength};
 
-#[path = "support/lattice.rs"]
-mod support;
-use support::lattice;
+use shallowsph_bench::lattice;
 
 fn kernels(c: &mut Criterion) {
     let mut group = c.benchmark_group("kernel");

@@ -1,7 +1,7 @@
 //! The Jacobian of one leapfrog step about a lake at rest around a 2D island, by central
 //! differences on a checkpoint: for the linear stability of the scheme at a shoreline.
 //!
-//!     cargo run --release --example step_map -- DX CFL OUT [MODE AMPLITUDE]
+//!     cargo run --release -p shallowsph-bench --example step_map -- DX CFL OUT [MODE AMPLITUDE]
 //!
 //! writes OUT.bin (the n x n Jacobian, f64 little-endian, row-major, state ordered
 //! x, v, depth, accel per particle) and OUT.txt (x y depth bed dt per particle). With MODE (a
