@@ -174,9 +174,119 @@ def test_waves_the_scene_cannot_carry_are_refused_with_the_fix(make, match):
         make()
 
 
-def test_a_layer_takes_only_a_wave_as_incident():
+def test_a_layer_takes_only_a_wave_or_a_callable_as_incident():
     with pytest.raises(TypeError, match="RegularWave"):
-        ss.AbsorbingLayer(width=3.0, incident=lambda p, t: (p[:, 0], p))
+        ss.AbsorbingLayer(width=3.0, incident="regular")
+    layer = ss.AbsorbingLayer(width=3.0, incident=lambda p, t: (p[:, 0] * 0.0, p * 0.0))
+    assert callable(layer.incident)
+
+
+# --- An incident wave given as a function -------------------------------------------------
+
+def _as_function(wave, origin, calls=None):
+    """``wave`` as a callable (points, t) -> (eta, velocity): RegularWave.at with the
+    reference point the scene gives a layer at x- (the middle of its inner edge)."""
+    def incident(points, t):
+        if calls is not None:
+            calls.append(len(points))
+        return wave.at(points, t, H, origin=origin)
+    return incident
+
+
+def _compare_to_built_in(dim, until, dx, **wave):
+    """The same tank with the built-in wave and with it as a function: max |depth|
+    difference over the particles / amplitude, the sizes of the calls."""
+    period, a = 4.0, 0.001
+    lam = C * period
+    built_in = ss.RegularWave(amplitude=a, period=period, **wave)
+    hi = (3 * lam,) if dim == 1 else (3 * lam, 2 * lam)
+    sides = {} if dim == 1 else {"y-": "periodic", "y+": "periodic"}
+    origin = [0.0] if dim == 1 else [0.0, lam]
+    calls = []
+    runs = []
+    for incident in (built_in, _as_function(built_in, origin, calls)):
+        scene = ss.Scene(lo=(0.0,) * dim, hi=hi, dx=dx, depth=H,
+                         boundaries={"x-": ss.AbsorbingLayer(width=lam, incident=incident),
+                                     "x+": ss.AbsorbingLayer(width=lam), **sides})
+        sim = ss.Simulation(scene)
+        sim.run(until=until)
+        runs.append(sim.particles())
+    assert np.array_equal(runs[0]["position"][:, 0] < 0, runs[1]["position"][:, 0] < 0)
+    difference = np.max(np.abs(runs[0]["depth"] - runs[1]["depth"])) / a
+    inside = np.abs(runs[0]["depth"] - H).max() / a
+    return difference, inside, calls
+
+
+@pytest.mark.parametrize("dim, until, dx, wave", [
+    (1, 30.0, 0.1, {}),
+    (2, 16.0, 0.5, {"direction": math.radians(30.0)}),
+    (1, 400.0, 0.4, {}),  # the long run: 100 periods
+], ids=["1d", "2d-oblique", "1d-100-periods"])
+def test_a_wave_given_as_a_function_runs_as_the_built_in_wave(dim, until, dx, wave):
+    """A function that returns RegularWave.at's values is the same target as the built-in
+    wave (the core evaluates both with one formula; a split layer shares a function's eta by
+    its velocity's direction, n_a^2 for a plane wave, equal to the built-in share to
+    round-off): the runs agree to round-off, amplified at most linearly over the steps of a
+    stable scheme (1e4-1e5 steps of 1e-16: within 1e-9 of the amplitude), and the wave did
+    enter (the tank's surface moved by the amplitude's order). The function is called with
+    the particles in its layer only."""
+    difference, inside, calls = _compare_to_built_in(dim, until, dx, **wave)
+    assert inside > 0.5, inside
+    assert difference <= 1e-9, difference
+    assert calls and min(calls) > 0 and len(set(calls)) >= 1
+
+
+def _function_scene(function, dim=1):
+    lam = C * 4.0
+    hi = (3 * lam,) if dim == 1 else (3 * lam, lam)
+    return ss.Scene(lo=(0.0,) * dim, hi=hi, dx=0.4 if dim == 1 else 1.0, depth=H,
+                    boundaries={"x-": ss.AbsorbingLayer(width=lam, incident=function),
+                                "x+": ss.AbsorbingLayer(width=lam)})
+
+
+@pytest.mark.parametrize("function, match", [
+    (lambda p, t: p[:, 0] * 0.0, "pair"),
+    (lambda p, t: (np.zeros(len(p) + 1), np.zeros((len(p), 1))), "eta of shape"),
+    (lambda p, t: (np.zeros(len(p)), np.zeros((len(p), 3))), "velocity of shape"),
+    (lambda p, t: (np.full(len(p), np.nan), np.zeros((len(p), 1))), "non-finite"),
+    (lambda p, t: (np.zeros(len(p), complex), np.zeros((len(p), 1))), "real numbers"),
+    (lambda p: (np.zeros(len(p)), np.zeros((len(p), 1))), "takes 1 positional argument"),
+], ids=["not-a-pair", "eta-shape", "velocity-shape", "nan", "complex", "signature"])
+def test_a_function_that_returns_the_wrong_thing_is_refused_up_front(function, match):
+    with pytest.raises(ValueError, match=match):
+        _function_scene(function)
+
+
+def test_a_function_that_fails_mid_run_stops_the_run_at_the_last_good_step():
+    """The exception is the cause of a ShallowSphError that names the layer and the time; the
+    step is undone, so the simulation stays at its last good state and can be saved."""
+    def incident(points, t):
+        if t > 3.0:
+            raise KeyError("no record after 3 s")
+        return np.zeros(len(points)), np.zeros((len(points), 2))
+
+    sim = ss.Simulation(_function_scene(incident, dim=2))
+    with pytest.raises(ss.ShallowSphError, match=r"boundaries\['x-'\].*t = 3\.") as info:
+        sim.run(until=5.0)
+    assert isinstance(info.value.__cause__, KeyError)
+    assert 2.5 < sim.time <= 3.0
+    assert np.all(np.isfinite(sim.particles()["depth"]))
+
+
+def test_a_run_with_a_function_resumes_from_its_checkpoint_given_its_scene(tmp_path):
+    wave = ss.RegularWave(amplitude=0.001, period=4.0)
+    scene = _function_scene(_as_function(wave, [0.0]))
+    sim = ss.Simulation(scene)
+    sim.run(until=5.0)
+    sim.save(tmp_path / "c.ssc")
+    sim.run(until=9.0)
+    with pytest.raises(ss.CheckpointError, match="scene="):
+        ss.Simulation.load(tmp_path / "c.ssc")
+    again = ss.Simulation.load(tmp_path / "c.ssc", scene=scene)
+    again.run(until=9.0)
+    assert np.array_equal(again.particles()["depth"], sim.particles()["depth"])
+    with pytest.raises(ss.SceneFileError, match="function"):
+        scene.to_toml()
 
 
 def test_a_generating_run_resumes_from_its_checkpoint_bitwise(tmp_path):

@@ -4,7 +4,7 @@ The Python API (:class:`shallowsph.Simulation`) wraps :class:`CoreSimulation`; t
 are NumPy arrays in the simulation's precision (float64 or float32).
 """
 
-from typing import Any, Optional, Sequence, TypedDict
+from typing import Any, Callable, Optional, Sequence, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -58,9 +58,12 @@ class CoreSimulation:
         precision: str,
         options: _Options,
         absorbing: _Absorbing = None,
+        terrain: Optional[dict[str, Any]] = None,
+        fields: Optional[dict[int, Callable[..., Any]]] = None,
     ) -> None:
         """Builds a simulation; ``sides`` lists (name, "wall" | "periodic") for x-, x+, y-,
-        y+ in that order. Raises ValueError for bad arguments."""
+        y+ in that order; ``fields`` maps a layer's index to its wave function
+        (``shallowsph.waves.WaveField``). Raises ValueError for bad arguments."""
     @staticmethod
     def restore(
         lo: Sequence[float],
@@ -70,6 +73,8 @@ class CoreSimulation:
         options: _Options,
         absorbing: _Absorbing,
         data: dict[str, Any],
+        terrain: Optional[dict[str, Any]] = None,
+        fields: Optional[dict[int, Callable[..., Any]]] = None,
     ) -> "CoreSimulation":
         """Resumes a run from a :meth:`checkpoint` dict."""
     def checkpoint(self) -> dict[str, Any]:

@@ -430,6 +430,11 @@ def _layer_toml(layer: AbsorbingLayer) -> dict:
         if value is None:
             continue
         if key == "incident":
+            if not hasattr(value, "to_dict"):
+                raise SceneFileError(
+                    f"a layer's incident wave given as a function ({value!r}) cannot be written "
+                    "to a scene file; scene files hold RegularWave and IrregularWave tables"
+                )
             value = value.to_dict()
         out[key] = list(value) if isinstance(value, tuple) else value
     return out

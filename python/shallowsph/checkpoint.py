@@ -264,9 +264,14 @@ def _bathymetry(raster) -> "Bathymetry":
 
 def _layer_data(layer: AbsorbingLayer) -> dict:
     """A layer as JSON data (its wave as the wave's dict)."""
+    from .waves import _Wave
+
     data = dict(vars(layer))
-    if data.get("incident") is not None:
-        data["incident"] = data["incident"].to_dict()
+    wave = data.get("incident")
+    if isinstance(wave, _Wave):
+        data["incident"] = wave.to_dict()
+    elif wave is not None:  # a function: its name only, the scene must come with the load
+        data["incident"] = {"kind": "callable", "name": getattr(wave, "__qualname__", repr(wave))}
     return data
 
 
@@ -275,8 +280,15 @@ def _layer(data: dict) -> AbsorbingLayer:
     from .waves import from_dict
 
     data = dict(data)
-    if data.get("incident") is not None:
-        data["incident"] = from_dict(data["incident"])
+    wave = data.get("incident")
+    if wave is not None and wave.get("kind") == "callable":
+        raise CheckpointError(
+            f"this checkpoint's scene has a layer that generates its wave from the Python "
+            f"function {wave.get('name')!r}, which a checkpoint cannot hold: load it with "
+            "`scene=` the scene it was made with"
+        )
+    if wave is not None:
+        data["incident"] = from_dict(wave)
     return AbsorbingLayer(**data)
 
 
@@ -337,6 +349,7 @@ def load(cls, path, scene=None, data: Optional[bytes] = None):
     options = core_options(resolved, meta["scene"]["gravity"])
     try:
         core = CoreSimulation.restore(data=data, terrain=terrain,
+                                      fields=scene.wave_fields() or None,
                                       **core_arguments(layout, options, meta["precision"]))
     except (ValueError, TypeError) as exc:
         raise CheckpointError(f"{str(path)!r} does not hold a consistent state: {exc}") from exc

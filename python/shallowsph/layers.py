@@ -74,11 +74,15 @@ class AbsorbingLayer:
         0.08 %) but is only weakly well-posed: its undamped tangential parts grew noise
         400-fold between t = 25 and 100 s in 2D. 1 is the unsplit sponge (17 %). The default
         stays bounded in 150 s runs and leaves 2 % (docs/absorbing-layers.md).
-    incident : RegularWave or IrregularWave, optional
+    incident : RegularWave, IrregularWave or callable, optional
         A wave for the layer to generate (a wave maker): the layer relaxes to still water
         plus this wave instead of still water, so the wave enters the domain while what the
         domain sends back is absorbed as before (a relaxation zone; docs/wave-tank.md).
-        Its wavelength must span at least 10 particle spacings.
+        Its wavelength must span at least 10 particle spacings. Any other wave is a callable
+        ``incident(points, t) -> (eta, velocity)``: ``points`` (M, dim) [m] are the positions
+        of the particles in the layer, ``t`` [s] the time; it returns the surface above the
+        still level (M,) [m] and the velocity (M, dim) [m/s] of the wave there (see
+        :class:`shallowsph.waves.WaveField`). It is called twice a step.
 
     References
     ----------
@@ -118,10 +122,11 @@ class AbsorbingLayer:
         self.tangential = number("tangential", tangential, low=0.0, high=1.0)
         from .waves import _Wave
 
-        if incident is not None and not isinstance(incident, _Wave):
+        if incident is not None and not (isinstance(incident, _Wave) or callable(incident)):
             raise TypeError(
                 f"`incident` must be a wave such as ss.RegularWave(amplitude=0.01, period=4.0) "
-                f"or ss.IrregularWave.jonswap(hs, tp), got {type(incident).__name__}"
+                f"or ss.IrregularWave.jonswap(hs, tp), or a callable (points, t) -> (eta, "
+                f"velocity), got {type(incident).__name__}"
             )
         self.incident = incident
 

@@ -12,7 +12,7 @@ from . import _toml
 from ._checks import field as _field, is_number, number
 from .layers import BOUNDARY_KINDS, SIDES, AbsorbingLayer
 from .terrain import Manning, field_raster, sample
-from .waves import MIN_POINTS_PER_WAVELENGTH
+from .waves import MIN_POINTS_PER_WAVELENGTH, WaveField, _Wave
 
 __all__ = ["Scene"]
 
@@ -252,6 +252,7 @@ class Scene:
             )
         if any(layer.incident is not None for layer in self.layers.values()):
             self.layer_specs()  # a wave the scene cannot carry is refused here, up front
+            self._check_wave_fields()
 
     @classmethod
     def from_particles(
@@ -610,16 +611,51 @@ class Scene:
                     "layer: its outer edge is a wall, which no current can cross"
                 )
             incident = None
-            if layer.incident is not None:
+            if isinstance(layer.incident, _Wave):
                 incident = [self._incident_spec(side, layer.incident, axis, high, inner,
                                                 width, depth_out)]
-            specs.append(dict(
+            spec = dict(
                 axis=axis, high=high, inner=inner, width=width, profile=layer.profile,
                 order=layer.order, sigma_max=resized.resolved_sigma_max(c), c=c,
                 depth_out=depth_out, velocity_out=list(velocity_out), damp=layer.damp,
                 incident=incident,
-            ))
+            )
+            if layer.incident is not None and incident is None:
+                spec["field"] = True  # a callable, attached by wave_fields()
+            specs.append(spec)
         return specs
+
+    def wave_fields(self) -> dict:
+        """The generating layers whose wave is a callable, as the core calls them: {index in
+        :meth:`layer_specs`: :class:`~shallowsph.waves.WaveField`}."""
+        return {k: WaveField(layer.incident, side, self.dim)
+                for k, (side, layer) in enumerate(self.layers.items())
+                if layer.incident is not None and not isinstance(layer.incident, _Wave)}
+
+    def _check_wave_fields(self) -> None:
+        """Calls each callable incident wave once, at t = 0 on points across its layer, so that
+        one that fails or returns the wrong shape is refused here rather than mid-run."""
+        for k, field in self.wave_fields().items():
+            side = field.side
+            axis, high = (0 if side[0] == "x" else 1), side[1] == "+"
+            lo = np.array(self.box_lo, dtype=float)
+            hi = np.array(self.box_hi, dtype=float)
+            if high:
+                lo[axis] = self.hi[axis]
+            else:
+                hi[axis] = self.lo[axis]
+            axes = [np.linspace(a, b, 7) for a, b in zip(lo, hi)]
+            points = np.ascontiguousarray(
+                np.stack([g.ravel() for g in np.meshgrid(*axes, indexing="ij")], axis=1))
+            try:
+                field(points, 0.0)
+            except Exception as exc:
+                raise ValueError(
+                    f"`boundaries[{side!r}].incident` failed when called on {len(points)} points "
+                    f"of its layer at t = 0 ({type(exc).__name__}: {exc}); it must take "
+                    "(points (M, dim) [m], t [s]) and return (eta (M,) [m], velocity (M, dim) "
+                    "[m/s])"
+                ) from exc
 
     def _incident_spec(self, side, wave, axis, high, inner, width, depth_out) -> dict:
         """The core's spec of the wave the layer on ``side`` generates, checked against the

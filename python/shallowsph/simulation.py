@@ -188,6 +188,7 @@ class Simulation:
             depth=state["depth"],
             area=state["area"],
             terrain=scene.terrain(resolved["smoothing"]),
+            fields=scene.wave_fields() or None,
             **_options.core_arguments(layout, _options.core_options(resolved, scene.gravity),
                                       resolved["precision"]),
         )

@@ -11,6 +11,10 @@ with x0 the middle of the layer's inner edge, n_k the direction of travel and r(
 (1 - cos(pi t / T_r)) / 2 over the first T_r seconds, so the wave starts from rest. The core
 evaluates it at every step in the layer (``rust/core/src/boundary/incident.rs``); nothing
 calls Python while running. :meth:`RegularWave.at` evaluates the same numbers for analysis.
+
+Any other wave (a focused group, a measured record, a solitary wave) is a callable
+``incident(points, t) -> (eta, velocity)``: the core calls it twice a step with the positions
+of the particles in the layer (:class:`WaveField` checks what it returns).
 """
 
 from __future__ import annotations
@@ -22,7 +26,7 @@ import numpy as np
 
 from ._checks import integer, is_number, number
 
-__all__ = ["RegularWave", "IrregularWave", "MIN_POINTS_PER_WAVELENGTH", "from_dict"]
+__all__ = ["RegularWave", "IrregularWave", "WaveField", "MIN_POINTS_PER_WAVELENGTH", "from_dict"]
 
 #: The finest wave a scene may ask a layer to generate has at least this many particle
 #: spacings per wavelength (a long wave of fewer is not carried: the kernel smooths it).
@@ -252,6 +256,60 @@ class IrregularWave(_Wave):
                 and all(np.array_equal(getattr(self, k), getattr(other, k))
                         for k in ("frequency", "amplitude", "phase", "direction"))
                 and self.ramp == other.ramp)
+
+
+class WaveField:
+    """A generating layer's wave given by a function, as the core calls it: ``function(points,
+    t)`` with the positions ``points`` (M, dim) [m] of the particles in the layer and the time
+    ``t`` [s] must return ``(eta, velocity)``: the surface elevation above the still level
+    (M,) [m] and the velocity (M, dim) [m/s] (in 1D also (M,)), finite. The layer relaxes the
+    depth to its still depth plus ``eta`` (over a bed, the particle's ``level - bed``) and the
+    velocity to ``velocity``; a split layer shares ``eta`` between its axes by the direction of
+    ``velocity`` (exact for a wave travelling one way).
+
+    It is called twice a step, with the GIL, so a vectorised NumPy function costs little
+    beside the step; the function should start from rest (a ramp), as the built-in waves
+    do. A checkpoint cannot hold the function: load one with ``scene=`` the scene that has it.
+    """
+
+    def __init__(self, function, side: str, dim: int):
+        if not callable(function):
+            raise TypeError(f"`boundaries[{side!r}].incident` must be a wave or a callable "
+                            f"(points, t) -> (eta, velocity), got {type(function).__name__}")
+        self.function, self.side, self.dim = function, side, dim
+
+    def __call__(self, points: np.ndarray, t: float):
+        where = f"`boundaries[{self.side!r}].incident`"
+        out = self.function(points, t)
+        if not (isinstance(out, tuple) and len(out) == 2):
+            raise ValueError(f"{where} must return a pair (eta, velocity), got "
+                             f"{type(out).__name__}")
+        m = len(points)
+        eta = np.asarray(out[0])
+        velocity = np.asarray(out[1])
+        for name, value in (("eta", eta), ("velocity", velocity)):
+            if not (np.issubdtype(value.dtype, np.floating) or np.issubdtype(value.dtype, np.integer)):
+                raise ValueError(f"{where} returned a {name} of dtype {value.dtype}; it must be "
+                                 "real numbers")
+        if eta.shape != (m,):
+            raise ValueError(f"{where} returned eta of shape {eta.shape} for {m} points; it "
+                             f"must have shape ({m},): one surface elevation per point [m]")
+        if self.dim == 1 and velocity.shape == (m,):
+            velocity = velocity[:, None]
+        if velocity.shape != (m, self.dim):
+            raise ValueError(f"{where} returned a velocity of shape {velocity.shape} for {m} "
+                             f"points; it must have shape ({m}, {self.dim}) [m/s]")
+        eta = np.ascontiguousarray(eta, dtype=np.float64)
+        velocity = np.ascontiguousarray(velocity, dtype=np.float64)
+        if not (np.all(np.isfinite(eta)) and np.all(np.isfinite(velocity))):
+            bad = int(np.flatnonzero(~(np.isfinite(eta) & np.all(np.isfinite(velocity), axis=1)))[0])
+            raise ValueError(f"{where} returned a non-finite value at t = {t} s at "
+                             f"{points[bad].tolist()}: eta = {eta[bad]}, velocity = "
+                             f"{velocity[bad].tolist()}")
+        return eta, velocity
+
+    def __repr__(self) -> str:
+        return f"WaveField({self.function!r}, side={self.side!r})"
 
 
 def from_dict(data: dict) -> _Wave:

@@ -430,6 +430,7 @@ impl<R: Real, const D: usize> Layers<R, D> {
         let layers = Self {
             layers,
             incident,
+            fields: Vec::new(),
             corners: o.choice("corners")?,
             lo: o.vector("lo")?,
             hi: o.vector("hi")?,

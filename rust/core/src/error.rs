@@ -32,6 +32,17 @@ pub enum Error {
         /// What to change, for the scheme that diverged (see [`Error::advice_for`]).
         advice: String,
     },
+    /// A function the caller gave failed (a generating layer's wave field); the step it was
+    /// called in is undone.
+    #[error("{what} failed at t = {time} s: {message}")]
+    Callback {
+        /// What the function is, e.g. "the incident wave of boundaries['x-']".
+        what: String,
+        /// The time it was called for [s].
+        time: f64,
+        /// What went wrong.
+        message: String,
+    },
 }
 
 impl Error {

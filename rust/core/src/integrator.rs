@@ -126,8 +126,8 @@ fn leapfrog<R: Real, const D: usize>(
             // scheme takes both halves before its drift): a wave's target at their middle.
             let before = scheme.depth_sink_before_drift(dt);
             let t = e.time;
-            absorber.absorb_velocity(st, half, t + 0.5 * half.to_f64());
-            absorber.absorb_depth(st, before, t + 0.5 * before.to_f64());
+            absorber.absorb_velocity(st, half, t + 0.5 * half.to_f64())?;
+            absorber.absorb_depth(st, before, t + 0.5 * before.to_f64())?;
             let domain = &e.domain;
             st.x.par_iter_mut()
                 .zip(st.v.par_iter_mut())

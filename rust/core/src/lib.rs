@@ -54,7 +54,7 @@ pub mod simulation;
 pub mod terrain;
 
 pub use boundary::absorbing::{CornerRule, Layer, Layers, Profile};
-pub use boundary::incident::{Incident, WaveState};
+pub use boundary::incident::{Field, Incident, WaveField, WaveState};
 pub use boundary::{Domain, Side};
 pub use config::{Config, Formulation, Options, SmoothingLength, Value, ViscosityKind};
 pub use engine::Checkpoint;

@@ -266,6 +266,7 @@ fn layered_2d() -> (Domain<f64, 2>, Layers<f64, 2>) {
         tangential: 1.0,
         level: None,
         incident: Vec::new(),
+        fields: Vec::new(),
     };
     (domain(8.0, Side::Wall), layers)
 }

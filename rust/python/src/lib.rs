@@ -6,6 +6,7 @@
 
 mod convert;
 mod errors;
+mod field;
 mod simulation;
 
 use pyo3::prelude::*;

@@ -1,5 +1,6 @@
 //! `CoreSimulation`: one Python class over the four `Simulation<R, D>` instantiations.
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use numpy::{PyReadonlyArray1, PyReadonlyArray2};
@@ -13,6 +14,7 @@ use shallowsph_core::{
 
 use crate::convert::{scalar_array, scalars, table, terrain, vector_array, vectors};
 use crate::errors::to_py;
+use crate::field::{attach, PyField};
 
 enum Inner {
     F64D1(Simulation<f64, 1>),
@@ -41,6 +43,8 @@ const CHUNK: Duration = Duration::from_millis(100);
 #[pyclass(module = "shallowsph._core")]
 pub struct CoreSimulation {
     inner: Inner,
+    /// The generating layers' Python wave fields, whose exceptions a failed run chains.
+    fields: Vec<Arc<PyField>>,
 }
 
 /// The box and what closes each side; `sides` lists (name, kind) for x-, x+, y-, y+ in order.
@@ -65,8 +69,11 @@ fn domain<R: Real, const D: usize>(
     })
 }
 
-/// The box, the options, the layers and the terrain.
+/// The box, the options, the layers (with their wave fields) and the terrain.
 type Setup<R, const D: usize> = (Domain<R, D>, Config<R>, Option<Layers<R, D>>, Terrain<R, D>);
+
+/// A simulation and the Python wave fields it calls.
+type Built<R, const D: usize> = (Simulation<R, D>, Vec<Arc<PyField>>);
 
 /// What describes a scene besides its particles, as Python passed it: the box and its
 /// sides, the options, the layers and the terrain.
@@ -77,21 +84,29 @@ struct Described<'a, 'py> {
     options: &'a Options,
     absorbing: Option<&'a Options>,
     terrain: Option<&'a Bound<'py, PyDict>>,
+    /// Generating layers' callables, by layer index.
+    fields: Option<&'a Bound<'py, PyDict>>,
 }
 
 /// The core's view of what Python passed.
-fn setup<R: Real, const D: usize>(d: &Described<'_, '_>) -> PyResult<Setup<R, D>> {
-    let layers = d
+fn setup<R: Real, const D: usize>(
+    d: &Described<'_, '_>,
+) -> PyResult<(Setup<R, D>, Vec<Arc<PyField>>)> {
+    let mut layers = d
         .absorbing
         .map(Layers::from_options)
         .transpose()
         .map_err(to_py)?;
+    let fields = attach(layers.as_mut(), d.fields)?;
     let config = Config::from_options(d.options).map_err(to_py)?;
     Ok((
-        domain(d.lo, d.hi, d.sides)?,
-        config,
-        layers,
-        terrain(d.terrain)?,
+        (
+            domain(d.lo, d.hi, d.sides)?,
+            config,
+            layers,
+            terrain(d.terrain)?,
+        ),
+        fields,
     ))
 }
 
@@ -101,8 +116,8 @@ fn build<R: Real, const D: usize>(
     velocity: &PyReadonlyArray2<'_, f64>,
     depth: &PyReadonlyArray1<'_, f64>,
     area: &PyReadonlyArray1<'_, f64>,
-) -> PyResult<Simulation<R, D>> {
-    let (domain, config, layers, terrain) = setup::<R, D>(described)?;
+) -> PyResult<Built<R, D>> {
+    let ((domain, config, layers, terrain), fields) = setup::<R, D>(described)?;
     let position = vectors::<R, D>("position", position)?;
     let n = position.len();
     let initial = InitialState {
@@ -111,7 +126,8 @@ fn build<R: Real, const D: usize>(
         area: scalars("area", area, n)?,
         position,
     };
-    Simulation::build(domain, initial, config, layers, terrain).map_err(to_py)
+    let sim = Simulation::build(domain, initial, config, layers, terrain).map_err(to_py)?;
+    Ok((sim, fields))
 }
 
 fn get<'py, T: FromPyObjectOwned<'py>>(data: &Bound<'py, PyDict>, key: &str) -> PyResult<T> {
@@ -157,8 +173,8 @@ fn column<'py, R: Real + numpy::Element, const D: usize>(
 fn restore<'py, R: Real + numpy::Element, const D: usize>(
     described: &Described<'_, '_>,
     data: &Bound<'py, PyDict>,
-) -> PyResult<Simulation<R, D>> {
-    let (domain, config, layers, terrain) = setup::<R, D>(described)?;
+) -> PyResult<Built<R, D>> {
+    let ((domain, config, layers, terrain), fields) = setup::<R, D>(described)?;
     let mut columns = State::<R, D>::COLUMNS
         .iter()
         .map(|&(name, kind)| Ok((name, column::<R, D>(data, name, kind)?)))
@@ -180,7 +196,8 @@ fn restore<'py, R: Real + numpy::Element, const D: usize>(
         volume_sink: get(data, "volume_sink")?,
         volume_exchanged: get(data, "volume_exchanged")?,
     };
-    Simulation::restore(domain, config, layers, terrain, checkpoint).map_err(to_py)
+    let sim = Simulation::restore(domain, config, layers, terrain, checkpoint).map_err(to_py)?;
+    Ok((sim, fields))
 }
 
 fn checkpoint_dict<'py, R: Real + numpy::Element, const D: usize>(
@@ -226,12 +243,35 @@ fn caught<T>(body: impl FnOnce() -> T) -> PyResult<T> {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(body)).map_err(panic_error)
 }
 
+/// A built simulation in its variant, with its wave fields.
+fn wrap<R: Real, const D: usize>(
+    (sim, fields): Built<R, D>,
+    variant: fn(Simulation<R, D>) -> Inner,
+) -> (Inner, Vec<Arc<PyField>>) {
+    (variant(sim), fields)
+}
+
+impl CoreSimulation {
+    /// The Python exception for an error of a run: a failed wave field's exception is the
+    /// cause of the error that names the layer and the time.
+    fn run_error(&self, py: Python<'_>, error: shallowsph_core::Error) -> PyErr {
+        let callback = matches!(error, shallowsph_core::Error::Callback { .. });
+        let out = to_py(error);
+        if callback {
+            if let Some(cause) = self.fields.iter().find_map(|f| f.take_error()) {
+                out.set_cause(py, Some(cause));
+            }
+        }
+        out
+    }
+}
+
 #[pymethods]
 impl CoreSimulation {
     /// Builds a simulation. `sides` lists (name, kind) for x-, x+, y-, y+ in that order.
     #[new]
     #[allow(clippy::too_many_arguments)]
-    #[pyo3(signature = (lo, hi, sides, position, velocity, depth, area, precision, options, absorbing=None, terrain=None))]
+    #[pyo3(signature = (lo, hi, sides, position, velocity, depth, area, precision, options, absorbing=None, terrain=None, fields=None))]
     fn new(
         py: Python<'_>,
         lo: Vec<f64>,
@@ -245,6 +285,7 @@ impl CoreSimulation {
         options: &Bound<'_, PyDict>,
         absorbing: Option<&Bound<'_, PyDict>>,
         terrain: Option<&Bound<'_, PyDict>>,
+        fields: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         // A panic while building (neighbour search, first evaluation) is the solver's bug.
         caught(|| -> PyResult<Self> {
@@ -268,13 +309,14 @@ impl CoreSimulation {
                 options: &options,
                 absorbing,
                 terrain,
+                fields,
             };
             let c = &described;
-            let inner = match (precision, dim) {
-                ("float64", 1) => Inner::F64D1(build(c, p, v, d, s)?),
-                ("float64", 2) => Inner::F64D2(build(c, p, v, d, s)?),
-                ("float32", 1) => Inner::F32D1(build(c, p, v, d, s)?),
-                ("float32", 2) => Inner::F32D2(build(c, p, v, d, s)?),
+            let (inner, fields) = match (precision, dim) {
+                ("float64", 1) => wrap(build(c, p, v, d, s)?, Inner::F64D1),
+                ("float64", 2) => wrap(build(c, p, v, d, s)?, Inner::F64D2),
+                ("float32", 1) => wrap(build(c, p, v, d, s)?, Inner::F32D1),
+                ("float32", 2) => wrap(build(c, p, v, d, s)?, Inner::F32D2),
                 ("float64" | "float32", _) => {
                     return Err(PyValueError::new_err(format!(
                         "the dimension must be 1 or 2, got {dim}"
@@ -287,13 +329,13 @@ impl CoreSimulation {
                 }
             };
             let _ = py;
-            Ok(Self { inner })
+            Ok(Self { inner, fields })
         })?
     }
 
     /// Resumes a run from a `checkpoint()` dict.
     #[staticmethod]
-    #[pyo3(signature = (lo, hi, sides, precision, options, absorbing, data, terrain=None))]
+    #[pyo3(signature = (lo, hi, sides, precision, options, absorbing, data, terrain=None, fields=None))]
     #[allow(clippy::too_many_arguments)]
     fn restore(
         lo: Vec<f64>,
@@ -304,6 +346,7 @@ impl CoreSimulation {
         absorbing: Option<&Bound<'_, PyDict>>,
         data: &Bound<'_, PyDict>,
         terrain: Option<&Bound<'_, PyDict>>,
+        fields: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Self> {
         caught(|| -> PyResult<Self> {
             let options = table(options)?;
@@ -315,20 +358,21 @@ impl CoreSimulation {
                 options: &options,
                 absorbing: absorbing.as_ref(),
                 terrain,
+                fields,
             };
             let c = &described;
-            let inner = match (precision, lo.len()) {
-                ("float64", 1) => Inner::F64D1(restore(c, data)?),
-                ("float64", 2) => Inner::F64D2(restore(c, data)?),
-                ("float32", 1) => Inner::F32D1(restore(c, data)?),
-                ("float32", 2) => Inner::F32D2(restore(c, data)?),
+            let (inner, fields) = match (precision, lo.len()) {
+                ("float64", 1) => wrap(restore(c, data)?, Inner::F64D1),
+                ("float64", 2) => wrap(restore(c, data)?, Inner::F64D2),
+                ("float32", 1) => wrap(restore(c, data)?, Inner::F32D1),
+                ("float32", 2) => wrap(restore(c, data)?, Inner::F32D2),
                 (p, d) => {
                     return Err(PyValueError::new_err(format!(
                         "checkpoint has precision {p:?} and dimension {d}; expected float64/float32 and 1/2"
                     )))
                 }
             };
-            Ok(Self { inner })
+            Ok(Self { inner, fields })
         })?
     }
 
@@ -370,7 +414,7 @@ impl CoreSimulation {
             let done = dispatch!(&mut self.inner, sim, {
                 py.detach(|| caught(|| sim.advance_limited(until, Some(deadline), left)))
             })?
-            .map_err(to_py)?;
+            .map_err(|e| self.run_error(py, e))?;
             py.check_signals()?;
             let steps_done =
                 steps.is_some_and(|n| dispatch!(&self.inner, sim, sim.steps()) >= start_steps + n);

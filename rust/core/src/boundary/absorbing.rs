@@ -10,7 +10,7 @@
 //! reflecting (docs/absorbing-layers.md). The sink is integrated exactly over a step,
 //! (A - A_out) <- (A - A_out) exp(-sigma dt), so no sigma, however large, limits dt.
 
-use super::incident::{Incident, WaveState};
+use super::incident::{Field, Incident, WaveState};
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
 
@@ -131,6 +131,27 @@ pub struct Layers<R: Real, const D: usize> {
     /// generating layer relaxes to still water plus its wave (see [`Incident`]). Empty when
     /// no layer generates.
     pub incident: Vec<Option<Incident<R, D>>>,
+    /// The wave field each layer generates from instead (by index into `layers`; see
+    /// [`Field`]), sampled at its particles for each sink. Empty when no layer has one.
+    pub fields: Vec<Option<Field<R, D>>>,
+}
+
+/// What a generating layer relaxes to during one sink: the time [s] at the middle of the
+/// interval it covers, and the layers' wave fields sampled then (by layer, at each particle;
+/// empty for a layer without a field).
+#[derive(Clone, Copy, Debug)]
+pub struct Target<'a, R: Real, const D: usize> {
+    /// The time [s].
+    pub time: f64,
+    /// Sampled fields, by layer then particle.
+    pub sampled: &'a [Vec<WaveState<R, D>>],
+}
+
+impl<R: Real, const D: usize> Target<'_, R, D> {
+    /// Analytic waves only, at `time` [s].
+    pub fn at_time(time: f64) -> Self {
+        Target { time, sampled: &[] }
+    }
 }
 
 /// The sink at one point: combined sigma and the dominant layer's outer state.
@@ -208,6 +229,20 @@ impl<R: Real, const D: usize> Layers<R, D> {
                 "incident",
                 "needs one entry (a wave or none) per layer",
             ));
+        }
+        if !self.fields.is_empty() && self.fields.len() != self.layers.len() {
+            return Err(Error::invalid(
+                "incident",
+                "needs one wave field entry (a field or none) per layer",
+            ));
+        }
+        for (k, field) in self.fields.iter().enumerate() {
+            if field.is_some() && matches!(self.incident.get(k), Some(Some(_))) {
+                return Err(Error::invalid(
+                    "incident",
+                    format!("layer {k} has both a wave and a wave field; give one"),
+                ));
+            }
         }
         Ok(())
     }
@@ -309,7 +344,8 @@ impl<R: Real, const D: usize> Layers<R, D> {
         mass: R,
         dt: R,
         bed: Option<R>,
-        time: f64,
+        target: &Target<'_, R, D>,
+        i: usize,
     ) -> R {
         let new_depth = match parts {
             Some(q) => {
@@ -325,7 +361,7 @@ impl<R: Real, const D: usize> Layers<R, D> {
                     if layer[a] != usize::MAX && self.layers[layer[a]].damp_depth {
                         let l = &self.layers[layer[a]];
                         let (still, scale) = self.local(l, bed);
-                        let wave = self.wave_cached(&mut last, layer[a], x, time, still);
+                        let wave = self.wave_cached(&mut last, layer[a], x, target, i, still);
                         let target = still * share + wave.map_or(R::zero(), |w| w.parts[a]);
                         q[a] = target + (q[a] - target) * (-sigma[a] * scale * dt).exp();
                     }
@@ -341,7 +377,7 @@ impl<R: Real, const D: usize> Layers<R, D> {
                     return mass;
                 }
                 let (still, scale) = self.local(l, bed);
-                let wave = self.wave(sink.layer, x, time, still);
+                let wave = self.wave(sink.layer, x, target, i, still);
                 let target = still + wave.map_or(R::zero(), |w| w.eta);
                 target + (*depth - target) * (-sink.sigma * scale * dt).exp()
             }
@@ -361,7 +397,8 @@ impl<R: Real, const D: usize> Layers<R, D> {
         v: &mut Vector<R, D>,
         dt: R,
         bed: Option<R>,
-        time: f64,
+        target: &Target<'_, R, D>,
+        i: usize,
     ) {
         if self.split {
             let (sigma, layer) = self.sigma_axes(x);
@@ -370,7 +407,7 @@ impl<R: Real, const D: usize> Layers<R, D> {
                 if layer[a] != usize::MAX && self.layers[layer[a]].damp_velocity {
                     let l = &self.layers[layer[a]];
                     let (still, scale) = self.local(l, bed);
-                    let wave = self.wave_cached(&mut last, layer[a], x, time, still);
+                    let wave = self.wave_cached(&mut last, layer[a], x, target, i, still);
                     let out = l.velocity_out[a] + wave.map_or(R::zero(), |w| w.velocity[a]);
                     v[a] = out + (v[a] - out) * (-sigma[a] * scale * dt).exp();
                 }
@@ -379,20 +416,27 @@ impl<R: Real, const D: usize> Layers<R, D> {
             let l = &self.layers[sink.layer];
             if l.damp_velocity {
                 let (still, scale) = self.local(l, bed);
-                let wave = self.wave(sink.layer, x, time, still);
+                let wave = self.wave(sink.layer, x, target, i, still);
                 let out = l.velocity_out + wave.map_or(Vector::zeros(), |w| w.velocity);
                 *v = out + (*v - out) * (-sink.sigma * scale * dt).exp();
             }
         }
     }
 
-    /// Layer `k`'s incident wave at `x` and `time` over the still depth `still`, if it
-    /// generates one.
+    /// Layer `k`'s incident wave at particle `i` (at `x`, over the still depth `still`) for
+    /// `target`, if it generates one: its analytic wave, or its field as sampled.
     #[inline]
-    fn wave(&self, k: usize, x: &Vector<R, D>, time: f64, still: R) -> Option<WaveState<R, D>> {
+    fn wave(
+        &self,
+        k: usize,
+        x: &Vector<R, D>,
+        target: &Target<'_, R, D>,
+        i: usize,
+        still: R,
+    ) -> Option<WaveState<R, D>> {
         match self.incident.get(k) {
-            Some(Some(wave)) => Some(wave.at(x, time, still)),
-            _ => None,
+            Some(Some(wave)) => Some(wave.at(x, target.time, still)),
+            _ => target.sampled.get(k).and_then(|s| s.get(i)).copied(),
         }
     }
 
@@ -404,11 +448,12 @@ impl<R: Real, const D: usize> Layers<R, D> {
         last: &mut (usize, Option<WaveState<R, D>>),
         k: usize,
         x: &Vector<R, D>,
-        time: f64,
+        target: &Target<'_, R, D>,
+        i: usize,
         still: R,
     ) -> Option<WaveState<R, D>> {
         if last.0 != k {
-            *last = (k, self.wave(k, x, time, still));
+            *last = (k, self.wave(k, x, target, i, still));
         }
         last.1
     }
@@ -458,6 +503,7 @@ mod tests {
             tangential: 0.0,
             level: None,
             incident: Vec::new(),
+            fields: Vec::new(),
         }
     }
 
@@ -486,8 +532,17 @@ mod tests {
         let x = Vector::<f64, 2>::new(11.0, 5.0);
         let mut v = Vector::<f64, 2>::new(0.3, -0.2);
         let mut depth = 1.2;
-        let m = layers.apply_depth(&x, &mut depth, None, 0.12, 0.01, None, 0.0);
-        layers.apply_velocity(&x, &mut v, 0.01, None, 0.0);
+        let m = layers.apply_depth(
+            &x,
+            &mut depth,
+            None,
+            0.12,
+            0.01,
+            None,
+            &Target::at_time(0.0),
+            0,
+        );
+        layers.apply_velocity(&x, &mut v, 0.01, None, &Target::at_time(0.0), 0);
         assert_eq!(depth, 1.0);
         assert_eq!(v, Vector::<f64, 2>::zeros());
         assert!((m - 0.1).abs() < 1e-15);
@@ -495,7 +550,16 @@ mod tests {
         let inside = Vector::<f64, 2>::new(9.0, 5.0);
         let mut depth = 1.2;
         assert_eq!(
-            layers.apply_depth(&inside, &mut depth, None, 0.12, 0.01, None, 0.0),
+            layers.apply_depth(
+                &inside,
+                &mut depth,
+                None,
+                0.12,
+                0.01,
+                None,
+                &Target::at_time(0.0),
+                0
+            ),
             0.12
         );
         assert_eq!(depth, 1.2);
@@ -521,8 +585,17 @@ mod tests {
         let mut v = Vector::<f64, 2>::new(0.3, -0.2);
         let mut parts = Vector::<f64, 2>::new(0.7, 0.6);
         let mut depth = 1.3;
-        let m = layers.apply_depth(&x, &mut depth, Some(&mut parts), 0.13, 0.01, None, 0.0);
-        layers.apply_velocity(&x, &mut v, 0.01, None, 0.0);
+        let m = layers.apply_depth(
+            &x,
+            &mut depth,
+            Some(&mut parts),
+            0.13,
+            0.01,
+            None,
+            &Target::at_time(0.0),
+            0,
+        );
+        layers.apply_velocity(&x, &mut v, 0.01, None, &Target::at_time(0.0), 0);
         // The x-layer removes the x part of the disturbance and the normal velocity only.
         assert_eq!(v, Vector::<f64, 2>::new(0.0, -0.2));
         assert_eq!(parts, Vector::<f64, 2>::new(0.5, 0.6));
@@ -531,7 +604,16 @@ mod tests {
         let inside = Vector::<f64, 2>::new(9.0, 5.0);
         let mut depth = 1.3;
         assert_eq!(
-            layers.apply_depth(&inside, &mut depth, Some(&mut parts), 0.13, 0.01, None, 0.0),
+            layers.apply_depth(
+                &inside,
+                &mut depth,
+                Some(&mut parts),
+                0.13,
+                0.01,
+                None,
+                &Target::at_time(0.0),
+                0
+            ),
             0.13
         );
         assert_eq!(parts, Vector::<f64, 2>::new(0.65, 0.65));

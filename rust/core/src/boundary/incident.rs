@@ -17,9 +17,92 @@
 //!
 //! with x0 the layer's reference point and r(t) a ramp, (1 - cos(pi t / T_r)) / 2 up to T_r,
 //! that starts the wave from rest without a front.
+//!
+//! Any other target (a focused group, a measured record, a solitary wave) is a [`WaveField`]:
+//! sampled at the layer's particles for each sink, in one call (the Python binding's is a
+//! callable `(points, t) -> (eta, velocity)`).
+
+use std::fmt;
+use std::sync::Arc;
 
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
+
+/// A generating layer's target given by its values at points: the surface elevation above
+/// the still level [m] and the velocity [m/s] at `points` at time `t` [s], one of each per
+/// point. Called once per sink (twice a step) with the particles in the layer.
+pub trait WaveField<R: Real, const D: usize>: Send + Sync {
+    /// The wave at `points` at `time`; an error (a wrong shape, a failed callback) stops the
+    /// run with the state before the step.
+    fn sample(&self, points: &[Vector<R, D>], time: f64) -> Result<(Vec<R>, Vec<Vector<R, D>>)>;
+}
+
+/// A shared [`WaveField`]; two are equal when they are the same field.
+#[derive(Clone)]
+pub struct Field<R: Real, const D: usize>(pub Arc<dyn WaveField<R, D>>);
+
+impl<R: Real, const D: usize> fmt::Debug for Field<R, D> {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str("Field(..)")
+    }
+}
+
+impl<R: Real, const D: usize> PartialEq for Field<R, D> {
+    fn eq(&self, other: &Self) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl<R: Real, const D: usize> Field<R, D> {
+    /// The field at `points` at `time` as wave states, checked: one finite surface and
+    /// velocity per point. The surface's share by axis follows the direction of the velocity,
+    /// n = v / |v| (eta n_a^2, exact for a wave travelling one way), equal shares where the
+    /// velocity is zero.
+    pub fn states(&self, points: &[Vector<R, D>], time: f64) -> Result<Vec<WaveState<R, D>>> {
+        let (eta, velocity) = self.0.sample(points, time)?;
+        if eta.len() != points.len() || velocity.len() != points.len() {
+            return Err(Error::invalid(
+                "incident",
+                format!(
+                    "the wave field returned {} surface values and {} velocities for {} points; \
+                     it must return one of each per point",
+                    eta.len(),
+                    velocity.len(),
+                    points.len()
+                ),
+            ));
+        }
+        let share = R::one() / R::of(D as f64);
+        eta.iter()
+            .zip(&velocity)
+            .enumerate()
+            .map(|(k, (&eta, &velocity))| {
+                if !(eta.is_finite() && velocity.iter().all(|v| v.is_finite())) {
+                    return Err(Error::invalid(
+                        "incident",
+                        format!(
+                            "the wave field returned a non-finite value at t = {time} s, point \
+                             {k} ({:?}): eta = {eta}, velocity = {:?}",
+                            points[k].as_slice(),
+                            velocity.as_slice()
+                        ),
+                    ));
+                }
+                let speed = velocity.norm_squared();
+                let parts = if speed > R::zero() {
+                    velocity.component_mul(&velocity) * (eta / speed)
+                } else {
+                    Vector::from_element(eta * share)
+                };
+                Ok(WaveState {
+                    eta,
+                    parts,
+                    velocity,
+                })
+            })
+            .collect()
+    }
+}
 
 /// A sum of linear long waves, prescribed in a generating layer.
 #[derive(Clone, Debug, PartialEq)]

@@ -4,7 +4,9 @@
 
 use rayon::prelude::*;
 
-use super::absorbing::Layers;
+use super::absorbing::{Layers, Target};
+use super::incident::WaveState;
+use crate::error::Result;
 use crate::math::{Real, Vector};
 use crate::particles::State;
 
@@ -19,6 +21,11 @@ pub struct Absorber<R: Real, const D: usize> {
     pub volume_sink: f64,
     /// Net volume that entered the physical domain from the layers since t = 0 [m^(D+1)].
     pub volume_exchanged: f64,
+    /// The layers' wave fields sampled at each particle (by layer; empty without fields) ...
+    sampled: Vec<Vec<WaveState<R, D>>>,
+    /// ... at this time [s], within the current step (a step's depth and velocity sinks at
+    /// one time share one sample).
+    sampled_at: Option<f64>,
 }
 
 impl<R: Real, const D: usize> Absorber<R, D> {
@@ -29,15 +36,58 @@ impl<R: Real, const D: usize> Absorber<R, D> {
             layers,
             volume_sink: 0.0,
             volume_exchanged: 0.0,
+            sampled: Vec::new(),
+            sampled_at: None,
         }
+    }
+
+    /// Samples the layers' wave fields at `time` [s] at the particles in their layers (zero
+    /// elsewhere), once per time within a step; nothing without fields.
+    fn sample(&mut self, x: &[Vector<R, D>], time: f64) -> Result<()> {
+        let fields = &self.layers.fields;
+        if fields.iter().all(Option::is_none) || self.sampled_at == Some(time) {
+            return Ok(());
+        }
+        self.sampled.resize_with(fields.len(), Vec::new);
+        let zero = WaveState {
+            eta: R::zero(),
+            parts: Vector::zeros(),
+            velocity: Vector::zeros(),
+        };
+        for (k, field) in fields.iter().enumerate() {
+            let Some(field) = field else { continue };
+            let layer = &self.layers.layers[k];
+            let inside: Vec<usize> = (0..x.len())
+                .filter(|&i| layer.depth_into(&x[i]) > R::zero())
+                .collect();
+            let points: Vec<Vector<R, D>> = inside.iter().map(|&i| x[i]).collect();
+            let states = if points.is_empty() {
+                Vec::new()
+            } else {
+                field.states(&points, time)?
+            };
+            let buffer = &mut self.sampled[k];
+            buffer.clear();
+            buffer.resize(x.len(), zero);
+            for (&i, state) in inside.iter().zip(states) {
+                buffer[i] = state;
+            }
+        }
+        self.sampled_at = Some(time);
+        Ok(())
     }
 
     /// The sink over `dt` on the depth, integrated exactly; a particle keeps its area, so its
     /// water volume follows its depth. Adds the volume the sink changed to the budget,
     /// summed in particle order. A generating layer's target is its wave at `time` [s] (the
     /// middle of the interval the sink covers).
-    pub fn absorb_depth(&mut self, st: &mut State<R, D>, dt: R, time: f64) {
-        let layers = &self.layers;
+    pub fn absorb_depth(&mut self, st: &mut State<R, D>, dt: R, time: f64) -> Result<()> {
+        self.sample(&st.x, time)?;
+        let target = Target {
+            time,
+            sampled: &self.sampled,
+        };
+        let (layers, target) = (&self.layers, &target);
         let bed = &st.bed;
         let fields =
             st.x.par_iter()
@@ -49,8 +99,16 @@ impl<R: Real, const D: usize> Absorber<R, D> {
                 .zip(st.depth_parts.par_iter_mut())
                 .map(|((i, ((x, depth), mass)), q)| {
                     let old = *mass;
-                    *mass =
-                        layers.apply_depth(x, depth, Some(q), old, dt, bed.get(i).copied(), time);
+                    *mass = layers.apply_depth(
+                        x,
+                        depth,
+                        Some(q),
+                        old,
+                        dt,
+                        bed.get(i).copied(),
+                        target,
+                        i,
+                    );
                     mass.to_f64() - old.to_f64()
                 })
                 .collect()
@@ -58,26 +116,38 @@ impl<R: Real, const D: usize> Absorber<R, D> {
             fields
                 .map(|(i, ((x, depth), mass))| {
                     let old = *mass;
-                    *mass = layers.apply_depth(x, depth, None, old, dt, bed.get(i).copied(), time);
+                    *mass =
+                        layers.apply_depth(x, depth, None, old, dt, bed.get(i).copied(), target, i);
                     mass.to_f64() - old.to_f64()
                 })
                 .collect()
         };
         self.volume_sink += sink.iter().sum::<f64>();
+        Ok(())
     }
 
     /// The sink over `dt` on the velocity, integrated exactly (a generating layer's target
     /// at `time` [s]).
-    pub fn absorb_velocity(&self, st: &mut State<R, D>, dt: R, time: f64) {
-        let (layers, bed) = (&self.layers, &st.bed);
+    pub fn absorb_velocity(&mut self, st: &mut State<R, D>, dt: R, time: f64) -> Result<()> {
+        self.sample(&st.x, time)?;
+        let target = Target {
+            time,
+            sampled: &self.sampled,
+        };
+        let (layers, bed, target) = (&self.layers, &st.bed, &target);
         st.x.par_iter()
             .zip(st.v.par_iter_mut())
             .enumerate()
-            .for_each(|(i, (x, v))| layers.apply_velocity(x, v, dt, bed.get(i).copied(), time));
+            .for_each(|(i, (x, v))| {
+                layers.apply_velocity(x, v, dt, bed.get(i).copied(), target, i)
+            });
+        Ok(())
     }
 
     /// Water carried across the physical domain's edges by particles this step.
+    /// Ends the step's samples of the wave fields.
     pub fn track_crossings(&mut self, x: &[Vector<R, D>], mass: &[R]) {
+        self.sampled_at = None;
         let layers = &self.layers;
         let crossed: Vec<f64> = x
             .par_iter()

@@ -63,7 +63,7 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Continuity {
                 },
             );
         }
-        refresh_after_depth_drift(e, step);
+        refresh_after_depth_drift(e, step)?;
         self.forces(e);
         Ok(())
     }
@@ -94,14 +94,14 @@ impl Continuity {
 pub(super) fn refresh_after_depth_drift<R: Real, const D: usize>(
     e: &mut Engine<R, D>,
     step: Option<R>,
-) {
+) -> Result<()> {
     if let Some(dt) = step {
         let half = R::of(0.5) * dt;
         if let Some(a) = &mut e.absorber {
             // The second halves cover [t + dt/2, t + dt] (e.time is still the step's start).
             let middle = e.time + 0.75 * dt.to_f64();
-            a.absorb_depth(&mut e.state, half, middle);
-            a.absorb_velocity(&mut e.state, half, middle);
+            a.absorb_depth(&mut e.state, half, middle)?;
+            a.absorb_velocity(&mut e.state, half, middle)?;
         }
         e.predict_velocity(half);
     }
@@ -121,4 +121,5 @@ pub(super) fn refresh_after_depth_drift<R: Real, const D: usize>(
             *omega = moment[i];
             *v = mirrored(&v_eval[i], flip);
         });
+    Ok(())
 }

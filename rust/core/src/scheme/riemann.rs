@@ -95,7 +95,7 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         }
         // The forces' reconstruction reads the fourth-order velocity gradient of pass 2.
         e.velocity_gradients_into_cloud();
-        refresh_after_depth_drift(e, step);
+        refresh_after_depth_drift(e, step)?;
         // Pass 3: the depth gradient at the new depth.
         depth_gradients(e);
         // Pass 4: the forces.

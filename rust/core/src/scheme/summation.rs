@@ -44,8 +44,8 @@ impl<R: Real, const D: usize> Scheme<R, D> for Summation {
 
     fn evaluate(&self, e: &mut Engine<R, D>, dt: R) -> Result<()> {
         let half = R::of(0.5) * dt;
-        if let Some(a) = &e.absorber {
-            a.absorb_velocity(&mut e.state, half, e.time + 0.75 * dt.to_f64());
+        if let Some(a) = &mut e.absorber {
+            a.absorb_velocity(&mut e.state, half, e.time + 0.75 * dt.to_f64())?;
         }
         e.predict_velocity(half);
         self.evaluate_at(e, Some(dt))
