@@ -260,6 +260,41 @@ mod tests {
         assert_eq!(w.at(&Vector::zeros(), 3.0, 0.0).eta, 0.0);
     }
 
+    /// A field of fixed values, `n` of each whatever the points.
+    struct Fixed(Vec<f64>, Vec<Vector<f64, 2>>);
+
+    impl WaveField<f64, 2> for Fixed {
+        fn sample(&self, _: &[Vector<f64, 2>], _: f64) -> Result<(Vec<f64>, Vec<Vector<f64, 2>>)> {
+            Ok((self.0.clone(), self.1.clone()))
+        }
+    }
+
+    #[test]
+    fn a_field_shares_its_surface_by_its_velocity_and_is_checked() {
+        let points = [Vector::<f64, 2>::zeros(); 2];
+        let (a, b) = (0.6f64, 0.8f64);
+        let field = Field(Arc::new(Fixed(
+            vec![0.01, 0.02],
+            vec![Vector::<f64, 2>::new(a, b), Vector::zeros()],
+        )));
+        let s = field.states(&points, 1.0).unwrap();
+        // eta n_a^2 along the velocity's direction; equal shares at rest; both sum to eta.
+        assert!((s[0].parts - Vector::<f64, 2>::new(0.01 * a * a, 0.01 * b * b)).norm() < 1e-17);
+        assert_eq!(s[1].parts, Vector::<f64, 2>::new(0.01, 0.01));
+        assert!((s[0].parts.sum() - 0.01).abs() < 1e-17);
+        let short = Field(Arc::new(Fixed(vec![0.0], vec![Vector::zeros(); 2])));
+        assert!(short.states(&points, 0.0).is_err());
+        let nan = Field(Arc::new(Fixed(
+            vec![0.0, f64::NAN],
+            vec![Vector::zeros(); 2],
+        )));
+        let message = nan.states(&points, 0.0).unwrap_err().to_string();
+        assert!(
+            message.contains("non-finite") && message.contains("point 1"),
+            "{message}"
+        );
+    }
+
     #[test]
     fn bad_components_are_refused() {
         let mut w = wave(0.0);
