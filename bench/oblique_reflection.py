@@ -8,12 +8,13 @@ A channel periodic in y, its period Ly = lambda / sin(theta) (one crest across, 
 normal incidence), 3 wavelengths of still water 1 m deep between a generating layer at x-
 (a RegularWave at theta from its normal, T = 4 s, a = 1 mm: linear) and the absorbing layer
 under test at x+, both one wavelength wide. Once the reflected wave is back across the
-gauges and steady (the wave crosses in x at c cos(theta)), the surface is recorded at 21
-gauges along x on 3 lines in y for 6 periods. Incident and reflected waves share the
-wavenumber along y, so along x they are a pair of waves of wavenumber k cos(theta):
-Mansard & Funke's least squares (ss.analysis.separate_waves_ls) on the gauges' positions
-x cos(theta) separates them; R is the reflected / incident amplitude at the wave's frequency,
-the median over the three lines (their spread is printed).
+gauges and steady (the wave crosses in x at c cos(theta)), the surface is recorded on a grid
+of 21 x 8 gauges for 6 periods. Its complex amplitude at the wave's frequency is fitted by
+least squares with the plane waves the periodic channel holds at that frequency: the
+incident (k cos, k sin), its specular reflection (-k cos, k sin), their mirror images in y,
+and the y-uniform pair (+-k, 0) that a maker's error along y would send. R is the reflected
+/ incident amplitude; "other" is the largest of the other waves / incident, "resid" the
+part of the field no plane wave of the set explains.
 
 The continuum split layer (Berenger) is matched at every angle, but its damping along x is
 exp(-cos(theta) / c int sigma) each way: R = exp(-2 cos(theta) / c int sigma) with a wall
@@ -25,6 +26,7 @@ Writes docs/data/oblique_reflection.json (merged by dx and scale) and prints a t
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import math
 import time
@@ -40,41 +42,77 @@ C = math.sqrt(G * H)
 LAM = C * PERIOD
 
 
-def measure(theta_deg: float, dx: float, scale, per_period: int = 20, periods: int = 6) -> dict:
-    """R at ``theta_deg`` for the x+ layer with sigma_max = ``scale`` c / L (None: default)."""
+def separate_plane_waves(z: np.ndarray, xs: np.ndarray, ys: np.ndarray, ly: float) -> dict:
+    """Incident and reflected plane waves in the complex amplitudes ``z`` (len(ys), len(xs))
+    of one frequency on a grid over one period ``ly`` of a channel periodic in y.
+
+    The y-mode of the incident wave (+-1: one crest across) is projected out exactly (the
+    ys span the period uniformly); the others' largest share is ``others``. Along x that mode
+    is A r^n + B r^-n on the uniform xs (a wave each way with the same, possibly damped,
+    wavenumber), so z_{n+1} + z_{n-1} = 2 cos(kx dx) z_n: Prony's fit gives the numerical
+    kx, then A and B by least squares. Fitting kx matters at grazing angles: with k_y fixed
+    by the channel, a dispersion error eps of the wave speed changes kx by eps / cos^2(theta)
+    (7 % at 75 degrees for eps = 0.5 %), which a fit at the exact kx reads as a reflection.
+    R = |B| / |A| at the gauges' middle; ``residual`` is what the two waves leave unexplained.
+    """
+    phases = np.exp(-2j * math.pi * np.outer([1, -1, 0], ys) / ly)
+    modes = phases @ z / len(ys)  # (3, len(xs)): y-modes +1, -1, 0
+    m = int(np.argmax(np.linalg.norm(modes, axis=1)))
+    zx = modes[m]
+    others = float(np.max(np.delete(np.linalg.norm(modes, axis=1), m)) / np.linalg.norm(zx))
+    cos_kdx = np.vdot(zx[1:-1], zx[2:] + zx[:-2]) / (2 * np.vdot(zx[1:-1], zx[1:-1]))
+    r = cos_kdx + np.sqrt(cos_kdx**2 - 1)
+    n = np.arange(len(xs))
+    basis = np.c_[r**n, r ** (-n)]
+    (a, b), *_ = np.linalg.lstsq(basis, zx, rcond=None)
+    middle = 0.5 * (len(xs) - 1)
+    incident, reflected = abs(a * r**middle), abs(b * r ** (-middle))
+    if reflected > incident:
+        incident, reflected = reflected, incident
+    residual = float(np.linalg.norm(basis @ np.array([a, b]) - zx) / np.linalg.norm(zx))
+    kx = abs(np.angle(r)) / (xs[1] - xs[0])
+    return dict(incident=float(incident), reflection=float(reflected / incident),
+                others=others, residual=residual, kx=float(kx))
+
+
+def measure(theta_deg: float, dx: float, scale, tangential=None, split=True, order=1.0,
+            length: float = 3.0, per_period: int = 20, periods: int = 6) -> dict:
+    """R at ``theta_deg`` for the x+ layer with sigma_max = ``scale`` c / L (None: default),
+    the layers' ``tangential`` share (None: default) and ``split`` form."""
     theta = math.radians(theta_deg)
     ly = LAM if theta_deg == 0 else LAM / math.sin(theta)
     wave = ss.RegularWave(amplitude=A, period=PERIOD, direction=theta)
     sigma = None if scale is None else scale * C / LAM
-    scene = ss.Scene(lo=(0.0, 0.0), hi=(3 * LAM, ly), dx=dx, depth=H,
-                     boundaries={"x-": ss.AbsorbingLayer(width=LAM, incident=wave),
-                                 "x+": ss.AbsorbingLayer(width=LAM, sigma_max=sigma),
+    form = dict(split=split) if tangential is None else dict(split=split, tangential=tangential)
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(length * LAM, ly), dx=dx, depth=H,
+                     boundaries={"x-": ss.AbsorbingLayer(width=LAM, incident=wave, **form),
+                                 "x+": ss.AbsorbingLayer(width=LAM, sigma_max=sigma, order=order,
+                                                         **form),
                                  "y-": "periodic", "y+": "periodic"})
     sim = ss.Simulation(scene)
     xs = np.linspace(0.5, 2.5, 21) * LAM
-    ys = np.array([0.2, 0.5, 0.8]) * ly
+    ys = (np.arange(8) + 0.5) / 8 * ly
     points = np.array([[x, y] for y in ys for x in xs])
     cx = C * math.cos(theta)
     start = 2 * PERIOD + 5.5 * LAM / cx + 2 * PERIOD  # ramp, there and back, settling
     wall = time.perf_counter()
     sim.run(until=start)
     dt = PERIOD / per_period
-    eta = []
+    times, eta = [], []
     for j in range(periods * per_period):
         sim.run(until=start + j * dt)
+        times.append(sim.time)
         eta.append(sim.depth_at(points) - H)
     wall = time.perf_counter() - wall
-    eta = np.array(eta).T.reshape(len(ys), len(xs), -1)
-    band = (0.8 / PERIOD, 1.2 / PERIOD)
-    rs, incident = [], []
-    for line in eta:
-        split = ss.analysis.separate_waves_ls(line, xs * math.cos(theta), H, dt=dt, band=band)
-        rs.append(split.reflection)
-        incident.append(split.incident_amplitude / A)
+    z = 2 * np.mean(np.array(eta) * np.exp(2j * math.pi * np.array(times) / PERIOD)[:, None],
+                    axis=0).reshape(len(ys), len(xs))
+    fit = separate_plane_waves(z, xs, ys, ly)
     layer = scene.layers["x+"]
     continuum = layer.continuum_reflection(G, H) ** math.cos(theta)
-    return dict(theta=theta_deg, dx=dx, scale=scale, reflection=float(np.median(rs)),
-                spread=float(np.ptp(rs)), incident=float(np.median(incident)),
+    return dict(theta=theta_deg, dx=dx, scale=scale, tangential=layer.tangential,
+                split=layer.split, order=order, length=length, reflection=fit["reflection"],
+                incident=fit["incident"] / A, others=fit["others"], residual=fit["residual"],
+                kx_error=fit["kx"] / (2 * math.pi / LAM * math.cos(theta)) - 1,
                 continuum=continuum, particles=scene.n_particles, until=start + periods * PERIOD,
                 wall=wall)
 
@@ -85,24 +123,33 @@ def main() -> None:
     parser.add_argument("--angles", type=float, nargs="+", default=[0, 15, 30, 45, 60, 75])
     parser.add_argument("--scales", type=float, nargs="+", default=None,
                         help="sigma_max of the x+ layer in c / L (default: its default)")
+    parser.add_argument("--tangential", type=float, nargs="+", default=[None],
+                        help="the layers' tangential share (default: its default)")
+    parser.add_argument("--orders", type=float, nargs="+", default=[1.0],
+                        help="the x+ layer's polynomial order (default linear)")
+    parser.add_argument("--length", type=float, default=3.0,
+                        help="the tank's length in wavelengths; 6 keeps the x+ layer's "
+                             "reflection out of the record (a baseline of the maker and the fit)")
+    parser.add_argument("--unsplit", action="store_true", help="unsplit layers (sponges)")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "data" /
                         "oblique_reflection.json")
     args = parser.parse_args()
     scales = args.scales or [None]
     rows = []
-    print(f"{'theta':>6} {'sigma c/L':>9} {'R %':>8} {'spread %':>9} {'continuum %':>11} "
-          f"{'a_I/a':>7} {'N':>7} {'wall s':>7}")
-    for scale in scales:
-        for theta in args.angles:
-            r = measure(theta, args.dx, scale)
-            rows.append(r)
-            print(f"{theta:6.0f} {('default' if scale is None else f'{scale:g}'):>9} "
-                  f"{100 * r['reflection']:8.3f} {100 * r['spread']:9.3f} "
-                  f"{100 * r['continuum']:11.4f} {r['incident']:7.4f} {r['particles']:7d} "
-                  f"{r['wall']:7.1f}", flush=True)
+    print(f"{'theta':>6} {'sigma c/L':>9} {'tang':>5} {'ord':>3} {'R %':>8} {'other %':>8} {'resid %':>8} "
+          f"{'continuum %':>11} {'kx err %':>8} {'a_I/a':>7} {'N':>7} {'wall s':>7}")
+    for scale, tangential, order, theta in itertools.product(scales, args.tangential,
+                                                              args.orders, args.angles):
+        r = measure(theta, args.dx, scale, tangential, not args.unsplit, order, args.length)
+        rows.append(r)
+        print(f"{theta:6.0f} {('default' if scale is None else f'{scale:g}'):>9} "
+              f"{r['tangential']:5.2f} {order:3g} {100 * r['reflection']:8.3f} {100 * r['others']:8.3f} {100 * r['residual']:8.3f} "
+              f"{100 * r['continuum']:11.4f} {100 * r['kx_error']:8.3f} {r['incident']:7.4f} {r['particles']:7d} "
+              f"{r['wall']:7.1f}", flush=True)
     old = json.loads(args.out.read_text()) if args.out.exists() else {"rows": []}
     keep = [r for r in old["rows"]
-            if not any(r["dx"] == n["dx"] and r["scale"] == n["scale"] and r["theta"] == n["theta"]
+            if not any(all(r.get(key) == n[key] for key in ("dx", "scale", "theta", "order", "length",
+                                                              "tangential", "split"))
                        for n in rows)]
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"command": "python bench/oblique_reflection.py",

@@ -1,7 +1,7 @@
 """The wave tank of docs/wave-tank.md (issue 12): a generating layer in a flume and in a 2D
 basin, measured against the target wave, with the figures of the page.
 
-    python examples/wave_tank.py            # the page's figures and numbers (about 2 minutes)
+    python examples/wave_tank.py            # the page's figures and numbers (about 4 minutes)
     python examples/wave_tank.py --quick    # coarse and short, for the tests
 
 1. The flume of examples/wave_flume_1d.toml (a regular wave, a = 1 mm, T = 4 s, from a
@@ -9,6 +9,9 @@ basin, measured against the target wave, with the figures of the page.
    flume, and the tank's own reflection by least squares over the gauges; the same flume
    at a = 1 cm, where the shallow-water equations steepen the wave (Fubini's solution).
 2. A 2D basin, periodic in y, with the wave entering at 30 degrees: the surface.
+3. The flume sending the wave at a 1:20 plane beach: the beach's reflection (linear theory:
+   total, for a wave this far from breaking) and the runup against the linear standing wave
+   on a plane beach joined to a flat bottom (Keller & Keller 1964).
 """
 
 import argparse
@@ -101,6 +104,76 @@ def basin(quick, plt):
                  "phase spread [rad]": float(np.ptp(np.angle(np.exp(1j * (phase - phase[0])))))}
 
 
+def bessel(n, x):
+    """J_n(x) by Bessel's integral (1/pi) int_0^pi cos(n tau - x sin tau) d tau (trapezoid
+    on a periodic integrand: exact to round-off with 4000 points for x < 100)."""
+    tau = np.linspace(0.0, math.pi, 4001)
+    f = np.cos(n * tau - np.multiply.outer(np.atleast_1d(x), np.sin(tau)))
+    return (f[..., 1:-1].sum(-1) + 0.5 * (f[..., 0] + f[..., -1])) / 4000
+
+
+def beach(quick, plt, period=8.0, a=0.002, dx=None):
+    """A regular wave (T = 8 s, a = 2 mm) from a maker over 3 wavelengths of flat bottom, 1 m
+    deep, onto a 1:20 plane beach (toe at x = 0, still shoreline at x = 20 m). It does not
+    break: Carrier & Greenspan's w^2 R / (g s^2) = 0.4 < 1 at the linear runup R = 8 a."""
+    slope = 1.0 / 20.0
+    lam, toe = C * period, H / slope
+    wave = ss.RegularWave(amplitude=a, period=period)
+    dx = dx or (0.1 if quick else 0.05)
+    scene = ss.Scene(lo=(-3 * lam,), hi=(toe + 2.0,), dx=dx,
+                     bed=lambda p: np.maximum(0.0, p[:, 0] * slope), level=H,
+                     boundaries={"x-": ss.AbsorbingLayer(width=lam, incident=wave),
+                                 "x+": "wall"})
+    sim = ss.Simulation(scene)
+    # The ramp, there and back (flat part at c, the slope's travel time 2 L / sqrt(g d)),
+    # settling.
+    start = wave.ramp + 2 * (3 * lam / C + 2 * toe / C) + 2 * period
+    xs = np.linspace(-2.5 * lam, -0.5 * lam, 16)
+    along = np.linspace(-3 * lam, toe, 400)
+    sim.run(until=start)
+    per_period, periods = 40, (3 if quick else 10)
+    eta, envelope_hi, envelope_lo, runup = [], np.full(len(along), -np.inf), np.full(len(along), np.inf), -np.inf
+    for j in range(periods * per_period):
+        sim.run(until=start + j * period / per_period)
+        eta.append(sim.depth_at(xs[:, None]) - H)
+        surface = sim.surface_at(along[:, None]) - H
+        envelope_hi = np.fmax(envelope_hi, surface)
+        envelope_lo = np.fmin(envelope_lo, surface)
+        p = sim.particles()
+        runup = max(runup, float(p["bed"][np.argmax(p["position"][:, 0])]) - H)
+    split = ss.analysis.separate_waves_ls(np.array(eta).T, xs, H, dt=period / per_period,
+                                          band=(0.8 / period, 1.2 / period))
+    a_i = split.incident_amplitude
+    two_kl = 2 * (2 * math.pi / lam) * toe
+    amplification = 2 / math.sqrt(bessel(0, two_kl)[0] ** 2 + bessel(1, two_kl)[0] ** 2)
+    # Linear theory's envelope: on the slope |R J0(2 w sqrt(X / (g s)))| (X from the still
+    # shoreline); offshore the standing wave of the incident and its total reflection.
+    w = 2 * math.pi / period
+    on_slope = along >= 0
+    theory = np.empty(len(along))
+    theory[on_slope] = amplification * a_i * np.abs(
+        bessel(0, 2 * w * np.sqrt((toe - along[on_slope]) / (G * slope))))
+    j0, j1 = bessel(0, two_kl)[0], bessel(1, two_kl)[0]
+    # Matching at the toe: eta = A cos(k x) + B sin(k x) offshore with A = R J0(2kL) and
+    # B = R J1(2kL) (continuity of eta and of d eta / dx, the flux, at x = 0).
+    k = w / C
+    theory[~on_slope] = amplification * a_i * np.abs(j0 * np.cos(k * along[~on_slope])
+                                                     + j1 * np.sin(k * along[~on_slope]))
+    fig, ax = plt.subplots(figsize=(7, 3.6))
+    ax.plot(along, 0.5 * (envelope_hi - envelope_lo) / a_i, label="SPH: (max - min) / 2")
+    ax.plot(along, theory / a_i, "k--", lw=0.8, label="linear theory (Keller & Keller 1964)")
+    ax.axvline(0.0, color="0.6", lw=0.6)
+    ax.set(xlabel="x [m] (beach toe at 0, still shoreline at 20 m)",
+           ylabel="surface amplitude / incident",
+           title="Flume onto a 1:20 beach: the standing wave and its runup")
+    ax.legend(fontsize=8)
+    return fig, {"beach reflection": split.reflection,
+                 "incident / target - 1": a_i / a - 1,
+                 "runup / incident": runup / a_i,
+                 "linear runup / incident": amplification,
+                 "runup / linear - 1": runup / (amplification * a_i) - 1}
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true")
@@ -108,7 +181,7 @@ def main(argv=None):
     args = parser.parse_args(argv)
     plt = plot._plt()
     args.outdir.mkdir(parents=True, exist_ok=True)
-    for name, case in (("flume", flume), ("basin", basin)):
+    for name, case in (("flume", flume), ("basin", basin), ("beach", beach)):
         fig, figures = case(args.quick, plt)
         fig.tight_layout()
         path = args.outdir / f"wave_tank_{name}.png"

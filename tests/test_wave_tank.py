@@ -163,6 +163,7 @@ def test_a_jonswap_sea_has_its_significant_height_and_enters_at_it():
     (lambda: _flume(0.5, 1.0, 0.001), "fewer than 10 particle spacings"),
     (lambda: _flume(0.1, 4.0, 1.2), "dry the bed"),
     (lambda: _flume(0.1, 4.0, 0.001, direction=0.3), "only travel along x"),
+    (lambda: _flume(0.1, 4.0, 0.001, width=0.04), "generating layer needs at least 6"),
     (lambda: ss.RegularWave(amplitude=0.01, period=4.0, direction=2.0), "point into the domain"),
     (lambda: ss.RegularWave(amplitude=-0.01, period=4.0), "amplitude"),
     (lambda: ss.RegularWave(amplitude=0.01, period=0.0), "period"),

@@ -90,6 +90,8 @@ SHORE_GAP = 0.1
 #: Thinnest absorbing layer, in particle spacings (measured: one particle diverged within
 #: 5 s, two ran; three leaves a margin).
 MIN_LAYER_PARTICLES = 3
+#: ... and a generating one (docs/wave-tank.md, "Width").
+MIN_GENERATING_LAYER_PARTICLES = 6
 
 
 def _positive(name: str, value) -> float:
@@ -400,6 +402,15 @@ class Scene:
         if not isinstance(layer, AbsorbingLayer):
             return 0
         count = int(round(layer.width / spacing))
+        if layer.incident is not None and count < MIN_GENERATING_LAYER_PARTICLES:
+            raise ValueError(
+                f"`boundaries[{side!r}].width` = {layer.width} m is {count} particle spacing(s) "
+                f"of {spacing:g} m; a generating layer needs at least "
+                f"{MIN_GENERATING_LAYER_PARTICLES}: in a flume a maker 3 spacings wide sent "
+                "1.8 % too much and the tank reflected 1.3 % (0.2 % and 0.006 % at 6; "
+                "bench/flume_width.py). Widen the layer (its width in wavelengths hardly "
+                "matters) or refine `dx`"
+            )
         if count < MIN_LAYER_PARTICLES:
             raise ValueError(
                 f"`boundaries[{side!r}].width` = {layer.width} m is {count} particle spacing(s) "
