@@ -8,7 +8,8 @@ basin, measured against the target wave, with the figures of the page.
    maker one wavelength wide, an absorbing end): the first-harmonic amplitude along the
    flume, and the tank's own reflection by least squares over the gauges; the same flume
    at a = 1 cm, where the shallow-water equations steepen the wave (Fubini's solution).
-2. A 2D basin, periodic in y, with the wave entering at 30 degrees: the surface.
+2. A 2D basin, periodic in y, with the wave entering at 30 degrees and refracting up a
+   slope: the surface, its amplitude and wavenumber against linear refraction.
 3. The flume sending the wave at a 1:20 plane beach: the beach's reflection (linear theory:
    total, for a wave this far from breaking) and the runup against the linear standing wave
    on a plane beach joined to a flat bottom (Keller & Keller 1964).
@@ -29,14 +30,14 @@ C = math.sqrt(G * H)
 
 
 def first_harmonic(sim, points, start, periods, period, per_period=40):
-    """Complex first-harmonic amplitude of eta at ``points`` over whole periods, and the
-    record (times, eta)."""
+    """Complex first-harmonic amplitude of eta (the surface above the still level H) at
+    ``points`` over whole periods, and the record (times, eta)."""
     sim.run(until=start)
     times, eta = [], []
     for j in range(periods * per_period):
         sim.run(until=start + j * period / per_period)
         times.append(sim.time)
-        eta.append(sim.depth_at(points) - H)
+        eta.append(sim.surface_at(points) - H)
     times, eta = np.array(times), np.array(eta)
     return 2 * np.mean(eta * np.exp(2j * math.pi * times / period)[:, None], axis=0), eta
 
@@ -77,31 +78,71 @@ def flume(quick, plt):
     return fig, out
 
 
-def basin(quick, plt):
+def refraction_theory(x, bed, theta0, period):
+    """Linear long-wave refraction over straight depth contours (depth H - bed(x)): Snell's
+    law keeps k_y = k0 sin(theta0), so sin(theta) = sin(theta0) c / c0; the energy flux
+    a^2 c cos(theta) is constant, so a / a0 = sqrt(c0 cos(theta0) / (c cos(theta))).
+    Returns a / a0 and the wavenumber along x."""
+    c = np.sqrt(G * (H - bed(np.c_[x, np.zeros_like(x)])))
+    sin = math.sin(theta0) * c / C
+    cos = np.sqrt(1 - sin**2)
+    w = 2 * math.pi / period
+    return np.sqrt(C * math.cos(theta0) / (c * cos)), w / c * cos
+
+
+def sloping_basin(dx, periods=4):
+    """A 2D basin, periodic in y (two wavelengths, which fit the wave's k_y), with a wave
+    entering at 30 degrees from a maker at x- over 1 m of water, refracting up a slope to
+    0.5 m (from 1 to 2.5 wavelengths) towards an absorbing layer at x+. Returns the scene,
+    the simulation at the end, the gauges' x, the measured and theory's a / a0 and k_x."""
     period, theta = 4.0, math.radians(30.0)
     lam = C * period
+    bed = lambda p: 0.5 * np.clip((p[:, 0] - lam) / (1.5 * lam), 0.0, 1.0)  # noqa: E731
     wave = ss.RegularWave(amplitude=0.001, period=period, direction=theta)
-    scene = ss.Scene(lo=(0.0, 0.0), hi=(3 * lam, 2 * lam), dx=0.5 if quick else 0.25, depth=H,
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(3 * lam, 2 * lam), dx=dx, bed=bed, level=H,
                      boundaries={"x-": ss.AbsorbingLayer(width=lam, incident=wave),
                                  "x+": ss.AbsorbingLayer(width=lam),
                                  "y-": "periodic", "y+": "periodic"})
     sim = ss.Simulation(scene)
-    start = wave.ramp + 3 * lam / C / math.cos(theta) + 2 * period
-    X, Y = np.meshgrid(np.linspace(0.5, 2.5, 9) * lam, np.linspace(0.2, 1.8, 5) * lam)
-    points = np.c_[X.ravel(), Y.ravel()]
-    z, _ = first_harmonic(sim, points, start, 1 if quick else 6, period, per_period=20)
-    k = 2 * math.pi / lam * np.array([math.cos(theta), math.sin(theta)])
-    phase = np.angle(z * np.exp(-1j * (points @ k)))
-    fig, ax = plt.subplots(figsize=(7, 4.2))
+    xs = np.linspace(0.2, 2.9, 28) * lam
+    ys = (np.arange(8) + 0.5) / 8 * 2 * lam
+    points = np.array([[x, y] for y in ys for x in xs])
+    # The ramp, the crossing at c cos(theta) >= 0.75 c, settling.
+    start = wave.ramp + 3 * lam / (0.75 * C) + 2 * period
+    z, _ = first_harmonic(sim, points, start, periods, period, per_period=20)
+    # The incident y-mode, exp(i k_y y) (its sign follows the convention of z).
+    ky = 2 * math.pi / lam * math.sin(theta)
+    modes = [np.mean(z.reshape(len(ys), len(xs)) * np.exp(s * 1j * ky * ys)[:, None], axis=0)
+             for s in (1, -1)]
+    zx = max(modes, key=np.linalg.norm)
+    kx = np.abs(np.gradient(np.unwrap(np.angle(zx)), xs))
+    gain, kx_theory = refraction_theory(xs, bed, theta, period)
+    return scene, sim, xs, np.abs(zx) / 0.001, gain, kx, kx_theory
+
+
+def basin(quick, plt):
+    scene, sim, xs, amplitude, gain, kx, kx_theory = sloping_basin(0.5 if quick else 0.25,
+                                                                    2 if quick else 4)
+    lam = C * 4.0
+    fig, (ax, bx) = plt.subplots(2, 1, figsize=(7, 6.4), height_ratios=[3, 2])
     p = sim.particles()
     inside = ~p["in_layer"]
     sc = ax.scatter(p["position"][inside, 0], p["position"][inside, 1],
-                    c=p["depth"][inside] - H, s=2, cmap="RdBu_r", vmin=-1.2e-3, vmax=1.2e-3)
+                    c=p["depth"][inside] + p["bed"][inside] - H, s=2, cmap="RdBu_r",
+                    vmin=-1.3e-3, vmax=1.3e-3)
     fig.colorbar(sc, ax=ax, label="eta [m]")
     ax.set(aspect="equal", xlabel="x [m]", ylabel="y [m]",
-           title=f"2D basin: a wave entering at 30 degrees, t = {sim.time:.0f} s")
-    return fig, {"amplitude - 1 (mean)": float(np.mean(np.abs(z)) / 0.001 - 1),
-                 "phase spread [rad]": float(np.ptp(np.angle(np.exp(1j * (phase - phase[0])))))}
+           title=f"2D basin: 30 degrees, refracting up a slope (1 to 0.5 m), "
+                 f"t = {sim.time:.0f} s")
+    bx.plot(xs / lam, amplitude, ".-", label="SPH: first harmonic / target")
+    bx.plot(xs / lam, gain, "k--", lw=0.8, label="linear refraction (Snell, energy flux)")
+    bx.plot(xs / lam, kx / kx_theory, ".-", label="SPH k_x / Snell's k_x")
+    bx.set(xlabel="x / deep-water wavelength", ylabel="ratio")
+    bx.legend(fontsize=8)
+    shallow = xs > 2.5 * lam
+    return fig, {"shallow amplitude / theory - 1":
+                 float(np.mean(amplitude[shallow] / gain[shallow]) - 1),
+                 "k_x / Snell - 1 (max)": float(np.max(np.abs(kx / kx_theory - 1)))}
 
 
 def bessel(n, x):

@@ -110,6 +110,25 @@ def test_an_oblique_wave_enters_a_2d_basin_at_its_angle_and_amplitude():
     assert np.ptp(np.angle(np.exp(1j * (phase - phase[0])))) <= 0.05
 
 
+def test_an_oblique_wave_refracts_up_a_slope_as_snell_and_the_energy_flux_say():
+    """The basin of docs/wave-tank.md over a bed (examples/wave_tank.py): a wave at 30
+    degrees from a maker over 1 m of water runs up a slope to 0.5 m. Linear refraction
+    (Snell's law, constant energy flux a^2 c cos(theta)) sets the wavenumber along x and
+    raises the amplitude by 14 %. At dx 0.5 the shallow end has 18 points per wavelength: the
+    wavenumber within 3 % (a speed error of O((k h)^2), about 1 %, is amplified by 1 /
+    cos^2(theta) along x; measured 1.8 %), the amplitude within 10 % of the theory (second
+    order: measured -7 %, and -1.8 % at dx 0.25)."""
+    import runpy
+    import pathlib
+
+    example = runpy.run_path(str(pathlib.Path(__file__).resolve().parents[1] / "examples" /
+                                 "wave_tank.py"))
+    _, _, xs, amplitude, gain, kx, kx_theory = example["sloping_basin"](0.5, periods=2)
+    assert np.all(np.abs(kx / kx_theory - 1) <= 0.03), kx / kx_theory
+    assert np.all(np.abs(amplitude / gain - 1) <= 0.10), amplitude / gain
+    assert gain.max() > 1.14
+
+
 def test_a_maker_runs_for_hundreds_of_periods_without_drift_and_keeps_its_budget():
     """The long run: 200 periods (800 s, 4e4 steps) at 62 points per wavelength; the
     amplitude in the last periods equals that of the first ones (within 0.2 %: nothing grows

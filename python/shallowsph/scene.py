@@ -646,7 +646,7 @@ class Scene:
     def _check_wave_fields(self) -> None:
         """Calls each callable incident wave once, at t = 0 on points across its layer, so that
         one that fails or returns the wrong shape is refused here rather than mid-run."""
-        for k, field in self.wave_fields().items():
+        for field in self.wave_fields().values():
             side = field.side
             axis, high = (0 if side[0] == "x" else 1), side[1] == "+"
             lo = np.array(self.box_lo, dtype=float)
