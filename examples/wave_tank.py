@@ -121,8 +121,8 @@ def sloping_basin(dx, periods=4):
 
 
 def basin(quick, plt):
-    scene, sim, xs, amplitude, gain, kx, kx_theory = sloping_basin(0.5 if quick else 0.25,
-                                                                    2 if quick else 4)
+    scene, sim, xs, amplitude, gain, kx, kx_theory = sloping_basin(1.0 if quick else 0.25,
+                                                                    1 if quick else 4)
     lam = C * 4.0
     fig, (ax, bx) = plt.subplots(2, 1, figsize=(7, 6.4), height_ratios=[3, 2])
     p = sim.particles()
@@ -160,7 +160,7 @@ def beach(quick, plt, period=8.0, a=0.002, dx=None):
     slope = 1.0 / 20.0
     lam, toe = C * period, H / slope
     wave = ss.RegularWave(amplitude=a, period=period)
-    dx = dx or (0.1 if quick else 0.05)
+    dx = dx or (0.2 if quick else 0.05)
     scene = ss.Scene(lo=(-3 * lam,), hi=(toe + 2.0,), dx=dx,
                      bed=lambda p: np.maximum(0.0, p[:, 0] * slope), level=H,
                      boundaries={"x-": ss.AbsorbingLayer(width=lam, incident=wave),
@@ -172,7 +172,7 @@ def beach(quick, plt, period=8.0, a=0.002, dx=None):
     xs = np.linspace(-2.5 * lam, -0.5 * lam, 16)
     along = np.linspace(-3 * lam, toe, 400)
     sim.run(until=start)
-    per_period, periods = 40, (3 if quick else 10)
+    per_period, periods = 40, (2 if quick else 10)
     eta, envelope_hi, envelope_lo, runup = [], np.full(len(along), -np.inf), np.full(len(along), np.inf), -np.inf
     for j in range(periods * per_period):
         sim.run(until=start + j * period / per_period)

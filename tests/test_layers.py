@@ -31,12 +31,16 @@ def test_issue_1d_acceptance():
 
 @pytest.mark.slow
 def test_issue_2d_acceptance():
-    """Radial pulse, layers 2w on all four sides: residual after the wave left <= 3 %."""
-    w, length = 1.5, 16.0
+    """Radial pulse in a 16 m square, layers 2w on all four sides: residual after the wave
+    left <= 3 %. Run on the quarter x, y >= 8 m with walls on the symmetry lines: a wall is
+    a mirror in this solver (its particles' images), so the quarter is the square's
+    symmetric solution, corners included, at a quarter of the cost (measured 2.07 % / 2.24 %
+    against the square's 2.16 % / 2.34 %, whose lattice spacing differs by 1 %)."""
+    w = 1.5
     layer = ss.AbsorbingLayer(width=2 * w)
-    scene = ss.Scene(lo=(0.0, 0.0), hi=(length, length), dx=0.15, depth=1.0,
+    scene = ss.Scene(lo=(8.0, 8.0), hi=(16.0, 16.0), dx=0.15, depth=1.0,
                      eta=gaussian((8.0, 8.0), w, 0.01),
-                     boundaries={s: layer for s in ("x-", "x+", "y-", "y+")})
+                     boundaries={"x-": "wall", "y-": "wall", "x+": layer, "y+": layer})
     gone = (math.hypot(8.0, 8.0) + 2 * w) / C
     r = ss.reflection(scene, until=8.0, every=0.25, window=(gone, 8.0))
     assert r.amplitude <= 0.03
