@@ -1,8 +1,11 @@
 """Reflection of a plane wave from a 2D absorbing layer against its angle of incidence
 (issue 12: at most 1 % up to 60 degrees and 3 % at 75, layers one wavelength wide).
 
-    python bench/oblique_reflection.py                       # the default layer, dx = L / 50
-    python bench/oblique_reflection.py --dx 0.5 --scales 10 20 40   # sigma_max = s c / L
+    python bench/oblique_reflection.py                        # the default layer, dx = 0.5 m
+    python bench/oblique_reflection.py --tangential 0          # the pure split layer
+    python bench/oblique_reflection.py --scales 20             # sigma_max = 20 c / L
+    python bench/oblique_reflection.py --length 6              # the baseline (no reflection)
+    python bench/oblique_reflection.py --dx 0.25 --angles 45 60   # resolution
 
 A channel periodic in y, its period Ly = lambda / sin(theta) (one crest across, lambda for
 normal incidence), 3 wavelengths of still water 1 m deep between a generating layer at x-
@@ -119,7 +122,7 @@ def measure(theta_deg: float, dx: float, scale, tangential=None, split=True, ord
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--dx", type=float, default=LAM / 50)
+    parser.add_argument("--dx", type=float, default=0.5, help="particle spacing [m] (L / 25)")
     parser.add_argument("--angles", type=float, nargs="+", default=[0, 15, 30, 45, 60, 75])
     parser.add_argument("--scales", type=float, nargs="+", default=None,
                         help="sigma_max of the x+ layer in c / L (default: its default)")

@@ -625,15 +625,12 @@ class Scene:
             if isinstance(layer.incident, _Wave):
                 incident = [self._incident_spec(side, layer.incident, axis, high, inner,
                                                 width, depth_out)]
-            spec = dict(
+            specs.append(dict(
                 axis=axis, high=high, inner=inner, width=width, profile=layer.profile,
                 order=layer.order, sigma_max=resized.resolved_sigma_max(c), c=c,
                 depth_out=depth_out, velocity_out=list(velocity_out), damp=layer.damp,
-                incident=incident,
-            )
-            if layer.incident is not None and incident is None:
-                spec["field"] = True  # a callable, attached by wave_fields()
-            specs.append(spec)
+                incident=incident,  # None for a callable: wave_fields() attaches it
+            ))
         return specs
 
     def wave_fields(self) -> dict:

@@ -67,6 +67,7 @@ pub fn attach<R: Real, const D: usize>(
         return Ok(Vec::new());
     };
     let mut out = Vec::new();
+    layers.fields.resize(layers.layers.len(), None);
     for (index, callable) in fields.iter() {
         let k: usize = index.extract()?;
         let Some(layer) = layers.layers.get(k) else {
@@ -81,7 +82,6 @@ pub fn attach<R: Real, const D: usize>(
             what: format!("the incident wave of boundaries['{side}']"),
             error: Mutex::new(None),
         });
-        layers.fields.resize(layers.layers.len(), None);
         layers.fields[k] = Some(Field(field.clone()));
         out.push(field);
     }
