@@ -188,3 +188,23 @@ def test_tangential_outer_current_is_kept():
     sim.run(until=1.0)
     v = sim.particles()["velocity"]
     assert np.allclose(v[:, 1], 0.3, atol=1e-6) and np.allclose(v[:, 0], 0.0, atol=1e-6)
+
+
+@pytest.mark.slow
+def test_layers_stay_quiet_over_long_2d_runs():
+    """Long run, 2D: after a pulse has left a box closed by layers on all sides, the wave
+    energy left in it only decays (bench/layer_long_run.py: 5.3e-7 of the pulse's at 40 s,
+    4.2e-8 at 200 s). Berenger's split layer without its tangential share is only weakly
+    well-posed, and on this scene grew it 86-fold between 50 and 200 s (past the pulse's own
+    energy by 325 s); so did an unsplit PML (docs/absorbing-layers.md)."""
+    layer = ss.AbsorbingLayer(2.0)
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(8.0, 8.0), dx=0.25, depth=1.0,
+                     eta=gaussian((5.6, 5.6), 1.0, 0.01),
+                     boundaries={s: layer for s in ("x-", "x+", "y-", "y+")})
+    sim = ss.Simulation(scene)
+    e0 = sim.diagnostics()["wave_energy"]
+    sim.run(until=50.0)
+    early = sim.diagnostics()["wave_energy"]
+    assert early <= 1e-4 * e0  # the pulse has left
+    sim.run(until=200.0)
+    assert sim.diagnostics()["wave_energy"] <= early
