@@ -407,6 +407,11 @@ def test_a_diverged_state_without_rollback_is_not_saved(tmp_path):
     with pytest.raises(ss.CheckpointError, match="rollback=False.*diverged"):
         sim.save(tmp_path / "run.ckpt")
     assert not (tmp_path / "run.ckpt").exists()
+    # Nor does a run go on from it (it took a few more steps of garbage and diverged again).
+    steps = sim.steps
+    with pytest.raises(ss.SimulationDiverged, match="no run can continue"):
+        sim.run(until=60.0)
+    assert sim.steps == steps
     # With the rollback copy the last good state saves and loads.
     kept = ss.Simulation(scene, **options)
     with pytest.raises(ss.SimulationDiverged):

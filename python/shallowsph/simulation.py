@@ -296,6 +296,8 @@ class Simulation:
             fails during the run: the message says what the file kept.
         shallowsph.SimulationDiverged
             See :class:`~shallowsph.SimulationDiverged`; ``output`` keeps the run up to it.
+            Also, before any step, when a run of this simulation made with
+            ``rollback=False`` diverged: its state is the diverged one.
 
         Examples
         --------
@@ -309,6 +311,13 @@ class Simulation:
         >>> frames, g.eta.shape
         ([0.0, 0.5, 1.0], (11, 2))
         """
+        if self._diverged is not None:
+            raise SimulationDiverged(
+                f"this simulation was made with rollback=False and its run diverged "
+                f"({self._diverged}): it holds the diverged state, which no run can continue; "
+                "start again from the scene or from a checkpoint saved before, or keep the "
+                "rollback copy (the default), which leaves the last good state to go on from"
+            )
         try:
             _run.drive(self, self._sim, until, steps=steps, every=every, output=output,
                        callback=callback, gauges=gauges, progress=progress,
