@@ -176,7 +176,7 @@ def beach(quick, plt, period=8.0, a=0.002, dx=None):
     eta, envelope_hi, envelope_lo, runup = [], np.full(len(along), -np.inf), np.full(len(along), np.inf), -np.inf
     for j in range(periods * per_period):
         sim.run(until=start + j * period / per_period)
-        eta.append(sim.depth_at(xs[:, None]) - H)
+        eta.append(sim.surface_at(xs[:, None]) - H)
         surface = sim.surface_at(along[:, None]) - H
         envelope_hi = np.fmax(envelope_hi, surface)
         envelope_lo = np.fmin(envelope_lo, surface)
@@ -186,7 +186,8 @@ def beach(quick, plt, period=8.0, a=0.002, dx=None):
                                           band=(0.8 / period, 1.2 / period))
     a_i = split.incident_amplitude
     two_kl = 2 * (2 * math.pi / lam) * toe
-    amplification = 2 / math.sqrt(bessel(0, two_kl)[0] ** 2 + bessel(1, two_kl)[0] ** 2)
+    j0, j1 = bessel(0, two_kl)[0], bessel(1, two_kl)[0]
+    amplification = 2 / math.sqrt(j0**2 + j1**2)
     # Linear theory's envelope: on the slope |R J0(2 w sqrt(X / (g s)))| (X from the still
     # shoreline); offshore the standing wave of the incident and its total reflection.
     w = 2 * math.pi / period
@@ -194,7 +195,6 @@ def beach(quick, plt, period=8.0, a=0.002, dx=None):
     theory = np.empty(len(along))
     theory[on_slope] = amplification * a_i * np.abs(
         bessel(0, 2 * w * np.sqrt((toe - along[on_slope]) / (G * slope))))
-    j0, j1 = bessel(0, two_kl)[0], bessel(1, two_kl)[0]
     # Matching at the toe: eta = A cos(k x) + B sin(k x) offshore with A = R J0(2kL) and
     # B = R J1(2kL) (continuity of eta and of d eta / dx, the flux, at x = 0).
     k = w / C
