@@ -4,12 +4,17 @@
     python bench/run.py --quick         # N up to 1e5
     python bench/run.py --sizes 1e4 1e5 --threads 1 2 --dims 2
     python bench/run.py --pysph         # and PySPH's shallow-water examples (bench/pysph_compare.py)
+    python bench/run.py --riemann-limit # the default scheme against bench/riemann_limit.c
 
 Each configuration runs in a fresh subprocess (so its peak memory can be read from
 getrusage), first a warm-up run, then a timed run of a fixed number of steps; the median of
 --repeat timed runs is reported. sph_limit (a tight C step: Wendland C2, h = 1.3 dx, summation
 depth, Monaghan viscosity; build line in its header) runs in the same session, same N, same
-threads, and the ratio ours/C is printed. Wall-clock numbers are noisy on a shared machine:
+threads, and the ratio ours/C is printed. With --riemann-limit, bench/riemann_limit.c (a tight C
+step of the default scheme, the same arithmetic: bench/riemann_limit_check.py checks it against
+the engine to round-off) runs beside it, same N, steps and threads, with the rollback copy the
+default keeps, and ours/RL is printed; the rows are then the default scheme's (riemann) unless
+--formulations says otherwise. Wall-clock numbers are noisy on a shared machine:
 compare ratios measured side by side, not numbers across runs. With --pysph the table of
 bench/pysph_compare.py follows (PySPH's 1D wet and 2D cylindrical dam breaks against ours,
 particle-steps per second, same N, steps and threads; its first run installs PySPH into
@@ -31,6 +36,7 @@ import tempfile
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 C_SOURCE = ROOT.parent / "shared" / "bench" / "sph_limit.c"
+RL_SOURCE = ROOT / "bench" / "riemann_limit.c"
 
 WORKER = r"""
 import json, math, resource, sys, time
@@ -76,16 +82,16 @@ def run_ours(cfg):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def build_c(directory):
-    exe = pathlib.Path(directory) / "sph_limit"
-    subprocess.run(["gcc", "-O3", "-march=native", "-fopenmp", "-o", str(exe), str(C_SOURCE), "-lm"], check=True)
+def build_c(directory, source=C_SOURCE):
+    exe = pathlib.Path(directory) / source.stem
+    subprocess.run(["gcc", "-O3", "-march=native", "-fopenmp", "-o", str(exe), str(source), "-lm"], check=True)
     return exe
 
 
-def run_c(exe, dim, n, threads, steps, repeat):
+def run_c(exe, dim, n, threads, steps, repeat, extra=()):
     values = []
     for _ in range(repeat):
-        out = subprocess.run([str(exe), str(dim), str(int(n)), str(steps)], capture_output=True, text=True,
+        out = subprocess.run([str(exe), str(dim), str(int(n)), str(steps), *extra], capture_output=True, text=True,
                              check=True, env=dict(os.environ, OMP_NUM_THREADS=str(threads)))
         values.append(float(re.search(r"ns/particle-step=([\d.]+)", out.stdout).group(1)))
     return statistics.median(values)
@@ -105,6 +111,10 @@ def main():
     parser.add_argument("--quick", action="store_true", help="sizes 1e3..1e5")
     parser.add_argument("--json", help="also write the rows here")
     parser.add_argument("--terms", action="store_true", help="also time the optional terms")
+    parser.add_argument("--riemann-limit", action="store_true",
+                        help="also time bench/riemann_limit.c, a tight C step of the default scheme (with "
+                             "the rollback copy the default keeps), and print ours/RL; the rows are then "
+                             "the default scheme's (riemann) unless --formulations is given")
     parser.add_argument("--pysph", action="store_true",
                         help="also compare with PySPH's shallow-water examples (bench/pysph_compare.py)")
     args = parser.parse_args()
@@ -112,8 +122,10 @@ def main():
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         exe = build_c(tmp) if C_SOURCE.exists() else None
+        rl_exe = build_c(tmp, RL_SOURCE) if args.riemann_limit else None
         header = (f"{'dim':>3} {'N':>8} {'thr':>3} {'prec':>7} {'formulation':>11} {'ns/p-step':>9} "
-                  f"{'C ns/p-step':>11} {'ours/C':>6} {'Mpair/s':>8} {'B/p peak':>8} {'B/p engine':>10}")
+                  f"{'C ns/p-step':>11} {'ours/C':>6} {'Mpair/s':>8} {'B/p peak':>8} {'B/p engine':>10}"
+                  + (f" {'RL ns/p-step':>12} {'ours/RL':>7}" if rl_exe else ""))
         print(header)
         print("-" * len(header))
         for dim in args.dims:
@@ -121,8 +133,10 @@ def main():
                 steps = max(3, min(50, int(2e6 / n)))
                 for threads in args.threads:
                     c_ns = run_c(exe, dim, n, threads, steps, args.repeat) if exe else math.nan
+                    rl_ns = run_c(rl_exe, dim, n, threads, steps, args.repeat, ["1"]) if rl_exe else math.nan
                     for precision in args.precisions:
                         formulations = args.formulations or (
+                            ["riemann"] if rl_exe else
                             ["summation", "fixed-h", "continuity"] if dim == 2 else ["summation", "continuity"])
                         for formulation in formulations:
                             cfg = dict(dim=dim, n=n, threads=threads, precision=precision,
@@ -131,10 +145,13 @@ def main():
                             row = dict(cfg, ns=r["ns"], c_ns=c_ns, ratio=r["ns"] / c_ns,
                                        mpairs=r["pairs"] / r["ns"] * 1e3, bytes=r["bytes"],
                                        engine=r["engine"], n_actual=r["n"])
+                            if rl_exe:
+                                row.update(rl_ns=rl_ns, ratio_rl=r["ns"] / rl_ns)
                             rows.append(row)
                             print(f"{dim:>3} {r['n']:>8} {threads:>3} {precision:>7} {formulation:>11} "
                                   f"{r['ns']:>9.1f} {c_ns:>11.1f} {row['ratio']:>6.2f} {row['mpairs']:>8.1f} "
-                                  f"{r['bytes']:>8.0f} {r['engine']:>10.0f}", flush=True)
+                                  f"{r['bytes']:>8.0f} {r['engine']:>10.0f}"
+                                  + (f" {rl_ns:>12.1f} {row['ratio_rl']:>7.2f}" if rl_exe else ""), flush=True)
         if args.terms:
             # A scene models only what it asks for: the same still 2D scene, every optional term
             # off, against the defaults (viscosity with its switch) and against a layered scene.
