@@ -153,6 +153,14 @@ impl<R: Real, const D: usize> State<R, D> {
         self.h.par_iter().cloned().reduce(R::zero, |a, b| a.max(b))
     }
 
+    /// The smallest smoothing length [m] (infinite without particles).
+    pub fn h_min(&self) -> R {
+        self.h
+            .par_iter()
+            .cloned()
+            .reduce(|| R::of(f64::INFINITY), |a, b| a.min(b))
+    }
+
     /// The first particle with a non-finite value or a non-positive depth: (index, quantity,
     /// value).
     pub fn first_bad(&self) -> Option<(usize, &'static str, f64)> {

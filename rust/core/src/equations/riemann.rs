@@ -417,7 +417,10 @@ pub fn force<R: Real, const D: usize>(
         } else {
             s
         };
-        sensor_max = sensor_max.max(s);
+        if g != R::zero() {
+            // Only pairs within their kernel's support (the grid may offer more).
+            sensor_max = sensor_max.max(s);
+        }
         let smooth = R::one() - s;
         // The reconstructed midpoint jump v_L - v_R (x_j - x_i = -r).
         let jump = cloud.v[j] - vi - (cloud.grad_v[k] + cloud.grad_v[j]) * (-r) * half;

@@ -7,7 +7,7 @@ use super::CellGrid;
 use crate::boundary::{mirrored, Domain, Ghosts, Side};
 use crate::equations::viscosity::Viscosity;
 use crate::error::{Error, Result};
-use crate::kernels::{inverse_mean_h, Kernel};
+use crate::kernels::{inverse_mean_h, Kernel, SUPPORT};
 use crate::math::{heap_bytes, Real, Vector};
 use crate::particles::State;
 
@@ -127,6 +127,11 @@ impl<R: Real, const D: usize> Cloud<R, D> {
     }
 }
 
+/// The grid's cells follow the smallest support once the largest is this many times it (the
+/// ratio where the two searches cost the same on a 2D dam break's rarefaction, measured in
+/// BENCHMARKS.md).
+const FINE_CELLS: f64 = 1.25;
+
 /// What a pair sum reads: the sorted cloud, its grid and the kernel.
 #[derive(Clone, Copy, Debug)]
 pub struct Sums<'a, R: Real, const D: usize> {
@@ -150,20 +155,42 @@ impl<'a, R: Real, const D: usize> Sums<'a, R, D> {
 }
 
 impl<R: Real, const D: usize> Sums<'_, R, D> {
-    /// Calls `f(j, r, r2, g)` for every entry j within the grid's radius of entry `k`, with
+    /// Calls `f(j, r, r2, g)` for every entry j within entry k's reach, with
     /// `r = x_k - x_j`, `r2 = |r|^2` and `g = W'(|r|) / |r|` at the pair's mean smoothing
-    /// length, so that grad_k W_kj = g r (zero beyond the support). The entry itself comes
-    /// with r = 0. The fixed-h pair sums are all written over this.
+    /// length, so that grad_k W_kj = g r. The entry itself comes with r = 0. The fixed-h pair
+    /// sums are all written over this.
+    ///
+    /// The reach covers every pair whose kernel support 2 (h_k + h_j) / 2 contains it, and
+    /// may offer some beyond it, where g is exactly zero: a pair sum is then the same on any
+    /// grid if every term is proportional to g (a maximum over pairs must skip g = 0). The
+    /// reach is (2 h_k + R) / 2 for the grid's radius R >= 2 h_max, not R itself: where h
+    /// varies (a thinning flow grows it) the particles of small h do not pay for the largest.
     #[inline(always)]
     pub fn each_pair(&self, k: usize, mut f: impl FnMut(usize, Vector<R, D>, R, R)) {
         let (cloud, kernel) = (self.cloud, self.kernel);
         let hk = cloud.h[k];
         let inv_hk = R::one() / hk;
-        self.grid
-            .for_each_neighbor(&cloud.x[k], self.grid.radius(), &cloud.x, |j, r, r2| {
-                let g = kernel.gradient_inv(r2.sqrt(), inverse_mean_h(hk, inv_hk, cloud.h[j]));
-                f(j, r, r2, g)
-            });
+        let support = R::of(SUPPORT);
+        let reach = (R::of(0.5) * (support * hk + self.grid.radius())).min(self.grid.radius());
+        if self.grid.coarse() {
+            // h hardly varies: nearly every candidate is within its pair's support.
+            self.grid
+                .for_each_neighbor(&cloud.x[k], reach, &cloud.x, |j, r, r2| {
+                    let inv_h = inverse_mean_h(hk, inv_hk, cloud.h[j]);
+                    f(j, r, r2, kernel.gradient_inv(r2.sqrt(), inv_h))
+                });
+        } else {
+            // Many candidates lie beyond their pair's support: skipped before the pair's
+            // arithmetic (which would add exact zeros).
+            let support2 = support * support;
+            self.grid
+                .for_each_neighbor(&cloud.x[k], reach, &cloud.x, |j, r, r2| {
+                    let inv_h = inverse_mean_h(hk, inv_hk, cloud.h[j]);
+                    if r2 * inv_h * inv_h < support2 {
+                        f(j, r, r2, kernel.gradient_inv(r2.sqrt(), inv_h))
+                    }
+                });
+        }
     }
 }
 
@@ -257,8 +284,18 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
         }
         // A collapsed smoothing length would ask for more cells than memory holds (an abort,
         // not an error); a sane grid has a few particles per cell.
+        // Where h varies, cells follow the smallest support (each particle then searches
+        // only its own reach; never below a tenth of the largest, which would only add empty
+        // cells); where it hardly does, cells of the full radius cost less arithmetic per
+        // query than they save in candidates.
+        let small = R::of(SUPPORT) * st.h_min();
+        let cell = if small * R::of(FINE_CELLS) < radius {
+            small.max(R::of(0.1) * radius)
+        } else {
+            radius
+        };
         let cells: f64 = (0..D)
-            .map(|a| ((hi[a] - lo[a]) / radius).to_f64().max(1.0))
+            .map(|a| ((hi[a] - lo[a]) / cell).to_f64().max(1.0))
             .product();
         if cells.is_nan() || cells > 64.0 * n as f64 + 1024.0 {
             // The radius follows the smallest support that still covers every particle's; the
@@ -271,7 +308,7 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
                     .into(),
             ));
         }
-        self.grid.reshape(lo, hi, radius, domain.periodic());
+        self.grid.reshape(lo, hi, radius, cell, domain.periodic());
         self.ghosts.build(domain, &st.x, radius);
         self.grid
             .sort_chained(&st.x, &self.ghosts.x, &mut self.order);
@@ -380,5 +417,77 @@ fn smoothing_length_diverged<R: Real, const D: usize>(
         quantity: "smoothing length",
         value: st.h[particle].to_f64(),
         advice,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kernels::KernelKind;
+
+    /// Particles on a jittered 2D lattice whose smoothing lengths vary by 2.5x across the box
+    /// (so the grid takes cells of the smallest support): every entry's pair sums over
+    /// `each_pair` equal the brute-force sums over all entries within the pairs' supports.
+    #[test]
+    fn pair_sums_match_brute_force_where_h_varies() {
+        let (n, dx) = (24usize, 0.1);
+        let mut st = State::<f64, 2>::default();
+        let mut seed = 7u64;
+        let mut jitter = || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.3 * dx
+        };
+        for j in 0..n {
+            for i in 0..n {
+                let x = Vector::<f64, 2>::new(
+                    (i as f64 + 0.5) * dx + jitter(),
+                    (j as f64 + 0.5) * dx + jitter(),
+                );
+                st.x.push(x);
+                st.v.push(Vector::<f64, 2>::new(x[1], -x[0]));
+                st.depth.push(1.0 + x[0]);
+                st.mass.push((1.0 + x[0]) * dx * dx);
+                st.h.push(1.3 * dx * (1.0 + 1.5 * x[0] / (n as f64 * dx)));
+                st.alpha.push(0.0);
+            }
+        }
+        let len = n as f64 * dx;
+        let domain = Domain {
+            lo: Vector::<f64, 2>::zeros(),
+            hi: Vector::<f64, 2>::from_element(len),
+            sides: [[Side::Wall; 2]; 2],
+        };
+        let radius = SUPPORT * st.h_max();
+        let mut nb = Neighbours::new(&domain, st.len());
+        nb.build(&domain, &st, &st.v.clone(), radius, (0, 0.0, false))
+            .unwrap();
+        assert!(!nb.grid.coarse(), "the test wants the fine cells");
+        let kernel = Kernel::<f64, 2>::new(KernelKind::WendlandC2);
+        let sums = Sums::of(&nb, &kernel);
+        let cloud = &nb.cloud;
+        for k in (0..cloud.x.len()).step_by(7) {
+            let (mut count, mut moment) = (0usize, Vector::<f64, 2>::zeros());
+            sums.each_pair(k, |j, r, _, g| {
+                if g != 0.0 {
+                    count += 1;
+                }
+                moment += r * (g * cloud.mass[j]);
+            });
+            let (mut brute_count, mut brute) = (0usize, Vector::<f64, 2>::zeros());
+            for j in 0..cloud.x.len() {
+                let r = cloud.x[k] - cloud.x[j];
+                let hbar = 0.5 * (cloud.h[k] + cloud.h[j]);
+                let g = kernel.gradient_inv(r.norm(), 1.0 / hbar);
+                if g != 0.0 {
+                    brute_count += 1;
+                }
+                brute += r * (g * cloud.mass[j]);
+            }
+            assert_eq!(count, brute_count, "entry {k}");
+            assert!(
+                (moment - brute).norm() <= 1e-12 * brute.norm().max(1.0),
+                "entry {k}"
+            );
+        }
     }
 }

@@ -14,10 +14,15 @@ use crate::math::{heap_bytes, Real, Vector};
 pub struct CellGrid<R: Real, const D: usize> {
     origin: Vector<R, D>,
     inv_cell: [R; D],
+    /// Cell width on each axis, 1 / inv_cell.
+    width: [R; D],
     dims: [usize; D],
     /// Period of each periodic axis; `None` for open (wall-bounded) axes.
     period: [Option<R>; D],
     radius: R,
+    /// Whether every cell is at least `radius` wide (then a query visits the 3^D cells
+    /// around its own, with no per-row arithmetic).
+    coarse: bool,
     /// `cell_start[c]..cell_start[c + 1]` are the sorted positions of the points in cell `c`.
     cell_start: Vec<u32>,
     cell_of: Vec<u32>,
@@ -27,22 +32,39 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
     /// A grid over the box `[lo, hi]` whose cells are at least `radius` wide. `period[a]` marks
     /// axis `a` as periodic: then `hi - lo` must be the period and cells tile it exactly.
     pub fn new(lo: Vector<R, D>, hi: Vector<R, D>, radius: R, periodic: [bool; D]) -> Self {
+        Self::with_cells(lo, hi, radius, radius, periodic)
+    }
+
+    /// A grid for queries of radius up to `radius` whose cells are at least `cell` wide
+    /// (`cell` <= `radius`): a query of radius rho visits the cells within rho, so where the
+    /// smoothing length varies the cells can follow the smallest support and each particle
+    /// searches only as far as its own reaches.
+    pub fn with_cells(
+        lo: Vector<R, D>,
+        hi: Vector<R, D>,
+        radius: R,
+        cell: R,
+        periodic: [bool; D],
+    ) -> Self {
+        let cell = cell.min(radius);
         let mut dims = [1usize; D];
         let mut inv_cell = [R::one(); D];
+        let mut width = [R::one(); D];
         let mut period = [None; D];
         for a in 0..D {
             let extent = hi[a] - lo[a];
             let n = if periodic[a] {
-                (extent / radius).floor().to_f64().max(1.0) as usize
+                (extent / cell).floor().to_f64().max(1.0) as usize
             } else {
-                (extent / radius).ceil().to_f64().max(1.0) as usize
+                (extent / cell).ceil().to_f64().max(1.0) as usize
             };
             dims[a] = n;
             inv_cell[a] = if periodic[a] {
                 R::of(n as f64) / extent
             } else {
-                R::one() / radius
+                R::one() / cell
             };
+            width[a] = R::one() / inv_cell[a];
             if periodic[a] {
                 period[a] = Some(extent);
             }
@@ -50,19 +72,28 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
         Self {
             origin: lo,
             inv_cell,
+            width,
             dims,
             period,
             radius,
+            coarse: cell >= radius,
             cell_start: Vec::new(),
             cell_of: Vec::new(),
         }
     }
 
-    /// As [`CellGrid::new`], keeping this grid's allocations.
-    pub fn reshape(&mut self, lo: Vector<R, D>, hi: Vector<R, D>, radius: R, periodic: [bool; D]) {
+    /// As [`CellGrid::with_cells`], keeping this grid's allocations.
+    pub fn reshape(
+        &mut self,
+        lo: Vector<R, D>,
+        hi: Vector<R, D>,
+        radius: R,
+        cell: R,
+        periodic: [bool; D],
+    ) {
         let cell_start = std::mem::take(&mut self.cell_start);
         let cell_of = std::mem::take(&mut self.cell_of);
-        *self = Self::new(lo, hi, radius, periodic);
+        *self = Self::with_cells(lo, hi, radius, cell, periodic);
         (self.cell_start, self.cell_of) = (cell_start, cell_of);
     }
 
@@ -71,9 +102,31 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
         heap_bytes(&self.cell_start) + heap_bytes(&self.cell_of)
     }
 
-    /// The search radius the grid was built for [m].
+    /// Whether the cells are at least the largest radius wide.
+    pub fn coarse(&self) -> bool {
+        self.coarse
+    }
+
+    /// The largest search radius the grid was built for [m].
     pub fn radius(&self) -> R {
         self.radius
+    }
+
+    /// The cells of axis `a` within `rho` of the point with cell coordinate `f` (in cell
+    /// widths from the origin): the unwrapped index range [floor(f - reach), floor(f + reach)],
+    /// padded by a relative 1e-9 so that rounding never drops a cell a point within `rho`
+    /// lies in (the pairs themselves are then cut exactly at `rho`).
+    #[inline(always)]
+    fn span(&self, a: usize, f: R, rho: R) -> (isize, isize) {
+        let reach = rho * self.inv_cell[a] * R::of(1.0 + 1e-9);
+        let lo = (f - reach).floor().to_f64() as isize;
+        let hi = (f + reach).floor().to_f64() as isize;
+        let n = self.dims[a] as isize;
+        if self.period[a].is_some() {
+            (lo, hi)
+        } else {
+            (lo.max(0), hi.min(n - 1))
+        }
     }
 
     /// Number of cells.
@@ -163,8 +216,9 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
 
     /// Calls `f(k, r, r2)` for every sorted position `k` whose point lies within `radius` of
     /// `x`, with `r = x - sorted[k]` (minimum image) and `r2 = |r|^2`. `radius` must not exceed
-    /// the grid's. Visits neighbours in a fixed order (by cell, then by sorted position), so
-    /// sums over them do not depend on threads.
+    /// the grid's. Visits only the cells within `radius` (rows of cells along axes 1..D, each
+    /// cut to the chord of the ball through it) and neighbours in a fixed order (by row, by
+    /// cell, then by sorted position), so sums over them do not depend on threads.
     #[inline(always)]
     pub fn for_each_neighbor(
         &self,
@@ -174,6 +228,110 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
         mut f: impl FnMut(usize, Vector<R, D>, R),
     ) {
         debug_assert!(radius <= self.radius * R::of(1.000001));
+        if self.coarse {
+            return self.for_each_neighbor_coarse(x, radius, sorted, f);
+        }
+        let radius2 = radius * radius;
+        let mut coord = [R::zero(); D];
+        for a in 0..D {
+            // Clamped a cell beyond the grid (a query from outside the box, or not finite:
+            // max and min drop a NaN): only ever nearer the cells, so no neighbour is lost.
+            // A periodic axis wraps the query into the box first.
+            let n = R::of(self.dims[a] as f64);
+            let mut f = (x[a] - self.origin[a]) * self.inv_cell[a];
+            if self.period[a].is_some() {
+                f -= n * (f / n).floor();
+            }
+            coord[a] = f.max(-R::one()).min(n + R::one());
+        }
+        // The rows: every combination of cells on axes 1..D within the radius, each axis
+        // ascending (unwrapped), the last axis slowest.
+        let mut lo = [0isize; D];
+        let mut hi = [0isize; D];
+        let mut rows = 1usize;
+        for a in 1..D {
+            let (l, h) = self.span(a, coord[a], radius);
+            let n = self.dims[a] as isize;
+            let (l, h) = if self.period[a].is_some() && h - l + 1 >= n {
+                // The ball covers the whole periodic axis: each cell once.
+                (l, l + n - 1)
+            } else {
+                (l, h)
+            };
+            if h < l {
+                return;
+            }
+            lo[a] = l;
+            hi[a] = h;
+            rows *= (h - l + 1) as usize;
+        }
+        let n0 = self.dims[0] as isize;
+        for combo in 0..rows {
+            let mut cell = [0usize; D];
+            let mut code = combo;
+            // The squared distance from x to the row's slab on axes 1..D.
+            let mut d2 = R::zero();
+            for a in 1..D {
+                let count = (hi[a] - lo[a] + 1) as usize;
+                let unwrapped = lo[a] + (code % count) as isize;
+                code /= count;
+                let n = self.dims[a] as isize;
+                if self.period[a].is_none() || hi[a] - lo[a] + 1 < n {
+                    let below = R::of(unwrapped as f64) - coord[a];
+                    let above = coord[a] - R::of((unwrapped + 1) as f64);
+                    let gap = below.max(above).max(R::zero()) * self.width[a];
+                    d2 += gap * gap;
+                }
+                cell[a] = unwrapped.rem_euclid(n) as usize;
+            }
+            if d2 > radius2 * R::of(1.0 + 1e-9) {
+                continue;
+            }
+            cell[0] = 0;
+            let row_base = self.linear(&cell);
+            let chord = (radius2 - d2).max(R::zero()).sqrt();
+            let (l0, h0) = self.span(0, coord[0], chord);
+            let mut ranges = [(0isize, -1isize); 2];
+            if self.period[0].is_some() {
+                if h0 - l0 + 1 >= n0 {
+                    ranges[0] = (0, n0 - 1);
+                } else if l0 < 0 {
+                    ranges = [(0, h0), (l0 + n0, n0 - 1)];
+                } else if h0 >= n0 {
+                    ranges = [(l0, n0 - 1), (0, h0 - n0)];
+                } else {
+                    ranges[0] = (l0, h0);
+                }
+            } else {
+                ranges[0] = (l0, h0);
+            }
+            for (a, b) in ranges {
+                if b < a {
+                    continue;
+                }
+                let start = self.cell_start[row_base + a as usize] as usize;
+                let end = self.cell_start[row_base + b as usize + 1] as usize;
+                for (k, xk) in sorted[start..end].iter().enumerate() {
+                    let r = self.separation(x, xk);
+                    let r2 = r.norm_squared();
+                    if r2 < radius2 {
+                        f(start + k, r, r2);
+                    }
+                }
+            }
+        }
+    }
+
+    /// [`CellGrid::for_each_neighbor`] on cells at least the radius wide: the 3^D cells
+    /// around the query's.
+    #[inline(always)]
+    fn for_each_neighbor_coarse(
+        &self,
+        x: &Vector<R, D>,
+        radius: R,
+        sorted: &[Vector<R, D>],
+        mut f: impl FnMut(usize, Vector<R, D>, R),
+    ) {
         let radius2 = radius * radius;
         let c = self.cell_coords(x);
         let rows = 3usize.pow(D as u32 - 1);
@@ -246,6 +404,11 @@ mod tests {
     }
 
     fn check<const D: usize>(periodic: [bool; D], n: usize, seed: u64) {
+        check_cells(periodic, n, seed, 1.0);
+    }
+
+    /// As `check`, on cells `cell_factor` times the largest radius wide.
+    fn check_cells<const D: usize>(periodic: [bool; D], n: usize, seed: u64, cell_factor: f64) {
         let mut s = seed;
         let lo = Vector::<f64, D>::zeros();
         let mut hi = Vector::<f64, D>::zeros();
@@ -256,7 +419,7 @@ mod tests {
             .map(|_| Vector::from_fn(|a, _| hi[a] * lcg(&mut s)))
             .collect();
         let radius = 0.4 + 0.5 * lcg(&mut s);
-        let mut grid = CellGrid::new(lo, hi, radius, periodic);
+        let mut grid = CellGrid::with_cells(lo, hi, radius, cell_factor * radius, periodic);
         let mut order = Vec::new();
         grid.sort(&points, &mut order);
         let sorted: Vec<_> = order.iter().map(|&i| points[i as usize]).collect();
@@ -285,6 +448,53 @@ mod tests {
             check::<2>([true, false], 500, seed);
             check::<2>([false, true], 500, seed);
             check::<2>([true, true], 500, seed);
+        }
+    }
+
+    #[test]
+    fn cells_narrower_than_the_radius_find_the_same_neighbours() {
+        for seed in 20..24 {
+            for factor in [0.13, 0.3, 0.5, 0.77] {
+                check_cells::<1>([false], 200, seed, factor);
+                check_cells::<1>([true], 200, seed, factor);
+                check_cells::<2>([false, false], 400, seed, factor);
+                check_cells::<2>([true, false], 400, seed, factor);
+                check_cells::<2>([false, true], 400, seed, factor);
+                check_cells::<2>([true, true], 400, seed, factor);
+            }
+        }
+    }
+
+    #[test]
+    fn queries_from_outside_the_box_or_not_finite_do_not_panic() {
+        let points: Vec<Vector<f64, 2>> = (0..50)
+            .map(|i| Vector::<f64, 2>::new(0.1 * i as f64, 0.05 * i as f64))
+            .collect();
+        for periodic in [[false, false], [true, true]] {
+            let mut grid = CellGrid::with_cells(
+                Vector::<f64, 2>::zeros(),
+                Vector::<f64, 2>::new(5.0, 2.5),
+                0.6,
+                0.2,
+                periodic,
+            );
+            let mut order = Vec::new();
+            grid.sort(&points, &mut order);
+            let sorted: Vec<_> = order.iter().map(|&i| points[i as usize]).collect();
+            for x in [
+                Vector::<f64, 2>::new(-3.0, 1.0),
+                Vector::<f64, 2>::new(5.3, 2.7),
+                Vector::<f64, 2>::new(f64::NAN, 1.0),
+                Vector::<f64, 2>::new(f64::INFINITY, f64::NEG_INFINITY),
+            ] {
+                let mut found = 0;
+                grid.for_each_neighbor(&x, 0.6, &sorted, |_, _, _| found += 1);
+                let brute = points
+                    .iter()
+                    .filter(|p| grid.separation(&x, p).norm() < 0.6)
+                    .count();
+                assert_eq!(found, brute, "{x:?}, periodic {periodic:?}");
+            }
         }
     }
 
