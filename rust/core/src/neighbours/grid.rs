@@ -265,7 +265,6 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
             hi[a] = h;
             rows *= (h - l + 1) as usize;
         }
-        let n0 = self.dims[0] as isize;
         for combo in 0..rows {
             let mut cell = [0usize; D];
             let mut code = combo;
@@ -291,32 +290,62 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
             let row_base = self.linear(&cell);
             let chord = (radius2 - d2).max(R::zero()).sqrt();
             let (l0, h0) = self.span(0, coord[0], chord);
-            let mut ranges = [(0isize, -1isize); 2];
-            if self.period[0].is_some() {
-                if h0 - l0 + 1 >= n0 {
-                    ranges[0] = (0, n0 - 1);
-                } else if l0 < 0 {
-                    ranges = [(0, h0), (l0 + n0, n0 - 1)];
-                } else if h0 >= n0 {
-                    ranges = [(l0, n0 - 1), (0, h0 - n0)];
-                } else {
-                    ranges[0] = (l0, h0);
-                }
+            self.scan_row(
+                row_base,
+                self.axis0_ranges(l0, h0),
+                x,
+                radius2,
+                sorted,
+                &mut f,
+            );
+        }
+    }
+
+    /// The cells l0..=h0 of axis 0 (unwrapped) as at most two index ranges of a row: a
+    /// periodic axis wraps (each cell once), an open one clamps.
+    #[inline(always)]
+    fn axis0_ranges(&self, l0: isize, h0: isize) -> [(isize, isize); 2] {
+        let n0 = self.dims[0] as isize;
+        let mut ranges = [(0isize, -1isize); 2];
+        if self.period[0].is_some() {
+            if h0 - l0 + 1 >= n0 {
+                ranges[0] = (0, n0 - 1);
+            } else if l0 < 0 {
+                ranges = [(0, h0), (l0 + n0, n0 - 1)];
+            } else if h0 >= n0 {
+                ranges = [(l0, n0 - 1), (0, h0 - n0)];
             } else {
                 ranges[0] = (l0, h0);
             }
-            for (a, b) in ranges {
-                if b < a {
-                    continue;
-                }
-                let start = self.cell_start[row_base + a as usize] as usize;
-                let end = self.cell_start[row_base + b as usize + 1] as usize;
-                for (k, xk) in sorted[start..end].iter().enumerate() {
-                    let r = self.separation(x, xk);
-                    let r2 = r.norm_squared();
-                    if r2 < radius2 {
-                        f(start + k, r, r2);
-                    }
+        } else {
+            ranges[0] = (l0.max(0), h0.min(n0 - 1));
+        }
+        ranges
+    }
+
+    /// Calls `f` for the points of the row at `row_base` in the cell `ranges` that lie within
+    /// sqrt(`radius2`) of `x` (the cells of a range are contiguous in sorted order).
+    #[inline(always)]
+    fn scan_row(
+        &self,
+        row_base: usize,
+        ranges: [(isize, isize); 2],
+        x: &Vector<R, D>,
+        radius2: R,
+        sorted: &[Vector<R, D>],
+        f: &mut impl FnMut(usize, Vector<R, D>, R),
+    ) {
+        for (a, b) in ranges {
+            if b < a {
+                continue;
+            }
+            let start = self.cell_start[row_base + a as usize] as usize;
+            let end = self.cell_start[row_base + b as usize + 1] as usize;
+            for (k, xk) in sorted[start..end].iter().enumerate() {
+                let r = self.separation(x, xk);
+                let r2 = r.norm_squared();
+                if r2 < radius2 {
+                    f(start + k, r, r2);
                 }
             }
         }
@@ -357,36 +386,8 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
             }
             cell[0] = 0;
             let row_base = self.linear(&cell);
-            let n0 = self.dims[0] as isize;
-            let (lo, hi) = (c[0] as isize - 1, c[0] as isize + 1);
-            let mut ranges = [(0isize, -1isize); 2];
-            if self.period[0].is_some() {
-                if n0 < 3 {
-                    ranges[0] = (0, n0 - 1);
-                } else if lo < 0 {
-                    ranges = [(0, hi), (n0 - 1, n0 - 1)];
-                } else if hi >= n0 {
-                    ranges = [(lo, n0 - 1), (0, 0)];
-                } else {
-                    ranges[0] = (lo, hi);
-                }
-            } else {
-                ranges[0] = (lo.max(0), hi.min(n0 - 1));
-            }
-            for (a, b) in ranges {
-                if b < a {
-                    continue;
-                }
-                let start = self.cell_start[row_base + a as usize] as usize;
-                let end = self.cell_start[row_base + b as usize + 1] as usize;
-                for (k, xk) in sorted[start..end].iter().enumerate() {
-                    let r = self.separation(x, xk);
-                    let r2 = r.norm_squared();
-                    if r2 < radius2 {
-                        f(start + k, r, r2);
-                    }
-                }
-            }
+            let ranges = self.axis0_ranges(c[0] as isize - 1, c[0] as isize + 1);
+            self.scan_row(row_base, ranges, x, radius2, sorted, &mut f);
         }
     }
 }
