@@ -127,9 +127,9 @@ impl<R: Real, const D: usize> Cloud<R, D> {
     }
 }
 
-/// The grid's cells follow the smallest support once the largest is this many times it (the
-/// ratio where the two searches cost the same on a 2D dam break's rarefaction, measured in
-/// BENCHMARKS.md).
+/// The grid's cells follow the smallest support once the largest is this many times it;
+/// below, the coarse search's simpler arithmetic per query is the cheaper. On a 2D dam break
+/// 1.1, 1.25 and 1.6 timed the same (BENCHMARKS.md).
 const FINE_CELLS: f64 = 1.25;
 
 /// What a pair sum reads: the sorted cloud, its grid and the kernel.

@@ -140,7 +140,12 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
         for a in 0..D {
             // A saturating cast truncates: the same cell as floor() for f >= 0, and cell 0 for
             // f < 0 or NaN, as the clamp wants (and no libm call per query).
-            let f = ((x[a] - self.origin[a]) * self.inv_cell[a]).to_f64();
+            let mut f = ((x[a] - self.origin[a]) * self.inv_cell[a]).to_f64();
+            let n = self.dims[a] as f64;
+            if self.period[a].is_some() && !(0.0..n).contains(&f) {
+                // A query from outside a periodic box: its image inside.
+                f = f.rem_euclid(n);
+            }
             c[a] = (f as usize).min(self.dims[a] - 1);
         }
         c
@@ -471,12 +476,17 @@ mod tests {
         let points: Vec<Vector<f64, 2>> = (0..50)
             .map(|i| Vector::<f64, 2>::new(0.1 * i as f64, 0.05 * i as f64))
             .collect();
-        for periodic in [[false, false], [true, true]] {
+        for (periodic, cell) in [
+            ([false, false], 0.2),
+            ([true, true], 0.2),
+            ([false, false], 0.6),
+            ([true, true], 0.6),
+        ] {
             let mut grid = CellGrid::with_cells(
                 Vector::<f64, 2>::zeros(),
                 Vector::<f64, 2>::new(5.0, 2.5),
                 0.6,
-                0.2,
+                cell,
                 periodic,
             );
             let mut order = Vec::new();
@@ -494,7 +504,7 @@ mod tests {
                     .iter()
                     .filter(|p| grid.separation(&x, p).norm() < 0.6)
                     .count();
-                assert_eq!(found, brute, "{x:?}, periodic {periodic:?}");
+                assert_eq!(found, brute, "{x:?}, periodic {periodic:?}, cell {cell}");
             }
         }
     }
