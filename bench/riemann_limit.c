@@ -341,7 +341,7 @@ static inline __attribute__((always_inline)) double pass_force(const int D, Clou
     const double du = (vi0 - vj0) * n0 + (vi1 - vj1) * n1;
     MIDPOINT(D, gk0, gk1, c->GA[0][j], (D == 2 ? c->GA[1][j] : 0.0), ai, aj)
     const double s = sensor(left, right, jump, du, 0.5 * (ck + cj));
-    if (gk != 0.0) smax = s > smax ? s : smax; /* pairs within their support only */
+    smax = s > smax ? s : smax;
     const double smooth = 1.0 - s;
     /* The reconstructed midpoint jump v_L - v_R = v_j - v_i + (grad v_i + grad v_j) r / 2. */
     double j0, j1 = 0;

@@ -68,6 +68,51 @@ def test_2d_radial_gaussian_meets_the_issue_target(radial_errors):
     assert radial_errors[1] <= 0.02
 
 
+def _stoker_error(dx):
+    scene = ss.Scene(lo=(-10.0,), hi=(10.0,), dx=dx,
+                     depth=lambda p: np.where(p[:, 0] < 0.0, 1.0, 0.5))
+    sim = ss.Simulation(scene)
+    sim.run(until=1.0)
+    p = sim.particles()
+    x = p["position"][:, 0]
+    h, _ = ss.analysis.stoker(x, 1.0, 1.0, 0.5)
+    disturbed = np.abs(x) < math.sqrt(G) + 1.0
+    return float(np.mean(np.abs(p["depth"][disturbed] - h[disturbed])))
+
+
+def test_stoker_dam_break_converges_and_meets_the_issue_target():
+    """Issue 11: 1.0 | 0.5 m, t = 1 s, the mean depth error over the disturbed region is at
+    most 0.12 % of h_left at dx = 0.01 and falls at order >= 0.8 (a bore's error is first
+    order; the fan's is second). This is what a neighbour search that changed which pairs the
+    force pass's blend weight sees showed first (0.143 %, order 0.6): the blend looks as far
+    as the largest support, `Sums::each_candidate`."""
+    coarse, fine = _stoker_error(0.02), _stoker_error(0.01)
+    assert fine <= 0.0012 * 1.0, fine
+    assert coarse / fine >= 2**0.8, (coarse, fine)
+
+
+def test_2d_circular_dam_break_converges_at_first_order():
+    """The 2D case: a circular dam break (1.0 m within r = 2.5 m, 0.5 m outside, t = 1 s,
+    bench/cost_accuracy.py's case) against the radial reference: the L1 error over r < 9 m,
+    dominated by the bore, falls at order >= 0.8 from dx = 0.2 to 0.1."""
+    r_ref, h_ref, _ = ss.analysis.radial_shallow_water(
+        lambda r: np.where(r < 2.5, 1.0, 0.5), until=1.0, r_max=12.0, dr=5e-3)
+    g = np.arange(1.0, 19.0 + 1e-9, 0.1)
+    pts = np.column_stack([a.ravel() for a in np.meshgrid(g, g)])
+    radius = np.hypot(pts[:, 0] - 10.0, pts[:, 1] - 10.0)
+    pts, radius = pts[radius < 9.0], radius[radius < 9.0]
+    errors = []
+    for dx in (0.2, 0.1):
+        scene = ss.Scene(lo=(0.0, 0.0), hi=(20.0, 20.0), dx=dx, depth=0.5,
+                         eta=lambda p: np.where(np.hypot(p[:, 0] - 10, p[:, 1] - 10) < 2.5,
+                                                0.5, 0.0))
+        sim = ss.Simulation(scene)
+        sim.run(until=1.0)
+        errors.append(np.mean(np.abs(sim.depth_at(pts) - np.interp(radius, r_ref, h_ref))))
+    assert errors[0] / errors[1] >= 2**0.8, errors
+    assert errors[1] <= 0.02 * 0.5, errors  # a bore smeared over a few h: well under 2 % of the jump
+
+
 def test_a_planar_dam_break_stays_planar_in_2d():
     """A 1.0 | 0.5 m dam break across a 2D channel, periodic across it: the exact solution
     has no transverse velocity, and the scheme's only source of one is round-off (1e-16

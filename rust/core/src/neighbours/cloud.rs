@@ -192,6 +192,21 @@ impl<R: Real, const D: usize> Sums<'_, R, D> {
                 });
         }
     }
+    /// As [`Sums::each_pair`], for every entry within the grid's radius R = 2 h_max of entry
+    /// `k` (g is zero beyond the pair's support): for a quantity that looks as far as the
+    /// largest support wherever h varies, the force pass's blend weight, which was measured
+    /// with it. It depends on the largest h in the run, not only on the neighbours.
+    #[inline(always)]
+    pub fn each_candidate(&self, k: usize, mut f: impl FnMut(usize, Vector<R, D>, R, R)) {
+        let (cloud, kernel) = (self.cloud, self.kernel);
+        let hk = cloud.h[k];
+        let inv_hk = R::one() / hk;
+        self.grid
+            .for_each_neighbor(&cloud.x[k], self.grid.radius(), &cloud.x, |j, r, r2| {
+                let inv_h = inverse_mean_h(hk, inv_hk, cloud.h[j]);
+                f(j, r, r2, kernel.gradient_inv(r2.sqrt(), inv_h))
+            });
+    }
 }
 
 /// Everything a pair loop reads besides the kernel: the cell grid, the wall images, the
