@@ -131,10 +131,9 @@ def worker_anuga(spec):
     domain.set_quantity("stage", lambda x, y: initial_surface(case, x, y))
     wall = anuga.Reflective_boundary(domain)
     domain.set_boundary({"left": wall, "right": wall, "top": wall, "bottom": wall})
-    steps = 0
     for _ in domain.evolve(yieldstep=until, finaltime=until):
         pass
-    steps = int(domain.number_of_steps) if hasattr(domain, "number_of_steps") else -1
+    steps = int(domain.number_of_steps)
     seconds = time.perf_counter() - start
     pts, _ = sample_points(case)
     stage = domain.get_quantity("stage").get_values(interpolation_points=pts)

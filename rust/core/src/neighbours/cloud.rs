@@ -166,45 +166,47 @@ impl<R: Real, const D: usize> Sums<'_, R, D> {
     /// reach is (2 h_k + R) / 2 for the grid's radius R >= 2 h_max, not R itself: where h
     /// varies (a thinning flow grows it) the particles of small h do not pay for the largest.
     #[inline(always)]
-    pub fn each_pair(&self, k: usize, mut f: impl FnMut(usize, Vector<R, D>, R, R)) {
-        let (cloud, kernel) = (self.cloud, self.kernel);
-        let hk = cloud.h[k];
-        let inv_hk = R::one() / hk;
-        let support = R::of(SUPPORT);
-        let reach = (R::of(0.5) * (support * hk + self.grid.radius())).min(self.grid.radius());
+    pub fn each_pair(&self, k: usize, f: impl FnMut(usize, Vector<R, D>, R, R)) {
+        let reach = (R::of(0.5) * (R::of(SUPPORT) * self.cloud.h[k] + self.grid.radius()))
+            .min(self.grid.radius());
         if self.grid.coarse() {
             // h hardly varies: nearly every candidate is within its pair's support.
-            self.grid
-                .for_each_neighbor(&cloud.x[k], reach, &cloud.x, |j, r, r2| {
-                    let inv_h = inverse_mean_h(hk, inv_hk, cloud.h[j]);
-                    f(j, r, r2, kernel.gradient_inv(r2.sqrt(), inv_h))
-                });
+            self.visit::<false>(k, reach, f);
         } else {
             // Many candidates lie beyond their pair's support: skipped before the pair's
             // arithmetic (which would add exact zeros).
-            let support2 = support * support;
-            self.grid
-                .for_each_neighbor(&cloud.x[k], reach, &cloud.x, |j, r, r2| {
-                    let inv_h = inverse_mean_h(hk, inv_hk, cloud.h[j]);
-                    if r2 * inv_h * inv_h < support2 {
-                        f(j, r, r2, kernel.gradient_inv(r2.sqrt(), inv_h))
-                    }
-                });
+            self.visit::<true>(k, reach, f);
         }
     }
+
     /// As [`Sums::each_pair`], for every entry within the grid's radius R = 2 h_max of entry
     /// `k` (g is zero beyond the pair's support): for a quantity that looks as far as the
     /// largest support wherever h varies, the force pass's blend weight, which was measured
     /// with it. It depends on the largest h in the run, not only on the neighbours.
     #[inline(always)]
-    pub fn each_candidate(&self, k: usize, mut f: impl FnMut(usize, Vector<R, D>, R, R)) {
+    pub fn each_candidate(&self, k: usize, f: impl FnMut(usize, Vector<R, D>, R, R)) {
+        self.visit::<false>(k, self.grid.radius(), f);
+    }
+
+    /// The entries within `reach` of entry `k` with their kernel gradient; with `CUT`, only
+    /// those within the pair's support.
+    #[inline(always)]
+    fn visit<const CUT: bool>(
+        &self,
+        k: usize,
+        reach: R,
+        mut f: impl FnMut(usize, Vector<R, D>, R, R),
+    ) {
         let (cloud, kernel) = (self.cloud, self.kernel);
         let hk = cloud.h[k];
         let inv_hk = R::one() / hk;
+        let support2 = R::of(SUPPORT * SUPPORT);
         self.grid
-            .for_each_neighbor(&cloud.x[k], self.grid.radius(), &cloud.x, |j, r, r2| {
+            .for_each_neighbor(&cloud.x[k], reach, &cloud.x, |j, r, r2| {
                 let inv_h = inverse_mean_h(hk, inv_hk, cloud.h[j]);
-                f(j, r, r2, kernel.gradient_inv(r2.sqrt(), inv_h))
+                if !CUT || r2 * inv_h * inv_h < support2 {
+                    f(j, r, r2, kernel.gradient_inv(r2.sqrt(), inv_h))
+                }
             });
     }
 }
