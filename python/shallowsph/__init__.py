@@ -47,8 +47,21 @@ __all__ = [
     "SimulationDiverged",
     "SimulationBusy",
     "analysis",
+    "documentation",
     "__version__",
 ]
+
+
+def documentation() -> dict:
+    """The documentation installed with the package: ``{name: path}`` of each Markdown page.
+
+    The docstrings cite these pages as ``docs/NAME.md``; they are the repository's ``docs/``
+    folder, figures and data included. ``shallowsph docs [NAME]`` prints the same.
+    """
+    import pathlib
+
+    folder = pathlib.Path(__file__).resolve().parent / "docs"
+    return {page.stem: page for page in sorted(folder.glob("*.md"))}
 
 
 def __getattr__(name):

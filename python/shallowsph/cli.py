@@ -14,6 +14,7 @@ import pathlib
 import sys
 import time
 
+from . import documentation
 from ._core import __version__
 from .errors import CheckpointError, OutputError, SceneFileError, SimulationDiverged
 
@@ -324,6 +325,21 @@ class _UsageError(Exception):
     pass
 
 
+def _docs(args) -> int:
+    pages = documentation()
+    if args.name is None:
+        width = max(len(name) for name in pages)
+        for name, path in pages.items():
+            print(f"{name:<{width}}  {path}")
+        return 0
+    name = args.name.removeprefix("docs/").removesuffix(".md")
+    if name not in pages:
+        raise _UsageError(f"no page {args.name!r} in the documentation; the pages are "
+                          + ", ".join(pages))
+    print(pages[name])
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(
         prog="shallowsph",
@@ -384,6 +400,12 @@ def main(argv=None) -> int:
     plot.add_argument("file", metavar="RUN.nc")
     plot.add_argument("--out", metavar="FILE.png",
                       help="figure to write (default: RUN.png next to the file)")
+    docs = sub.add_parser(
+        "docs", help="list the documentation installed with the package, or print one page's path",
+        description="The Markdown pages (and their figures) the docstrings cite as docs/NAME.md "
+                    "are installed with the package; without NAME this lists them.",
+    )
+    docs.add_argument("name", nargs="?", metavar="NAME", help="a page, e.g. coast or coast.md")
     for command in (run, check):
         command.add_argument(
             "--set", action="append", metavar="KEY=VALUE", default=[],
@@ -399,6 +421,8 @@ def main(argv=None) -> int:
             return _check(args)
         if args.command == "plot":
             return _plot(args)
+        if args.command == "docs":
+            return _docs(args)
         if args.scene is None:
             for flag, value in (("--set", args.set), ("--checkpoint", args.checkpoint),
                                 ("--restart", args.restart)):
