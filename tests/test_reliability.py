@@ -203,21 +203,29 @@ def test_periodic_checkpoints_do_not_change_the_run(tmp_path):
     assert mid.steps == plain.steps
 
 
-@pytest.mark.xfail(strict=True, reason="issue 13: the Riemann default holds its corrections "
-                   "and gradients in the cloud and a fourth-order velocity gradient per particle, about 350 B per particle without the rollback copy")
-def test_engine_memory_per_particle():
-    """Issue 4's budget, 250 B per particle in 2D at float64, holds without the rollback copy;
-    the copy is one state (x, v, accel: 3 x 16 B; depth, mass, h, alpha, dA/dt, div v: 6 x 8 B)."""
+def _engine_bytes_per_particle(rollback):
     n = 120
     scene = ss.Scene(lo=(0.0, 0.0), hi=(float(n), float(n)), dx=1.0, depth=1.0,
                      eta=gaussian((60.0, 60.0), 5.0, 0.1))
-    per_particle = {}
-    for rollback in (True, False):
-        sim = ss.Simulation(scene, rollback=rollback)
-        sim.run(until=3 * sim.next_dt)
-        per_particle[rollback] = sim.memory_bytes / len(sim)
-    assert per_particle[False] <= 250
-    assert per_particle[True] - per_particle[False] >= 96
+    sim = ss.Simulation(scene, rollback=rollback)
+    sim.run(until=3 * sim.next_dt)
+    return sim.memory_bytes / len(sim)
+
+
+@pytest.mark.xfail(strict=True, reason="issue 13: the sorted cloud copies x, v, depth, volume "
+                   "and h of every particle and holds its kernel corrections and gradients, "
+                   "and the Riemann pass 2 double-buffers the velocity gradient: 345 B per "
+                   "particle with the rollback copy, 273 B without")
+def test_engine_memory_per_particle():
+    """Issue 13's budget: 250 B per particle in 2D at float64 with the default settings,
+    rollback copy included."""
+    assert _engine_bytes_per_particle(rollback=True) <= 250
+
+
+def test_the_rollback_copy_is_the_state_a_step_starts_from():
+    """The copy holds what the next step reads and no more: x, v, accel (3 x 16 B) and depth,
+    volume, h (3 x 8 B) under the default, which has no viscosity coefficient or div v."""
+    assert _engine_bytes_per_particle(True) - _engine_bytes_per_particle(False) == 72
 
 
 def test_a_kernel_too_narrow_for_its_lattice_is_refused():

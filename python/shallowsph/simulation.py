@@ -150,7 +150,7 @@ class Simulation:
     rollback : bool, default True
         Keep a copy of the state before each step, so that a step that diverges raises
         :class:`SimulationDiverged` with the last good state in place (and savable). The copy
-        costs 96 bytes per particle in 2D at float64 (BENCHMARKS.md); ``False`` saves it, and
+        costs 72 bytes per particle in 2D at float64 (BENCHMARKS.md); ``False`` saves it, and
         a diverged run is then left in its diverged (non-finite) state.
 
     Notes
@@ -426,9 +426,10 @@ class Simulation:
         dict
             ``"position"`` (N, dim) [m], ``"velocity"`` (N, dim) [m/s], ``"depth"`` (N,) [m],
             ``"volume"`` (N,) water volume per particle [m^(dim+1)], ``"smoothing_length"``
-            (N,) [m], ``"alpha"`` (N,) viscosity coefficient, ``"in_layer"`` (N,) bool, and
-            over a bed ``"bed"`` (N,), the bed elevation under each particle [m]. New arrays
-            in the simulation's precision.
+            (N,) [m], ``"alpha"`` (N,) artificial viscosity coefficient (0 under the Riemann
+            scheme, which has none), ``"in_layer"`` (N,) bool, and over a bed ``"bed"``
+            (N,), the bed elevation under each particle [m]. New arrays in the simulation's
+            precision.
         """
         return self._sim.particles()
 

@@ -156,8 +156,8 @@ pub struct Config<R: Real> {
     /// Worker threads; `None` uses every core.
     pub threads: Option<usize>,
     /// Keep a copy of the state before each step, put back if the step diverges (one more
-    /// state's worth of memory, 96 B per particle in 2D at f64). Without it a diverged run
-    /// is left in its diverged state.
+    /// state's worth of memory: 72 B per particle in 2D at f64 under the Riemann scheme, 88 B
+    /// under the others). Without it a diverged run is left in its diverged state.
     pub rollback: bool,
 }
 
@@ -192,6 +192,20 @@ impl<R: Real> Config<R> {
     /// P0 = g H0^2 / 2 of [`Config::background_depth`].
     pub fn background_pressure(&self) -> R {
         R::of(0.5) * self.gravity * self.background_depth * self.background_depth
+    }
+
+    /// Whether the formulation carries a per-particle artificial viscosity (its coefficient
+    /// alpha, advanced by the switch): every one but the Riemann scheme, whose dissipation is
+    /// its Riemann solver's. Without it no particle holds an alpha.
+    pub fn artificial_viscosity(&self) -> bool {
+        !matches!(self.formulation, Formulation::Riemann(_))
+    }
+
+    /// Whether the formulation holds a per-particle factor between its depth and its force
+    /// pass (the grad-h factor of summation, the first moment M1 of continuity): every one
+    /// but the Riemann scheme.
+    pub fn depth_factor(&self) -> bool {
+        !matches!(self.formulation, Formulation::Riemann(_))
     }
 
     /// Reads the options from `o` (keys as the Python API names them; see

@@ -12,8 +12,7 @@ use crate::error::{Error, Result};
 use crate::integrator;
 use crate::kernels::{Kernel, SUPPORT};
 use crate::math::{heap_bytes, Real, Vector};
-use crate::neighbours::Neighbours;
-use crate::neighbours::Sums;
+use crate::neighbours::{Columns, Neighbours, Sums};
 use crate::particles::State;
 use crate::terrain::Terrain;
 
@@ -33,10 +32,12 @@ pub struct Engine<R: Real, const D: usize> {
     pub steps: u64,
     /// The step the next step will take [s].
     pub dt_next: R,
-    /// The velocity the rates are evaluated with (the state's, or a predicted one).
+    /// The predicted velocity the summation scheme evaluates its rates with; empty for the
+    /// evolved-depth schemes, which take the state's and put the force pass's predicted one
+    /// straight into the cloud.
     pub v_eval: Vec<Vector<R, D>>,
     /// Each particle's grad-h factor (summation) or first moment M1 (continuity), in particle
-    /// order, on its way to the cloud.
+    /// order, on its way to the cloud (empty for the Riemann scheme, which has neither).
     pub omega: Vec<R>,
     /// Velocity gradients, in particle order (the reconstructed viscosity's, or the Riemann
     /// scheme's fourth-order one; empty otherwise).
@@ -67,14 +68,33 @@ impl<R: Real, const D: usize> Engine<R, D> {
             + self.absorber.as_ref().map_or(0, |a| heap_bytes(&a.inside))
     }
 
-    /// Builds the neighbour cloud at the current positions with `v_eval`, for supports up to
-    /// `headroom` times the largest one.
+    /// Builds the neighbour cloud at the current positions with `v_eval` (the state's
+    /// velocity where it is empty), for supports up to `headroom` times the largest one.
     pub fn build_cloud(&mut self, headroom: R) -> Result<()> {
         self.sample_bed();
         let radius = R::of(SUPPORT) * self.state.h_max() * headroom;
         let at = self.at();
-        self.nb
-            .build(&self.domain, &self.state, &self.v_eval, radius, at)
+        let v = if self.v_eval.is_empty() {
+            &self.state.v
+        } else {
+            &self.v_eval
+        };
+        self.nb.build(
+            &self.domain,
+            &self.state,
+            v,
+            self.cloud_columns(),
+            radius,
+            at,
+        )
+    }
+
+    /// The optional cloud columns this scheme reads: those the engine holds.
+    pub fn cloud_columns(&self) -> Columns {
+        Columns {
+            alpha: !self.state.alpha.is_empty(),
+            omega: !self.omega.is_empty(),
+        }
     }
 
     /// The bed elevation under every particle at its current position, into the state
@@ -123,19 +143,17 @@ impl<R: Real, const D: usize> Engine<R, D> {
             .for_each(|(s, a)| *s = (g * *a).sqrt());
     }
 
-    /// The next step from the CFL and acceleration limits, the smallest over the particles.
+    /// The next step from the CFL and acceleration limits, the smallest over the particles,
+    /// with the velocity the forces saw (`v_eval`, or the cloud's where it is empty).
     pub fn set_next_dt(&mut self) {
-        let (g, cfl, st, v) = (
-            self.config.gravity,
-            self.config.cfl,
-            &self.state,
-            &self.v_eval,
-        );
+        let (g, cfl, st) = (self.config.gravity, self.config.cfl, &self.state);
+        let (v_eval, cloud, slot) = (&self.v_eval, &self.nb.cloud.v, &self.nb.slot);
         self.dt_next = (0..st.x.len())
             .into_par_iter()
             .map(|i| {
                 let c = (g * st.depth[i]).sqrt();
-                integrator::stable_dt(cfl, st.h[i], c, &v[i], &st.accel[i])
+                let v = v_eval.get(i).unwrap_or_else(|| &cloud[slot[i] as usize]);
+                integrator::stable_dt(cfl, st.h[i], c, v, &st.accel[i])
             })
             .reduce(|| R::of(f64::INFINITY), |a, b| a.min(b));
     }

@@ -122,14 +122,14 @@ columns! {
     mass: R, Scalar, true;
     /// Smoothing length h [m].
     h: R, Scalar, true;
-    /// Artificial viscosity coefficient.
-    alpha: R, Scalar, true;
+    /// Artificial viscosity coefficient (empty where the scheme has no artificial viscosity,
+    /// see [`crate::config::Config::artificial_viscosity`]).
+    alpha: R, Scalar, false;
     /// dv/dt [m/s^2] at the current time.
     accel: Vector<R, D>, Vector, true;
-    /// dA/dt [m/s] at the current time (evolved-depth formulation).
-    ddepth: R, Scalar, true;
-    /// div v [1/s] at the current time.
-    div_v: R, Scalar, true;
+    /// div v [1/s] at the current time, which the viscosity switch and the summation's
+    /// smoothing-length predictor read (empty for the Riemann scheme, which reads it nowhere).
+    div_v: R, Scalar, false;
     /// Depth parts of the split-field layers (empty otherwise): sum_a parts[a] = depth.
     depth_parts: Vector<R, D>, Vector, false;
     /// Bed elevation z_b [m] under each particle, sampled at every evaluation (empty over a

@@ -121,8 +121,20 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 "the layers' domain flags are missing",
             ));
         }
+        if config.artificial_viscosity() && (st.alpha.len() != n || st.div_v.len() != n) {
+            return Err(Error::invalid(
+                "checkpoint",
+                "holds no artificial viscosity coefficients (it was written by the Riemann \
+                 scheme, which has none); resume it with formulation='riemann'",
+            ));
+        }
+        let viscous = config.artificial_viscosity();
         let mut sim = Self::unevaluated(domain, initial, config, layers, terrain)?;
         sim.engine.resume(checkpoint);
+        if !viscous {
+            // Older checkpoints of the Riemann scheme carry an alpha and a div v it never reads.
+            (sim.engine.state.alpha, sim.engine.state.div_v) = (Vec::new(), Vec::new());
+        }
         let (pool, scheme) = (sim.pool.clone(), sim.scheme);
         pool.install(|| scheme.rebuild(&mut sim.engine))?;
         Ok(sim)
@@ -195,10 +207,17 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             depth: initial.depth,
             mass,
             h,
-            alpha: vec![alpha0; n],
+            alpha: if config.artificial_viscosity() {
+                vec![alpha0; n]
+            } else {
+                Vec::new()
+            },
             accel: vec![Vector::zeros(); n],
-            ddepth: vec![R::zero(); n],
-            div_v: vec![R::zero(); n],
+            div_v: if config.artificial_viscosity() {
+                vec![R::zero(); n]
+            } else {
+                Vec::new()
+            },
             depth_parts: Vec::new(),
             bed: Vec::new(),
         };
@@ -221,9 +240,18 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         }
         let engine = Engine {
             kernel: Kernel::new(config.kernel),
-            v_eval: state.v.clone(),
+            // The evolved-depth schemes evaluate with the state's velocity (and the force
+            // pass's predicted one goes straight into the cloud): no copy.
+            v_eval: match config.formulation {
+                Formulation::Summation(_) => state.v.clone(),
+                _ => Vec::new(),
+            },
             nb: Neighbours::new(&domain, n),
-            omega: vec![R::one(); n],
+            omega: if config.depth_factor() {
+                vec![R::one(); n]
+            } else {
+                Vec::new()
+            },
             grad_v: Vec::new(),
             absorber: layers.map(|l| Absorber::new(l, &state)),
             terrain,

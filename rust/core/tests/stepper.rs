@@ -323,6 +323,47 @@ fn a_restart_continues_bitwise() {
 }
 
 #[test]
+fn the_riemann_scheme_holds_no_viscosity_columns_and_reads_older_checkpoints() {
+    // The default has no artificial viscosity: no particle holds an alpha or a div v (nor a
+    // copy of them in the rollback). A checkpoint written when it still did (full columns)
+    // resumes bitwise the same; one without them cannot resume a viscous formulation.
+    let build = || {
+        let initial = lattice::<2>(8.0, 0.2, hump(8.0, 0.05), still);
+        Simulation::new(domain(8.0, Side::Wall), initial, default_scheme(2)).unwrap()
+    };
+    let mut straight = build();
+    straight.advance(1.0, None).unwrap();
+    assert!(straight.state().alpha.is_empty() && straight.state().div_v.is_empty());
+    let mut first = build();
+    assert!(!first.advance_limited(1.0, None, Some(20)).unwrap());
+    let mut older = first.checkpoint();
+    let n = older.state.len();
+    (older.state.alpha, older.state.div_v) = (vec![0.3; n], vec![0.1; n]);
+    let mut resumed = Simulation::restore(
+        domain(8.0, Side::Wall),
+        default_scheme(2),
+        None,
+        Default::default(),
+        older,
+    )
+    .unwrap();
+    assert!(resumed.state().alpha.is_empty() && resumed.state().div_v.is_empty());
+    resumed.advance(1.0, None).unwrap();
+    assert_same(&straight, &resumed);
+    let refused = Simulation::restore(
+        domain(8.0, Side::Wall),
+        config(CONTINUITY, 2),
+        None,
+        Default::default(),
+        first.checkpoint(),
+    );
+    let Err(err) = refused else {
+        panic!("a Riemann checkpoint resumed a viscous formulation");
+    };
+    assert!(err.to_string().contains("formulation='riemann'"), "{err}");
+}
+
+#[test]
 fn a_diverging_step_is_rolled_back() {
     // A violent dam break at the largest Courant number without viscosity blows up; the
     // error names the step, and the state is the last good one (finite, positive depths),

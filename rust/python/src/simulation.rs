@@ -200,6 +200,19 @@ fn restore<'py, R: Real + numpy::Element, const D: usize>(
     Ok((sim, fields))
 }
 
+/// Each particle's artificial viscosity coefficient: 0 under the Riemann scheme, which has
+/// none (and holds no column for it).
+fn alpha_array<'py, R: Real + numpy::Element, const D: usize>(
+    py: Python<'py>,
+    st: &State<R, D>,
+) -> Bound<'py, PyAny> {
+    if st.alpha.is_empty() {
+        scalar_array(py, &vec![R::zero(); st.len()])
+    } else {
+        scalar_array(py, &st.alpha)
+    }
+}
+
 fn checkpoint_dict<'py, R: Real + numpy::Element, const D: usize>(
     py: Python<'py>,
     sim: &Simulation<R, D>,
@@ -472,7 +485,7 @@ impl CoreSimulation {
             out.set_item("depth", scalar_array(py, &st.depth))?;
             out.set_item("volume", scalar_array(py, &st.mass))?;
             out.set_item("smoothing_length", scalar_array(py, &st.h))?;
-            out.set_item("alpha", scalar_array(py, &st.alpha))?;
+            out.set_item("alpha", alpha_array(py, st))?;
             if !st.bed.is_empty() {
                 out.set_item("bed", scalar_array(py, &st.bed))?;
             }

@@ -24,9 +24,10 @@ pub struct Cloud<R: Real, const D: usize> {
     pub mass: Vec<R>,
     /// Smoothing length h [m].
     pub h: Vec<R>,
-    /// Grad-h factor Omega (summation formulation; 1 otherwise).
+    /// Grad-h factor Omega (summation) or first moment M1 (continuity); empty for the Riemann
+    /// scheme.
     pub omega: Vec<R>,
-    /// Artificial viscosity coefficient alpha.
+    /// Artificial viscosity coefficient alpha (empty without artificial viscosity).
     pub alpha: Vec<R>,
     /// Wave speed c = sqrt(g A) [m/s].
     pub sound: Vec<R>,
@@ -211,6 +212,16 @@ impl<R: Real, const D: usize> Sums<'_, R, D> {
     }
 }
 
+/// Which of the optional per-particle columns a scheme's cloud holds (each absent: no
+/// memory, no gather).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Columns {
+    /// The artificial viscosity's alpha, gathered from the state.
+    pub alpha: bool,
+    /// The grad-h factor or moment, set to 1 by the build (the scheme writes its own).
+    pub omega: bool,
+}
+
 /// Everything a pair loop reads besides the kernel: the cell grid, the wall images, the
 /// sorted cloud and each particle's slot in it. Rebuilt at every evaluation; the allocations
 /// are kept from one step to the next.
@@ -250,13 +261,15 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
     }
 
     /// Makes the wall images and stores particles and images in grid order, for a search
-    /// `radius` [m], with velocities `v` (the state's, or a predicted one). `step` and `time`
-    /// name the step in the error a collapsed smoothing length gives.
+    /// `radius` [m], with velocities `v` (the state's, or a predicted one) and the optional
+    /// `columns`. `step` and `time` name the step in the error a collapsed smoothing length
+    /// gives.
     pub fn build(
         &mut self,
         domain: &Domain<R, D>,
         st: &State<R, D>,
         v: &[Vector<R, D>],
+        columns: Columns,
         radius: R,
         (step, time, running): (u64, f64, bool),
     ) -> Result<()> {
@@ -344,7 +357,7 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
         let len = order.len();
         c.x.resize(len, Vector::zeros());
         c.v.resize(len, Vector::zeros());
-        for column in [&mut c.depth, &mut c.mass, &mut c.h, &mut c.alpha] {
+        for column in [&mut c.depth, &mut c.mass, &mut c.h] {
             column.resize(len, R::zero());
         }
         c.source.resize(len, 0);
@@ -354,23 +367,25 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
         c.x.par_iter_mut()
             .zip(c.v.par_iter_mut())
             .zip(c.depth.par_iter_mut().zip(c.mass.par_iter_mut()))
-            .zip(c.h.par_iter_mut().zip(c.alpha.par_iter_mut()))
+            .zip(c.h.par_iter_mut())
             .zip(c.source.par_iter_mut().zip(c.flip.par_iter_mut()))
             .zip(order.par_iter())
-            .for_each(
-                |(((((x, vk), (depth, mass)), (h, alpha)), (source, flip)), &p)| {
-                    let (i, f) = source_of(p);
-                    *x = if (p as usize) < n {
-                        st.x[i]
-                    } else {
-                        ghosts.x[p as usize - n]
-                    };
-                    *vk = mirrored(&v[i], f);
-                    (*depth, *mass) = (st.depth[i], st.mass[i]);
-                    (*h, *alpha) = (st.h[i], st.alpha[i]);
-                    (*source, *flip) = (i as u32, f);
-                },
-            );
+            .for_each(|(((((x, vk), (depth, mass)), h), (source, flip)), &p)| {
+                let (i, f) = source_of(p);
+                *x = if (p as usize) < n {
+                    st.x[i]
+                } else {
+                    ghosts.x[p as usize - n]
+                };
+                *vk = mirrored(&v[i], f);
+                (*depth, *mass, *h) = (st.depth[i], st.mass[i], st.h[i]);
+                (*source, *flip) = (i as u32, f);
+            });
+        c.alpha.clear();
+        if columns.alpha {
+            c.alpha
+                .par_extend(c.source.par_iter().map(|&i| st.alpha[i as usize]));
+        }
         // The bed under each entry: a wall image stands on its particle's bed, so that the
         // wall sees no bed slope across it and a lake at rest is still at rest beside it.
         c.bed.clear();
@@ -379,7 +394,9 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
                 .par_extend(c.source.par_iter().map(|&i| st.bed[i as usize]));
         }
         c.omega.clear();
-        c.omega.resize(order.len(), R::one());
+        if columns.omega {
+            c.omega.resize(order.len(), R::one());
+        }
         c.sound.resize(order.len(), R::zero());
         for (k, &p) in order.iter().enumerate() {
             if (p as usize) < n {
@@ -476,8 +493,19 @@ mod tests {
         };
         let radius = SUPPORT * st.h_max();
         let mut nb = Neighbours::new(&domain, st.len());
-        nb.build(&domain, &st, &st.v.clone(), radius, (0, 0.0, false))
-            .unwrap();
+        let columns = Columns {
+            alpha: true,
+            omega: true,
+        };
+        nb.build(
+            &domain,
+            &st,
+            &st.v.clone(),
+            columns,
+            radius,
+            (0, 0.0, false),
+        )
+        .unwrap();
         assert!(!nb.grid.coarse(), "the test wants the fine cells");
         let kernel = Kernel::<f64, 2>::new(KernelKind::WendlandC2);
         let sums = Sums::of(&nb, &kernel);

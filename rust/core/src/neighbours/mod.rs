@@ -4,5 +4,5 @@
 pub mod cloud;
 pub mod grid;
 
-pub use cloud::{Cloud, Neighbours, Sums};
+pub use cloud::{Cloud, Columns, Neighbours, Sums};
 pub use grid::CellGrid;

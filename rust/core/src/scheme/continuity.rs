@@ -39,23 +39,22 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Continuity {
         let rates = st
             .div_v
             .par_iter_mut()
-            .zip(st.ddepth.par_iter_mut())
             .zip(st.depth.par_iter_mut())
             .zip(e.omega.par_iter_mut().zip(e.nb.slot.par_iter()));
         let rate = |k: u32| continuity::continuity_rate(k as usize, sums);
         if st.depth_parts.is_empty() {
-            rates.for_each(|(((div_v, ddepth), depth), (omega, &k))| {
+            rates.for_each(|((div_v, depth), (omega, &k))| {
                 let r = rate(k);
-                (*div_v, *ddepth, *omega) = (r.div_v, r.ddepth, r.moment);
+                (*div_v, *omega) = (r.div_v, r.moment);
                 if advance {
                     *depth += dt * r.ddepth;
                 }
             });
         } else {
             rates.zip(st.depth_parts.par_iter_mut()).for_each(
-                |((((div_v, ddepth), depth), (omega, &k)), parts)| {
+                |(((div_v, depth), (omega, &k)), parts)| {
                     let r = rate(k);
-                    (*div_v, *ddepth, *omega) = (r.div_v, r.ddepth, r.moment);
+                    (*div_v, *omega) = (r.div_v, r.moment);
                     if advance {
                         *depth += dt * r.ddepth;
                         *parts += r.ddepth_axis * dt;
@@ -103,23 +102,31 @@ pub(super) fn refresh_after_depth_drift<R: Real, const D: usize>(
             a.absorb_depth(&mut e.state, half, middle)?;
             a.absorb_velocity(&mut e.state, half, middle)?;
         }
-        e.predict_velocity(half);
     }
-    // The force pass sees the new depths, masses and velocities, and each particle's moment M1.
-    let (st, v_eval, moment) = (&e.state, &e.v_eval, &e.omega);
+    // The force pass sees the new depths and volumes, the predicted velocity
+    // v* = v^{n+1/2} + dt/2 a^n (for the viscosity and the time step; at t = 0 the state's)
+    // and each particle's moment M1 (continuity; the Riemann scheme has none).
+    let half = step.map_or(R::zero(), |dt| R::of(0.5) * dt);
+    let (st, moment) = (&e.state, &e.omega);
     let c = &mut e.nb.cloud;
     c.depth
         .par_iter_mut()
         .zip(c.mass.par_iter_mut())
-        .zip(c.omega.par_iter_mut())
         .zip(c.v.par_iter_mut())
         .zip(c.source.par_iter().zip(c.flip.par_iter()))
-        .for_each(|((((depth, mass), omega), v), (&i, &flip))| {
+        .for_each(|(((depth, mass), v), (&i, &flip))| {
             let i = i as usize;
             *depth = st.depth[i];
             *mass = st.mass[i];
-            *omega = moment[i];
-            *v = mirrored(&v_eval[i], flip);
+            if step.is_some() {
+                *v = mirrored(&(st.v[i] + st.accel[i] * half), flip);
+            }
         });
+    if !moment.is_empty() {
+        c.omega
+            .par_iter_mut()
+            .zip(c.source.par_iter())
+            .for_each(|(omega, &i)| *omega = moment[i as usize]);
+    }
     Ok(())
 }

@@ -17,7 +17,7 @@ pub use summation::Summation;
 use crate::config::Formulation;
 use crate::engine::Engine;
 use crate::error::Result;
-use crate::math::{par_copy, Real};
+use crate::math::Real;
 
 /// A way of evaluating the rates (dv/dt, and dA/dt where the depth evolves) and the next dt.
 pub trait Scheme<R: Real, const D: usize> {
@@ -41,7 +41,7 @@ pub trait Scheme<R: Real, const D: usize> {
 /// the rates at the new positions; the step around them is the same for all such schemes.
 pub trait EvolvedDepth<R: Real, const D: usize> {
     /// Builds the cloud at the current positions, evaluates dA/dt with the half-step velocity
-    /// in `e.v_eval`, drifts the depth over `step` (none at t = 0) with the second half of the
+    /// (the state's after the drift), drifts the depth over `step` (none at t = 0) with the second half of the
     /// layers' depth sink, and evaluates the forces at the new depth and the next dt.
     fn evaluate_at(&self, e: &mut Engine<R, D>, step: Option<R>) -> Result<()>;
 }
@@ -60,15 +60,13 @@ impl<R: Real, const D: usize, S: EvolvedDepth<R, D>> Scheme<R, D> for Evolved<S>
         R::of(0.5) * dt
     }
 
+    /// The continuity equation takes the half-step velocity, the state's after the drift
+    /// (Stormer-Verlet for the depth-velocity pair; see `Continuity::evaluate_at`).
     fn evaluate(&self, e: &mut Engine<R, D>, dt: R) -> Result<()> {
-        // The continuity equation takes the half-step velocity (Stormer-Verlet for the
-        // depth-velocity pair; see `Continuity::evaluate_at`).
-        par_copy(&mut e.v_eval, &e.state.v);
         self.0.evaluate_at(e, Some(dt))
     }
 
     fn rebuild(&self, e: &mut Engine<R, D>) -> Result<()> {
-        e.v_eval.clone_from(&e.state.v);
         e.build_cloud(R::one())
     }
 }

@@ -63,10 +63,9 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         let st = &mut e.state;
         e.grad_v.resize(st.x.len(), Matrix::zeros());
         let rates = st
-            .div_v
+            .depth
             .par_iter_mut()
-            .zip(st.ddepth.par_iter_mut())
-            .zip(st.depth.par_iter_mut().zip(e.grad_v.par_iter_mut()))
+            .zip(e.grad_v.par_iter_mut())
             .zip(e.nb.slot.par_iter());
         let rate = |k: u32, depth: R, fourth: &mut Matrix<R, D>| {
             let (grad_v, flux) = riemann::continuity(k as usize, sums, g);
@@ -74,24 +73,24 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
             (grad_v.trace(), -grad_v.diagonal() * depth, flux)
         };
         if st.depth_parts.is_empty() {
-            rates.for_each(|(((div_v, ddepth), (depth, fourth)), &k)| {
+            rates.for_each(|((depth, fourth), &k)| {
                 let (div, _, flux) = rate(k, *depth, fourth);
-                (*div_v, *ddepth) = (div, flux - *depth * div);
+                let ddepth = flux - *depth * div;
                 if advance {
-                    *depth += dt * *ddepth;
+                    *depth += dt * ddepth;
                 }
             });
         } else {
-            rates.zip(st.depth_parts.par_iter_mut()).for_each(
-                |((((div_v, ddepth), (depth, fourth)), &k), parts)| {
+            rates
+                .zip(st.depth_parts.par_iter_mut())
+                .for_each(|(((depth, fourth), &k), parts)| {
                     let (div, axes, flux) = rate(k, *depth, fourth);
-                    (*div_v, *ddepth) = (div, flux - *depth * div);
+                    let ddepth = flux - *depth * div;
                     if advance {
                         *parts += (axes + Vector::from_element(flux * share)) * dt;
-                        *depth += dt * *ddepth;
+                        *depth += dt * ddepth;
                     }
-                },
-            );
+                });
         }
         // The forces' reconstruction reads the fourth-order velocity gradient of pass 2.
         e.velocity_gradients_into_cloud();

@@ -129,6 +129,7 @@ impl Summation {
                 &e.domain,
                 &e.state,
                 &e.v_eval,
+                e.cloud_columns(),
                 R::of(SUPPORT) * hmax * headroom,
                 at,
             )?;
@@ -212,12 +213,7 @@ impl Summation {
             grad: &e.nb.cloud.grad_v,
         };
         let st = &mut e.state;
-        let columns = (
-            &mut st.accel[..],
-            &mut st.ddepth[..],
-            &mut st.div_v[..],
-            &e.nb.slot[..],
-        );
+        let columns = (&mut st.accel[..], &mut st.div_v[..], &e.nb.slot[..]);
         with_viscosity!(e.config.viscosity, viscosity => match (h, reconstruct) {
             (SmoothingLength::Variable, false) => {
                 force_loop(columns, |k| pressure::summation(k, sums, g, viscosity, Plain))
@@ -233,24 +229,21 @@ impl Summation {
     }
 }
 
-/// The columns the summation's rates go to (accel, ddepth, div_v), and each particle's slot.
-type RateColumns<'a, R, const D: usize> =
-    (&'a mut [Vector<R, D>], &'a mut [R], &'a mut [R], &'a [u32]);
+/// The columns the summation's rates go to (accel, div_v), and each particle's slot.
+type RateColumns<'a, R, const D: usize> = (&'a mut [Vector<R, D>], &'a mut [R], &'a [u32]);
 
 /// The rates of every particle from `rate(k)` of its cloud entry k.
 fn force_loop<R: Real, const D: usize>(
-    (accel, ddepth, div_v, slot): RateColumns<'_, R, D>,
+    (accel, div_v, slot): RateColumns<'_, R, D>,
     rate: impl Fn(usize) -> pressure::Rates<R, D> + Sync,
 ) {
     accel
         .par_iter_mut()
-        .zip(ddepth.par_iter_mut())
         .zip(div_v.par_iter_mut())
         .zip(slot.par_iter())
-        .for_each(|(((a, dd), dv), &k)| {
+        .for_each(|((a, dv), &k)| {
             let r = rate(k as usize);
             *a = r.accel;
-            *dd = r.ddepth;
             *dv = r.div_v;
         });
 }
