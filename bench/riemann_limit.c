@@ -3,8 +3,8 @@
  * companion of ../shared/bench/sph_limit.c (which is the old summation scheme's limit).
  *
  * The default (formulation="riemann", pressure="blended", kernel="wendland_c2",
- * smoothing=1.3, cfl=0.3, background_depth = the scene's smallest initial depth, the
- * Morris-Monaghan switch's alpha carried along; docs/scheme.md, rust/core/src/scheme/riemann.rs,
+ * smoothing=1.3, cfl=0.3, background_depth = the scene's smallest initial depth; no artificial
+ * viscosity, so no alpha or div v is kept; docs/scheme.md, rust/core/src/scheme/riemann.rs,
  * rust/core/src/equations/riemann.rs), one leapfrog kick-drift-kick step
  * (rust/core/src/integrator.rs):
  *   0. first kick and drift, v += dt/2 a, x += dt v, reflecting walls; h = max(h, 1.3 (m/A)^(1/D))
@@ -23,10 +23,10 @@
  *      particle's largest pair sensor), the Riemann dissipation on the sensor and on the
  *      reconstructed midpoint velocity jump (normal part gated, shear part), and the next
  *      dt = min cfl h / (c + |v*|), 0.25 sqrt(h / |a|);
- *   5. last kick v += dt/2 a, the switch's alpha (implicit Euler), a finiteness check.
+ *   5. last kick v += dt/2 a, a finiteness check.
  * Skipped (the bench scene has none): absorbing layers, bed, friction, periodic axes. The
- * engine's rollback copy of the state (default rollback=True, 96 B per particle in 2D) is not
- * arithmetic; a 4th argument 1 adds it.
+ * engine's rollback copy of the state (default rollback=True: x, v, a, depth, volume, h, 72 B
+ * per particle in 2D) is not arithmetic; a 4th argument 1 adds it.
  *
  * The same pair arithmetic as the engine, in the engine's order (the same cloud order, the
  * same pair order), so that bench/riemann_limit_check.py agrees with it to round-off (2e-13;
@@ -50,10 +50,10 @@
  *        ./riemann_limit check FILE_IN FILE_OUT K
  *          reads a state (float64, little-endian: 16 header numbers dim, n, gravity, cfl,
  *          smoothing, background depth, lo[2], hi[2], 0...; then position (n x dim),
- *          velocity (n x dim), depth, volume, smoothing length, alpha), evaluates the rates
+ *          velocity (n x dim), depth, volume, smoothing length), evaluates the rates
  *          at it as the engine does when a Simulation is made, takes K steps with the engine's
  *          adaptive dt and writes (4 numbers time, steps, next dt, bad particles; then
- *          position, velocity, depth, volume, smoothing length, alpha in the input's order).
+ *          position, velocity, depth, volume, smoothing length in the input's order).
  *          bench/riemann_limit_check.py compares it with shallowsph.  */
 #include <math.h>
 #include <omp.h>
@@ -66,16 +66,13 @@
 #define NORMAL_DAMPING 1.0
 #define NORMAL_GATE 10.0
 #define SHEAR_DAMPING 0.3
-#define ALPHA_MIN 0.0
-#define ALPHA_MAX 1.0
-#define SWITCH_DECAY 0.2
 
 static double now(void) { struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t); return t.tv_sec + 1e-9 * t.tv_nsec; }
 static void *xmalloc(size_t b) { void *p = malloc(b ? b : 1); if (!p) { fprintf(stderr, "out of memory\n"); exit(1); } return p; }
 
 /* The particles, in their own order (as the engine's state): v is the half-step velocity
  * between the kicks, a the acceleration. */
-typedef struct { long n; double *x[2], *v[2], *a[2], *A, *m, *h, *alpha, *dA, *div; } State;
+typedef struct { long n; double *x[2], *v[2], *a[2], *A, *m, *h; } State;
 /* Particles and wall images in cell order, what the passes read of their neighbours (the
  * engine's cloud); src: the particle an entry is (or mirrors). */
 typedef struct {
@@ -98,8 +95,7 @@ typedef struct {
 static void state_alloc(State *s, long n) {
   s->n = n;
   for (int a = 0; a < 2; a++) { s->x[a] = xmalloc(8 * n); s->v[a] = xmalloc(8 * n); s->a[a] = xmalloc(8 * n); }
-  s->A = xmalloc(8 * n); s->m = xmalloc(8 * n); s->h = xmalloc(8 * n); s->alpha = xmalloc(8 * n);
-  s->dA = xmalloc(8 * n); s->div = xmalloc(8 * n);
+  s->A = xmalloc(8 * n); s->m = xmalloc(8 * n); s->h = xmalloc(8 * n);
 }
 
 static void state_copy(State *d, const State *s, int dim) {
@@ -107,8 +103,7 @@ static void state_copy(State *d, const State *s, int dim) {
 #pragma omp parallel for schedule(static)
   for (long i = 0; i < n; i++) {
     for (int a = 0; a < dim; a++) { d->x[a][i] = s->x[a][i]; d->v[a][i] = s->v[a][i]; d->a[a][i] = s->a[a][i]; }
-    d->A[i] = s->A[i]; d->m[i] = s->m[i]; d->h[i] = s->h[i]; d->alpha[i] = s->alpha[i];
-    d->dA[i] = s->dA[i]; d->div[i] = s->div[i];
+    d->A[i] = s->A[i]; d->m[i] = s->m[i]; d->h[i] = s->h[i];
   }
 }
 
@@ -311,7 +306,6 @@ static inline __attribute__((always_inline)) void pass_continuity(const int D, C
   for (int q = 0; q < D * D; q++) c->GV4[q][k] = G[q];
   const double dA = -ai * flux - ai * div;
   const long i = c->src[k];
-  P->div[i] = div; P->dA[i] = dA;
   /* The drift of the depth and the predicted velocity the forces see. */
   const double a1 = advance ? ai + dt * dA : ai;
   P->A[i] = a1;
@@ -562,11 +556,9 @@ static double evaluate(const int D, Sim *s, int advance, double dt) {
   return dt_next;
 }
 
-/* The last kick, the switch's alpha and the finiteness check; returns the count of bad
- * particles. */
+/* The last kick and the finiteness check; returns the count of bad particles. */
 static long finish(const int D, Sim *s, double dt) {
   State *P = &s->P;
-  const double grav = s->prm.g;
   long bad = 0;
 #pragma omp parallel for schedule(static) reduction(+ : bad)
   for (long i = 0; i < P->n; i++) {
@@ -576,10 +568,6 @@ static long finish(const int D, Sim *s, double dt) {
       P->v[a][i] = v;
       ok = ok && isfinite(v) && isfinite(P->x[a][i]);
     }
-    /* Morris-Monaghan, implicit Euler (equations/viscosity.rs), at the new depth */
-    const double source = -P->div[i] > 0 ? -P->div[i] : 0.0;
-    const double inv_tau = SWITCH_DECAY * sqrt(grav * P->A[i]) / P->h[i];
-    P->alpha[i] = (P->alpha[i] + dt * (ALPHA_MIN * inv_tau + source * ALPHA_MAX)) / (1.0 + dt * (inv_tau + source));
     bad += !ok;
   }
   return bad;
@@ -662,24 +650,24 @@ static int check(const char *in, const char *out, int steps) {
   for (long i = 0; i < n; i++) for (int a = 0; a < dim; a++) s.P.x[a][i] = buf[i * dim + a];
   okr = okr && fread(buf, 8, n * dim, f) == (size_t)(n * dim);
   for (long i = 0; i < n; i++) for (int a = 0; a < dim; a++) s.P.v[a][i] = buf[i * dim + a];
-  double *cols[] = {s.P.A, s.P.m, s.P.h, s.P.alpha};
-  for (int q = 0; q < 4; q++) okr = okr && fread(cols[q], 8, n, f) == (size_t)n;
+  double *cols[] = {s.P.A, s.P.m, s.P.h};
+  for (int q = 0; q < 3; q++) okr = okr && fread(cols[q], 8, n, f) == (size_t)n;
   fclose(f);
   if (!okr) { fprintf(stderr, "%s: short data\n", in); return 1; }
   double dt = start(dim, &s), t = 0;
   long bad = 0;
   for (int k = 0; k < steps; k++) { long b; double next = step(dim, &s, dt, &b); t += dt; dt = next; bad += b; }
-  double *res = xmalloc(8 * n * (2 * dim + 4));
+  double *res = xmalloc(8 * n * (2 * dim + 3));
   for (long i = 0; i < n; i++) {
     for (int a = 0; a < dim; a++) { res[i * dim + a] = s.P.x[a][i]; res[n * dim + i * dim + a] = s.P.v[a][i]; }
     res[2 * n * dim + i] = s.P.A[i]; res[2 * n * dim + n + i] = s.P.m[i];
-    res[2 * n * dim + 2 * n + i] = s.P.h[i]; res[2 * n * dim + 3 * n + i] = s.P.alpha[i];
+    res[2 * n * dim + 2 * n + i] = s.P.h[i];
   }
   f = fopen(out, "wb");
   if (!f) { perror(out); return 1; }
   double oh[4] = {t, (double)steps, dt, (double)bad};
   fwrite(oh, 8, 4, f);
-  fwrite(res, 8, n * (2 * dim + 4), f);
+  fwrite(res, 8, n * (2 * dim + 3), f);
   fclose(f);
   return 0;
 }
@@ -711,7 +699,6 @@ int main(int argc, char **argv) {
       s.P.A[k] = 1.0 + 0.1 * exp(-r2 / 25.0);
       s.P.m[k] = s.P.A[k] * 1.0; /* depth x area, area = dx^D = 1 */
       s.P.h[k] = 1.3;            /* smoothing x area^(1/D) */
-      s.P.alpha[k] = ALPHA_MIN;
       hmin = s.P.A[k] < hmin ? s.P.A[k] : hmin;
     }
   s.prm.p0 = 0.5 * s.prm.g * hmin * hmin; /* background depth: the smallest initial depth */

@@ -5,8 +5,8 @@
 
 Builds riemann_limit.c with its own build line into a temporary folder, makes each scene with
 the package's default options (asserted to be the ones the C step implements), hands the
-initial particles (``sim.particles()``: position, velocity, depth, volume, smoothing length,
-alpha) to ``riemann_limit check``, which evaluates the rates at t = 0 as the engine does when a
+initial particles (``sim.particles()``: position, velocity, depth, volume, smoothing length)
+to ``riemann_limit check``, which evaluates the rates at t = 0 as the engine does when a
 Simulation is made and takes K steps with the engine's own adaptive dt, and compares the
 states after ``sim.run(steps=K)``. Near-round-off agreement everywhere (walls included: the C
 step mirrors the wall images as the engine does) shows the C step does the same arithmetic.
@@ -34,9 +34,9 @@ HERE = pathlib.Path(__file__).resolve().parent
 SOURCE = HERE / "riemann_limit.c"
 
 #: What riemann_limit.c implements: the default options of a scene without layers or bed.
+#: (The Riemann scheme has no artificial viscosity: the viscosity options do not reach it.)
 EXPECTED = dict(formulation="riemann", pressure="blended", kernel="wendland_c2",
-                smoothing_length="fixed", switch="morris_monaghan", alpha_min=0.0,
-                alpha_max=1.0, switch_decay=0.2, precision="float64")
+                smoothing_length="fixed", precision="float64")
 
 
 def build(directory: pathlib.Path) -> pathlib.Path:
@@ -86,8 +86,8 @@ def write_input(path, sim, scene):
     header[:10] = [dim, len(p["depth"]), scene.gravity, o["cfl"], o["smoothing"], o["background_depth"],
                    *lo, *hi]
     with open(path, "wb") as f:
-        for a in (header, p["position"], p["velocity"], p["depth"], p["volume"], p["smoothing_length"],
-                  p["alpha"]):
+        for a in (header, p["position"], p["velocity"], p["depth"], p["volume"],
+                  p["smoothing_length"]):
             f.write(np.ascontiguousarray(a, dtype="<f8").tobytes())
     return p
 
@@ -99,7 +99,7 @@ def read_output(path, n, dim):
     out = dict(time=t, steps=steps, next_dt=next_dt, bad=bad)
     out["position"] = rest[: n * dim].reshape(n, dim)
     out["velocity"] = rest[n * dim: 2 * n * dim].reshape(n, dim)
-    for i, key in enumerate(("depth", "volume", "smoothing_length", "alpha")):
+    for i, key in enumerate(("depth", "volume", "smoothing_length")):
         out[key] = rest[2 * n * dim + i * n: 2 * n * dim + (i + 1) * n]
     return out
 
@@ -115,7 +115,6 @@ def compare(engine, c, initial, wall_band, lo, hi):
         velocity=np.max(np.abs(engine["velocity"])),
         depth=np.max(np.abs(engine["depth"] - initial["depth"])),  # the depth change
         smoothing_length=np.max(engine["smoothing_length"]),
-        alpha=max(np.max(np.abs(engine["alpha"])), 1e-300),
     )
     rows = {}
     for key, scale in scales.items():
