@@ -1,7 +1,10 @@
 //! Resident memory of the engine alone, per particle, on the 2D benchmark lattice:
 //!
 //!     cargo run --release -p shallowsph-bench --example memory -- \
-//!         [SIDE] [summation|fixed|continuity] [rollback|no-rollback]
+//!         [SIDE] [riemann|summation|fixed|continuity] [rollback|no-rollback]
+//!
+//! `riemann` is the default scheme (Python's `formulation="auto"`: the blended pressure and
+//! the background pressure of the 1 m lake).
 //!
 //! Reads VmRSS and VmHWM from /proc/self/status (Linux) before building the initial state,
 //! after building the simulation and after a few steps; MEMORY_TRACE=1 prints each step's.
@@ -20,7 +23,9 @@ fn status(key: &str) -> f64 {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let side: usize = args.get(1).map_or(1000, |s| s.parse().expect("SIDE"));
-    let formulation = match args.get(2).map_or("summation", |s| s.as_str()) {
+    let scheme = args.get(2).map_or("riemann", |s| s.as_str());
+    let formulation = match scheme {
+        "riemann" => Formulation::Riemann(PressureForm::Blended),
         "summation" => Formulation::Summation(SmoothingLength::Variable),
         "fixed" => Formulation::Summation(SmoothingLength::Fixed(PressureForm::Symmetric)),
         "continuity" => Formulation::Continuity(PressureForm::Difference),
@@ -34,6 +39,7 @@ fn main() {
         formulation,
         threads: Some(1),
         rollback,
+        background_depth: if scheme == "riemann" { 1.0 } else { 0.0 },
         ..Config::default()
     };
     let mut sim = Simulation::new(domain, initial, config).expect("valid scene");
