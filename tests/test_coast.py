@@ -60,6 +60,69 @@ def test_a_lake_at_rest_on_an_oblique_beach_stays_at_rest_in_2d():
     assert _max_speed(sim) < 1e-10
 
 
+def _jittered(dim, n, dx, jitter, seed=3):
+    """A lattice of n^dim particles at spacing dx, each moved by up to `jitter` dx per axis:
+    the disorder a run leaves (the kernel's incompleteness reaches 0.2 at 0.1 dx in 2D, an
+    edge's is 0.6)."""
+    rng = np.random.default_rng(seed)
+    lattice = np.stack(np.meshgrid(*[np.arange(n)] * dim, indexing="ij"), -1).reshape(-1, dim)
+    return (lattice + 0.5) * dx + rng.uniform(-jitter, jitter, lattice.shape) * dx
+
+
+@pytest.mark.parametrize("dim, n, dx, steps", [(1, 200, 0.02, 10_000), (2, 30, 0.1, 5_000)])
+def test_a_lake_at_rest_on_a_disordered_arrangement_over_a_bed_stays_at_rest(dim, n, dx, steps):
+    """Particles placed anywhere (Scene.from_particles over a bed, here a flat one at z_b = 0,
+    which takes the wet-dry scheme): at rest for long, to round-off. The free edge's dry-side
+    push once fired on disordered interior particles (their incompleteness is as large as an
+    edge's) and its conservative sum, which has no background pressure over a bed, moved the
+    2D lake at 3e-3 m/s with a 0.05 dx jitter and 5e-2 m/s with 0.1 dx."""
+    p = _jittered(dim, n, dx, 0.1)
+    scene = ss.Scene.from_particles((0.0,) * dim, (n * dx,) * dim, p, area=dx**dim, bed=0.0,
+                                    level=0.6)
+    sim = ss.Simulation(scene)
+    volume = sim.diagnostics()["volume"]
+    sim.run(steps=steps)
+    assert _max_speed(sim) < 1e-10
+    assert sim.diagnostics()["volume"] == volume
+
+
+@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
+    "issue 15: over a bump, a lake on a disordered arrangement (0.1 dx jitter) grows from "
+    "round-off to 1e-2 m/s in 1000 steps in 2D (0.02 m/s in 1D over 1e4 steps): the blended "
+    "pressure's conservative part, weighted by a shock sensor that round-off motion makes "
+    "nonzero, has no background pressure over a bed, and its geometric error on a disordered "
+    "arrangement feeds back on the motion; pressure='difference' stays at 2e-15 m/s "
+    "(docs/coast.md)"))
+def test_a_lake_at_rest_on_a_disordered_arrangement_over_a_bump_stays_at_rest():
+    dx = 0.1
+    p = _jittered(2, 30, dx, 0.1)
+    bump = lambda q: 0.3 * np.exp(-((q[:, 0] - 1.5) ** 2 + (q[:, 1] - 1.5) ** 2) / 0.5)
+    scene = ss.Scene.from_particles((0.0, 0.0), (3.0, 3.0), p, area=dx**2, bed=bump, level=0.6)
+    sim = ss.Simulation(scene)
+    sim.run(steps=1000)
+    assert _max_speed(sim) < 1e-10
+
+
+def test_a_scene_from_particles_takes_a_bed():
+    dx = 0.1
+    p = _jittered(2, 10, dx, 0.1)
+    bump = lambda q: 0.3 * np.exp(-((q[:, 0] - 0.5) ** 2 + (q[:, 1] - 0.5) ** 2) / 0.1)
+    scene = ss.Scene.from_particles((0.0, 0.0), (1.0, 1.0), p, area=dx**2, bed=bump, level=0.6,
+                                    friction=ss.Manning(0.02))
+    sim = ss.Simulation(scene)
+    parts = sim.particles()
+    # The default depth is the lake at rest on the bed as the simulation samples it.
+    assert np.array_equal(parts["bed"], scene.bed_at(p))
+    assert np.allclose(parts["depth"] + parts["bed"], 0.6, rtol=0, atol=1e-15)
+    assert sim.diagnostics()["volume"] == pytest.approx(np.sum((0.6 - scene.bed_at(p)) * dx**2))
+    with pytest.raises(ValueError, match="`level` is the still-water surface"):
+        ss.Scene.from_particles((0.0, 0.0), (1.0, 1.0), p, depth=np.ones(len(p)), level=0.6)
+    with pytest.raises(ValueError, match="`depth` is required without a `bed`"):
+        ss.Scene.from_particles((0.0, 0.0), (1.0, 1.0), p)
+    with pytest.raises(ValueError, match="on dry ground"):
+        ss.Scene.from_particles((0.0, 0.0), (1.0, 1.0), p, bed=bump, level=0.1)
+
+
 @pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
     "issue 15: around a 2D island 4 spacings in radius the shallowest ring has a static mode "
     "(a real eigenvalue of the step, 0.69 /s at every cfl; bench/shoreline_modes.py): it "

@@ -262,11 +262,14 @@ class Scene:
         lo: Sequence[float],
         hi: Sequence[float],
         position,
-        depth,
+        depth=None,
         velocity=None,
         area=None,
         boundaries: Optional[Mapping[str, object]] = None,
         gravity: float = 9.81,
+        bed=None,
+        level: Optional[float] = None,
+        friction: Optional[Manning] = None,
     ) -> "Scene":
         """A scene from explicit particles instead of a lattice.
 
@@ -277,7 +280,10 @@ class Scene:
         position : array_like, shape (N, dim)
             Particle positions [m].
         depth : array_like, shape (N,)
-            Water depth at each particle [m], > 0.
+            Water depth at each particle [m], > 0 (a dry bed holds no particle). Over a
+            ``bed`` the surface at a particle is ``bed + depth``; the default there is the
+            lake at rest, ``level - bed`` with the bed as the simulation samples it
+            (:meth:`bed_at`), which must be > 0 at every particle. Required without a bed.
         velocity : array_like, shape (N, dim), optional
             Velocities [m/s]; default at rest.
         area : float or array_like, shape (N,), optional
@@ -285,6 +291,11 @@ class Scene:
             area divided by N. The water volume of a particle is ``depth * area``.
         boundaries, gravity
             As for :class:`Scene`.
+        bed, level, friction : optional
+            As for :class:`Scene`: the bed elevation z_b [m] (a number, a callable
+            ``(M, dim) -> (M,)`` or a :class:`Bathymetry`), the still-water surface the
+            diagnostics and output measure the surface from [m] (default 0), and
+            :class:`Manning` friction. Without ``bed`` the bed is flat at 0.
         """
         lo_t = cls._corner("lo", lo)
         position = np.ascontiguousarray(position, dtype=np.float64)
@@ -297,15 +308,31 @@ class Scene:
         if not np.all(np.isfinite(area) & (area > 0)):
             raise ValueError("`area` must be finite and > 0")
         dx = float(np.mean(area) ** (1.0 / dim))
-        scene = cls(lo, hi, dx=dx, depth=1.0, boundaries=boundaries, gravity=gravity)
+        if bed is None and level is not None:
+            raise ValueError("`level` is the still-water surface over a `bed`; give `bed` too")
+        ground = dict(depth=1.0) if bed is None else dict(bed=bed, level=level)
+        scene = cls(lo, hi, dx=dx, boundaries=boundaries, gravity=gravity, friction=friction,
+                    **ground)
         if scene.layers:
             raise ValueError(
                 "`boundaries`: absorbing layers need the lattice a Scene lays out; "
                 "Scene.from_particles takes walls and periodic sides only"
             )
+        if depth is None:
+            if bed is None:
+                raise ValueError("`depth` is required without a `bed` (the water depth at each "
+                                 "particle [m])")
+            depth = scene.level - scene.bed_at(position)
+            if not np.all(depth > 0):
+                bad = int(np.flatnonzero(~(depth > 0))[0])
+                raise ValueError(
+                    f"`position` {position[bad].tolist()} is on dry ground: the bed there "
+                    f"stands at or above `level` ({scene.level:g} m); give only wet particles, "
+                    "or their `depth`")
         depth = _field("depth", np.asarray(depth, dtype=np.float64), position, (n,))
         if not np.all(depth > 0):
-            raise ValueError("`depth` must be > 0 at every particle (dry beds are not modelled)")
+            raise ValueError("`depth` must be > 0 at every particle (a dry bed holds no "
+                             "particle)")
         inside = np.all((position >= np.array(scene.lo)) & (position <= np.array(scene.hi)), axis=1)
         if not np.all(inside):
             bad = int(np.flatnonzero(~inside)[0])
@@ -317,7 +344,8 @@ class Scene:
             "depth": np.ascontiguousarray(depth),
             "area": np.ascontiguousarray(area),
         }
-        scene.depth = float(np.median(depth))
+        if bed is None:
+            scene.depth = float(np.median(depth))
         return scene
 
     @classmethod

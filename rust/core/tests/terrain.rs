@@ -220,3 +220,39 @@ fn a_bed_needs_the_riemann_scheme() {
         .unwrap();
     assert!(err.to_string().contains("riemann"), "{err}");
 }
+
+/// A lake over a flat bed (z_b = 0, which takes the wet-dry scheme) on a lattice jittered by
+/// up to 0.1 dx per axis, the disorder a run leaves: exactly at rest. Disordered interior
+/// particles have a kernel incompleteness as large as an edge's; before the free edge's
+/// dry-side push was gated by the moment matrix they took it, with its conservative sum
+/// without a background pressure, and the 2D lake moved at 5e-2 m/s.
+#[test]
+fn a_lake_at_rest_on_a_disordered_arrangement_over_a_flat_bed_stays_at_rest() {
+    fn check<const D: usize>(len: f64, dx: f64, steps: u64) {
+        let bed = raster::<D>(len, dx, |_| 0.0);
+        let mut initial = lake(len, dx, &bed, 0.6, Vector::zeros());
+        for (k, x) in initial.position.iter_mut().enumerate() {
+            for a in 0..D {
+                // A deterministic jitter of up to 0.1 dx per axis.
+                let u = ((k * 7919 + a * 104_729) % 1000) as f64 / 1000.0 - 0.5;
+                x[a] += 0.2 * dx * u;
+            }
+        }
+        let terrain = Terrain {
+            bed: Some(bed),
+            manning: None,
+            max_smoothing: Some(16.0 * 1.3 * dx),
+        };
+        let mut sim =
+            Simulation::build(domain(len, Side::Wall), initial, config(0.0), None, terrain)
+                .unwrap();
+        sim.advance_limited(f64::MAX, None, Some(steps)).unwrap();
+        let speed = max_speed(&sim);
+        assert!(
+            speed < 1e-10,
+            "{D}D: max |v| = {speed:e} m/s after {steps} steps"
+        );
+    }
+    check::<1>(4.0, 0.02, 10_000);
+    check::<2>(3.0, 0.1, 3_000);
+}

@@ -165,6 +165,17 @@ const EDGE_LOW: f64 = 0.1;
 /// edge gives W(0) h, 0.62 for the Wendland C2 kernel in 1D).
 const EDGE_HIGH: f64 = 0.3;
 
+/// Above this smallest eigenvalue of a particle's moment matrix M_i = -sum_j V_j grad W_ij
+/// (x) x_ij its support is full, however disordered: 1 on a lattice, 0.93 / 0.88 / 0.78
+/// (lowest of 900) on a lattice jittered by up to 0.05 / 0.1 / 0.2 dx in 2D, where the
+/// incompleteness reaches 0.10 / 0.21 / 0.42 and, alone, calls interior particles edges.
+const FULL_MOMENT: f64 = 0.8;
+
+/// Below this smallest eigenvalue of M_i a particle's support is cut by an edge: 0.49 at a
+/// straight edge (0.56 at most with a 0.2 dx jitter), 0.59 at the inside corner of a
+/// staircase shoreline, less at a tip or an outside corner.
+const EDGE_MOMENT: f64 = 0.65;
+
 /// A particle's edge weight from its kernel's incompleteness m = |sum_j V_j grad W_ij| h:
 /// 0 below [`EDGE_LOW`], 1 from [`EDGE_HIGH`], linear between.
 ///
@@ -177,9 +188,27 @@ const EDGE_HIGH: f64 = 0.3;
 /// velocity, so a lake at rest, which has none, stays exactly at rest.
 #[inline]
 fn edge_weight<R: Real>(incompleteness: R) -> R {
-    ((incompleteness - R::of(EDGE_LOW)) / R::of(EDGE_HIGH - EDGE_LOW))
+    ramp(incompleteness, EDGE_LOW, EDGE_HIGH)
+}
+
+/// 0 below `low`, 1 from `high`, linear between.
+#[inline]
+fn ramp<R: Real>(x: R, low: f64, high: f64) -> R {
+    ((x - R::of(low)) / R::of(high - low))
         .max(R::zero())
         .min(R::one())
+}
+
+/// The smallest eigenvalue of the symmetric part of a 1 x 1 or 2 x 2 matrix.
+#[inline]
+fn smallest_eigenvalue<R: Real, const D: usize>(m: &Matrix<R, D>) -> R {
+    if D == 1 {
+        return m[(0, 0)];
+    }
+    let half = R::of(0.5);
+    let (a, d, b) = (m[(0, 0)], m[(1, 1)], half * (m[(0, 1)] + m[(1, 0)]));
+    let deviation = half * (a - d);
+    half * (a + d) - (deviation * deviation + b * b).sqrt()
 }
 
 /// The weight of the Riemann solver's dissipation of a pair over a bed: the shock sensor
@@ -318,13 +347,28 @@ pub fn continuity<R: Real, const D: usize>(
     (dv * cloud.correction[k], -ai * flux)
 }
 
+/// What [`depth_gradient`] finds for one entry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DepthGradient<R: Real, const D: usize> {
+    /// B_i.
+    pub correction: Matrix<R, D>,
+    /// grad A [-].
+    pub grad_depth: Vector<R, D>,
+    /// grad z_b [-] (zero over a flat bed).
+    pub grad_bed: Vector<R, D>,
+    /// sum_j V_j grad W_ij [1/m], pointing into the water at an edge (zero over a flat bed).
+    pub completeness: Vector<R, D>,
+    /// The weight of a free edge's dry-side push (see [`free_edge`]; zero over a flat bed).
+    pub edge: R,
+}
+
 /// The kernel correction and corrected depth gradient of entry `k` at the cloud's depths,
 /// B_i = M_i^{-1} and B_i^T sum_j V_j (A_j - A_i) grad W_ij (as [`gradients`]): the force
 /// pass needs both at the depths it reads, since V_j = m_j / A_j enters M_i.
 pub fn depth_gradient<R: Real, const D: usize>(
     k: usize,
     sums: Sums<'_, R, D>,
-) -> (Matrix<R, D>, Vector<R, D>, Vector<R, D>, Vector<R, D>) {
+) -> DepthGradient<R, D> {
     let cloud = sums.cloud;
     let ai = cloud.depth[k];
     let mut moment = Matrix::<R, D>::zeros();
@@ -343,13 +387,38 @@ pub fn depth_gradient<R: Real, const D: usize>(
     });
     let correction = moment.try_inverse().unwrap_or_else(Matrix::identity);
     let bt = correction.transpose();
-    (correction, bt * da, bt * db, completeness)
+    DepthGradient {
+        correction,
+        grad_depth: bt * da,
+        grad_bed: bt * db,
+        completeness,
+        edge: if bed {
+            free_edge(&completeness, &moment, cloud.h[k])
+        } else {
+            R::zero()
+        },
+    }
 }
 
-/// A particle's edge weight (see [`edge_weight`]) from its kernel incompleteness
-/// sum_j V_j grad W_ij and smoothing length `h`.
-pub fn edge_of<R: Real, const D: usize>(completeness: &Vector<R, D>, h: R) -> R {
-    edge_weight(completeness.norm() * h)
+/// The weight of a particle's dry-side push ([`crate::equations::shoreline::dry_side`]): its
+/// edge weight ([`edge_weight`], from the incompleteness sum_j V_j grad W_ij and `h`) where
+/// its moment matrix M_i says the support is cut by an edge, gated by M_i's smallest
+/// eigenvalue: 1 below [`EDGE_MOMENT`], 0 above [`FULL_MOMENT`].
+///
+/// The incompleteness alone is the gradient of the particles' local volume fraction, which
+/// disorder makes as large as an edge's. On a jittered lattice, interior particles took the
+/// edge's conservative sum, which has no background pressure: a lake at rest over a bed
+/// (even a flat one) moved at 3e-3 m/s with a 0.05 dx jitter, 5e-2 with 0.2 dx. The moment
+/// matrix, a sum of positive terms, is what an edge halves and disorder hardly moves. The
+/// dissipation keeps the ungated weight: a staircase shoreline at rest needs it at the
+/// particles the gate leaves out (gated, a 30-degree beach grew to 3e-6 m/s in 1e4 steps).
+fn free_edge<R: Real, const D: usize>(
+    completeness: &Vector<R, D>,
+    moment: &Matrix<R, D>,
+    h: R,
+) -> R {
+    let gate = R::one() - ramp(smallest_eigenvalue(moment), EDGE_MOMENT, FULL_MOMENT);
+    edge_weight(completeness.norm() * h) * gate
 }
 
 /// Acceleration of entry `k` with the Riemann pressure P*, from the cloud's corrections and

@@ -220,19 +220,18 @@ fn depth_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) {
         .enumerate()
         .filter(|(k, _)| cloud.flip[*k] == 0)
         .for_each(|(k, ((b, gd), (gb, dry)))| {
-            let (correction, grad_depth, grad_bed, completeness) = riemann::depth_gradient(k, sums);
-            (*b, *gd) = (correction, grad_depth);
+            let r = riemann::depth_gradient(k, sums);
+            (*b, *gd) = (r.correction, r.grad_depth);
             if let (Some(gb), Some(dry), Some(bed)) = (gb, dry, &e.terrain.bed) {
-                *gb = grad_bed;
-                let h = cloud.h[k];
+                *gb = r.grad_bed;
                 *dry = shoreline::dry_side(
                     bed,
                     &cloud.x[k],
                     cloud.depth[k],
                     cloud.bed[k],
-                    h,
-                    &completeness,
-                    riemann::edge_of(&completeness, h),
+                    cloud.h[k],
+                    &r.completeness,
+                    r.edge,
                 );
             }
         });
