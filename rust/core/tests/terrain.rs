@@ -115,6 +115,28 @@ fn beds<const D: usize>(len: f64) -> [(&'static str, Bed<D>, f64); 3] {
     ]
 }
 
+/// `initial` over `bed` in a walled box of side `len`, run for `steps` steps; with the volume
+/// it started with.
+fn walled_lake<const D: usize>(
+    len: f64,
+    dx: f64,
+    bed: Raster<f64, D>,
+    initial: InitialState<f64, D>,
+    steps: u64,
+) -> (Simulation<f64, D>, f64) {
+    let terrain = Terrain {
+        bed: Some(bed),
+        manning: None,
+        max_smoothing: Some(16.0 * 1.3 * dx),
+    };
+    let mut sim =
+        Simulation::build(domain(len, Side::Wall), initial, config(0.0), None, terrain).unwrap();
+    let volume = sim.diagnostics().volume;
+    sim.advance_limited(f64::MAX, None, Some(steps)).unwrap();
+    assert_eq!(sim.steps(), steps);
+    (sim, volume)
+}
+
 fn lake_stays_at_rest<const D: usize>(len: f64, dx: f64, steps: u64, only: &[&str]) {
     for (name, bed, level) in beds::<D>(len) {
         if !only.contains(&name) {
@@ -124,17 +146,7 @@ fn lake_stays_at_rest<const D: usize>(len: f64, dx: f64, steps: u64, only: &[&st
         // sit on nodes: the case that grew without the bed's dissipation weight.
         let bed = raster::<D>(len, 0.5 * dx, bed);
         let initial = lake(len, dx, &bed, level, Vector::zeros());
-        let terrain = Terrain {
-            bed: Some(bed),
-            manning: None,
-            max_smoothing: Some(16.0 * 1.3 * dx),
-        };
-        let mut sim =
-            Simulation::build(domain(len, Side::Wall), initial, config(0.0), None, terrain)
-                .unwrap();
-        let volume = sim.diagnostics().volume;
-        sim.advance_limited(f64::MAX, None, Some(steps)).unwrap();
-        assert_eq!(sim.steps(), steps);
+        let (sim, volume) = walled_lake(len, dx, bed, initial, steps);
         // Round-off only: the pressure and bed sums cancel term by term (1e-16 of g A / h per
         // step, a random walk far below the bound over 1e4 steps).
         let speed = max_speed(&sim);
@@ -225,7 +237,7 @@ fn a_bed_needs_the_riemann_scheme() {
 /// up to 0.1 dx per axis, the disorder a run leaves: exactly at rest. Disordered interior
 /// particles have a kernel incompleteness as large as an edge's; before the free edge's
 /// dry-side push was gated by the moment matrix they took it, with its conservative sum
-/// without a background pressure, and the 2D lake moved at 5e-2 m/s.
+/// without a background pressure, and the lake moved (7e-2 m/s in 1D, 2.6e-2 in 2D).
 #[test]
 fn a_lake_at_rest_on_a_disordered_arrangement_over_a_flat_bed_stays_at_rest() {
     fn check<const D: usize>(len: f64, dx: f64, steps: u64) {
@@ -238,16 +250,7 @@ fn a_lake_at_rest_on_a_disordered_arrangement_over_a_flat_bed_stays_at_rest() {
                 x[a] += 0.2 * dx * u;
             }
         }
-        let terrain = Terrain {
-            bed: Some(bed),
-            manning: None,
-            max_smoothing: Some(16.0 * 1.3 * dx),
-        };
-        let mut sim =
-            Simulation::build(domain(len, Side::Wall), initial, config(0.0), None, terrain)
-                .unwrap();
-        sim.advance_limited(f64::MAX, None, Some(steps)).unwrap();
-        let speed = max_speed(&sim);
+        let speed = max_speed(&walled_lake(len, dx, bed, initial, steps).0);
         assert!(
             speed < 1e-10,
             "{D}D: max |v| = {speed:e} m/s after {steps} steps"

@@ -202,6 +202,7 @@ fn ramp<R: Real>(x: R, low: f64, high: f64) -> R {
 /// The smallest eigenvalue of the symmetric part of a 1 x 1 or 2 x 2 matrix.
 #[inline]
 fn smallest_eigenvalue<R: Real, const D: usize>(m: &Matrix<R, D>) -> R {
+    debug_assert!(D == 1 || D == 2, "the engine runs in 1D and 2D");
     if D == 1 {
         return m[(0, 0)];
     }
