@@ -39,6 +39,23 @@ def test_a_missing_output_folder_is_refused_before_the_first_step(tmp_path):
         sim.run(until=1.0, output=tmp_path)
 
 
+def test_a_run_of_no_steps_checks_and_writes_its_output_as_a_run_to_now(tmp_path):
+    """`run(steps=0, output=...)` returned before looking at the output (a missing folder
+    passed silently): it is the run to the current time, which checks the path, writes the
+    current state and calls the callback once."""
+    sim = ss.Simulation(pulse())
+    with pytest.raises(ss.OutputError, match="does not exist"):
+        sim.run(steps=0, output=tmp_path / "nowhere" / "run.nc")
+    seen = []
+    sim.run(steps=0, output=tmp_path / "none.nc", callback=lambda s: seen.append(s.time))
+    sim.run(until=0.0, output=tmp_path / "now.nc")
+    xr = pytest.importorskip("xarray")
+    with xr.open_dataset(tmp_path / "none.nc") as none, xr.open_dataset(tmp_path / "now.nc") as now:
+        assert none.sizes == now.sizes and none.sizes["time"] == 1
+        assert np.array_equal(none.depth.values, now.depth.values)
+    assert seen == [0.0] and sim.steps == 0
+
+
 @pytest.mark.skipif(os.name != "posix" or os.geteuid() == 0,
                     reason="root writes into read-only folders")
 def test_a_read_only_output_folder_is_refused_before_the_first_step(tmp_path):

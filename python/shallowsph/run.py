@@ -117,9 +117,11 @@ def drive(
         raise ValueError("`checkpoint_steps` and `checkpoint_seconds` need a `checkpoint` file")
     for g in gauge_list:
         g._bind(sim)
-    end = NO_END if until is None else until
     if steps == 0:
-        return
+        # No step to take: the run of `until` = now (its output checked and written, its
+        # callback and gauges given the current state), not a silent no-op.
+        until, steps = sim.time, None
+    end = NO_END if until is None else until
     if steps is None:
         check_progress(sim, until)
     # Checks the output's folder (and that netCDF4 is there) before the first step.
