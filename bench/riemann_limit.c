@@ -20,7 +20,7 @@
  *   3. pass 3: B and the corrected depth gradient again, at the new depth;
  *   4. pass 4: the forces: acoustic Riemann pressure P*, fourth-order term, the blended
  *      pressure (conservative with the background pressure P0 | consistent, weighted by each
- *      particle's largest pair sensor), the Riemann dissipation on the sensor and on the
+ *      particle's largest pair sensor above a floor), the Riemann dissipation on the sensor and on the
  *      reconstructed midpoint velocity jump (normal part gated, shear part), and the next
  *      dt = min cfl h / (c + |v*|), 0.25 sqrt(h / |a|);
  *   5. last kick v += dt/2 a, a finiteness check.
@@ -66,6 +66,7 @@
 #define NORMAL_DAMPING 1.0
 #define NORMAL_GATE 10.0
 #define SHEAR_DAMPING 0.3
+#define BLEND_FLOOR 0.02
 
 static double now(void) { struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t); return t.tv_sec + 1e-9 * t.tv_nsec; }
 static void *xmalloc(size_t b) { void *p = malloc(b ? b : 1); if (!p) { fprintf(stderr, "out of memory\n"); exit(1); } return p; }
@@ -370,6 +371,9 @@ static inline __attribute__((always_inline)) double pass_force(const int D, Clou
     const double wk = area * gk * (2.0 * (p_star - pi) + high);
     cs0 += r0 * wk; cs1 += r1 * wk;
   });
+  /* The blend's floor (equations/riemann.rs BLEND_FLOOR): no conservative sum in smooth flow. */
+  smax = (smax - BLEND_FLOOR) / (1.0 - BLEND_FLOOR);
+  smax = smax > 0 ? smax : 0.0;
   double a0, a1 = 0;
   if (D == 1) {
     a0 = -(sh0 + co0 * smax + bi[0] * cs0 * (1.0 - smax)) / ai;

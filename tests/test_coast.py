@@ -69,38 +69,33 @@ def _jittered(dim, n, dx, jitter, seed=3):
     return (lattice + 0.5) * dx + rng.uniform(-jitter, jitter, lattice.shape) * dx
 
 
+def _bump(dim, n, dx):
+    centre = 0.5 * n * dx
+    return lambda q: 0.3 * np.exp(-np.sum((q - centre) ** 2, axis=1) / 0.5)
+
+
+@pytest.mark.parametrize("bed", ["flat", "bump"])
 @pytest.mark.parametrize("dim, n, dx, steps", [(1, 200, 0.02, 10_000), (2, 30, 0.1, 5_000)])
-def test_a_lake_at_rest_on_a_disordered_arrangement_over_a_bed_stays_at_rest(dim, n, dx, steps):
-    """Particles placed anywhere (Scene.from_particles over a bed, here a flat one at z_b = 0,
-    which takes the wet-dry scheme): at rest for long, to round-off. The free edge's dry-side
-    push once fired on disordered interior particles (their incompleteness is as large as an
-    edge's) and its conservative sum, which has no background pressure over a bed, moved the
-    2D lake at 3e-3 m/s with a 0.05 dx jitter and 5e-2 m/s with 0.1 dx."""
+def test_a_lake_at_rest_on_a_disordered_arrangement_over_a_bed_stays_at_rest(bed, dim, n, dx,
+                                                                             steps):
+    """Particles placed anywhere (Scene.from_particles over a bed: flat at z_b = 0, which
+    takes the wet-dry scheme, or a bump), jittered by up to 0.1 dx: at rest for long, to
+    round-off. Two faults moved such lakes, neither seen on a lattice:
+    - the free edge's dry-side push fired on disordered interior particles (their kernel
+      incompleteness is as large as an edge's), with its conservative sum without a
+      background pressure: 2.6e-2 m/s over the flat bed in 2D;
+    - the pressure blend's weight, linear in the compression round-off makes, multiplied the
+      conservative sum's geometric error: over the bump 1e-15 -> 7e-3 m/s in 1000 steps in
+      2D, 0.02 m/s in 1D (docs/coast.md)."""
     p = _jittered(dim, n, dx, 0.1)
-    scene = ss.Scene.from_particles((0.0,) * dim, (n * dx,) * dim, p, area=dx**dim, bed=0.0,
-                                    level=0.6)
+    ground = 0.0 if bed == "flat" else _bump(dim, n, dx)
+    scene = ss.Scene.from_particles((0.0,) * dim, (n * dx,) * dim, p, area=dx**dim,
+                                    bed=ground, level=0.6)
     sim = ss.Simulation(scene)
     volume = sim.diagnostics()["volume"]
     sim.run(steps=steps)
     assert _max_speed(sim) < 1e-10
     assert sim.diagnostics()["volume"] == volume
-
-
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "issue 15: over a bump, a lake on a disordered arrangement (0.1 dx jitter) grows from "
-    "round-off to 1e-2 m/s in 1000 steps in 2D (0.02 m/s in 1D over 1e4 steps): the blended "
-    "pressure's conservative part, weighted by a shock sensor that round-off motion makes "
-    "nonzero, has no background pressure over a bed, and its geometric error on a disordered "
-    "arrangement feeds back on the motion; pressure='difference' stays at 2e-15 m/s "
-    "(docs/coast.md)"))
-def test_a_lake_at_rest_on_a_disordered_arrangement_over_a_bump_stays_at_rest():
-    dx = 0.1
-    p = _jittered(2, 30, dx, 0.1)
-    bump = lambda q: 0.3 * np.exp(-((q[:, 0] - 1.5) ** 2 + (q[:, 1] - 1.5) ** 2) / 0.5)
-    scene = ss.Scene.from_particles((0.0, 0.0), (3.0, 3.0), p, area=dx**2, bed=bump, level=0.6)
-    sim = ss.Simulation(scene)
-    sim.run(steps=1000)
-    assert _max_speed(sim) < 1e-10
 
 
 def test_a_scene_from_particles_takes_a_bed():
@@ -123,16 +118,18 @@ def test_a_scene_from_particles_takes_a_bed():
         ss.Scene.from_particles((0.0, 0.0), (1.0, 1.0), p, bed=bump, level=0.1)
 
 
-@pytest.mark.xfail(strict=True, raises=AssertionError, reason=(
-    "issue 15: around a 2D island 4 spacings in radius the shallowest ring has a static mode "
-    "(a real eigenvalue of the step, 0.69 /s at every cfl; bench/shoreline_modes.py): it "
-    "drifts up the beach while the one-sided divergence drains its depth; from round-off "
-    "max |v| reaches 1.2e-4 m/s and settles at 1e-7 after 1e4 steps"))
-def test_a_lake_at_rest_around_a_2d_island_stays_at_rest():
+@pytest.mark.parametrize("dx", [0.1, 0.15])
+def test_a_lake_at_rest_around_a_2d_island_stays_at_rest(dx):
+    """SWASHES' emerged bump in 2D, 1e4 steps: round-off. Around the island the shoreline
+    cuts the lattice in every direction; before the pressure blend had a floor (docs/scheme.md,
+    finding 10) the shallowest ring had a growing static mode, and max |v| reached 1.2e-4 m/s
+    at dx 0.15 from round-off."""
     bed = lambda p: 0.8 * np.exp(-((p[:, 0] - 1.5) ** 2 + (p[:, 1] - 1.5) ** 2) / 0.8)
-    sim = ss.Simulation(ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=0.15, bed=bed, level=0.5))
-    sim.run(steps=2_000)
+    sim = ss.Simulation(ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=dx, bed=bed, level=0.5))
+    volume = sim.diagnostics()["volume"]
+    sim.run(steps=10_000)
     assert _max_speed(sim) < 1e-10
+    assert sim.diagnostics()["volume"] == volume
 
 
 def _ritter_error(sim, t, h0=1.0):

@@ -163,12 +163,12 @@ fn a_lake_at_rest_over_a_bump_a_step_and_an_island_stays_at_rest_in_1d() {
     lake_stays_at_rest::<1>(4.0, 0.02, 10_000, &["bump", "step", "island"]);
 }
 
-/// The 2D island and an oblique beach are not here: a shoreline cut across the lattice
-/// still grows round-off on some arrangements (tests/test_coast.py holds them as strict
-/// expected failures, issue 15).
+/// The island's shoreline cuts the lattice in every direction; before the pressure blend had
+/// a floor its shallowest ring grew from round-off (docs/scheme.md, finding 10).
 #[test]
-fn a_lake_at_rest_over_a_bump_and_a_step_stays_at_rest_in_2d() {
+fn a_lake_at_rest_over_a_bump_a_step_and_an_island_stays_at_rest_in_2d() {
     lake_stays_at_rest::<2>(3.0, 0.25, 10_000, &["bump", "step"]);
+    lake_stays_at_rest::<2>(3.0, 0.15, 10_000, &["island"]);
 }
 
 /// Manning's uniform current in a periodic flat channel: u(t) = u0 / (1 + g n^2 u0 t / h^(4/3)).

@@ -165,6 +165,17 @@ const EDGE_LOW: f64 = 0.1;
 /// edge gives W(0) h, 0.62 for the Wendland C2 kernel in 1D).
 const EDGE_HIGH: f64 = 0.3;
 
+/// The blend of the force's two pressure sums ([`force`]) takes the conservative one by a
+/// particle's largest pair sensor less this floor (rescaled to reach 1 at 1): none in smooth
+/// flow. With the sensor itself as the weight, the weight was linear in the compression that
+/// round-off motion makes, and it multiplied the conservative sum's geometric error on a
+/// disordered arrangement, of the order of the whole pressure over a bed (no background
+/// pressure there): the error fed back on the motion, and a lake at rest over a bump, jittered
+/// by 0.1 dx, grew from round-off to 7e-3 m/s in 1000 steps (2e-15 with the floor). Stoker at
+/// dx 0.01 moved from 0.1142 % to 0.1148 % of h_left (order 0.86 both), the 2D Gaussian not
+/// at all (docs/coast.md).
+const BLEND_FLOOR: f64 = 0.02;
+
 /// Above this smallest eigenvalue of a particle's moment matrix M_i = -sum_j V_j grad W_ij
 /// (x) x_ij its support is full, however disordered: 1 on a lattice, 0.93 / 0.88 / 0.78
 /// (lowest of 900) on a lattice jittered by up to 0.05 / 0.1 / 0.2 dx in 2D, where the
@@ -432,7 +443,8 @@ fn free_edge<R: Real, const D: usize>(
 ///   positions alone.
 ///
 /// `Symmetric` takes the first, `Difference` the second, `Blended` (the default) weights
-/// them by the particle's largest pair sensor, w_i = max_j s_ij: conservative at a bore,
+/// them by the particle's largest pair sensor above [`BLEND_FLOOR`],
+/// w_i = max(0, max_j s_ij - s_0) / (1 - s_0): conservative at a bore,
 /// where Rankine-Hugoniot needs it, consistent in smooth flow, where the conservative sum's
 /// geometric part 2 (P_i - P0) sum_j V_j B-bar_ij grad W_ij buckles the lattice wherever the
 /// gauge pressure is not zero (docs/scheme.md, finding 9). The blend is per particle, not
@@ -543,6 +555,9 @@ pub fn force<R: Real, const D: usize>(
             }
         }
     });
+    // Below BLEND_FLOOR the flow is smooth, and the consistent sum alone acts.
+    let floor = R::of(BLEND_FLOOR);
+    sensor_max = ((sensor_max - floor) / (R::one() - floor)).max(R::zero());
     if bed {
         // At a free edge the dry side pushes through the conservative sum (see
         // crate::equations::shoreline).
