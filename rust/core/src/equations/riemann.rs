@@ -171,9 +171,10 @@ const EDGE_HIGH: f64 = 0.3;
 /// round-off motion makes, and it multiplied the conservative sum's geometric error on a
 /// disordered arrangement, of the order of the whole pressure over a bed (no background
 /// pressure there): the error fed back on the motion, and a lake at rest over a bump, jittered
-/// by 0.1 dx, grew from round-off to 7e-3 m/s in 1000 steps (2e-15 with the floor). Stoker at
-/// dx 0.01 moved from 0.1142 % to 0.1148 % of h_left (order 0.86 both), the 2D Gaussian not
-/// at all (docs/coast.md).
+/// by 0.1 dx, grew from round-off to 7e-3 m/s in 1000 steps (2e-15 with the floor), and so
+/// did the shoreline ring of a 2D island. Stoker at dx 0.01 moved from 0.1142 % to 0.1148 %
+/// of h_left (order 0.86 from dx 0.02, both), the 2D Gaussian not at all (docs/scheme.md,
+/// finding 10).
 const BLEND_FLOOR: f64 = 0.02;
 
 /// Above this smallest eigenvalue of a particle's moment matrix M_i = -sum_j V_j grad W_ij
