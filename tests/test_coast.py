@@ -69,7 +69,7 @@ def _jittered(dim, n, dx, jitter, seed=3):
     return (lattice + 0.5) * dx + rng.uniform(-jitter, jitter, lattice.shape) * dx
 
 
-def _bump(dim, n, dx):
+def _bump(n, dx):
     centre = 0.5 * n * dx
     return lambda q: 0.3 * np.exp(-np.sum((q - centre) ** 2, axis=1) / 0.5)
 
@@ -88,7 +88,7 @@ def test_a_lake_at_rest_on_a_disordered_arrangement_over_a_bed_stays_at_rest(bed
       conservative sum's geometric error: over the bump 1e-15 -> 7e-3 m/s in 1000 steps in
       2D, 0.02 m/s in 1D (docs/coast.md)."""
     p = _jittered(dim, n, dx, 0.1)
-    ground = 0.0 if bed == "flat" else _bump(dim, n, dx)
+    ground = 0.0 if bed == "flat" else _bump(n, dx)
     scene = ss.Scene.from_particles((0.0,) * dim, (n * dx,) * dim, p, area=dx**dim,
                                     bed=ground, level=0.6)
     sim = ss.Simulation(scene)

@@ -121,14 +121,14 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 "the layers' domain flags are missing",
             ));
         }
-        if config.artificial_viscosity() && (st.alpha.len() != n || st.div_v.len() != n) {
+        let viscous = config.artificial_viscosity();
+        if viscous && (st.alpha.len() != n || st.div_v.len() != n) {
             return Err(Error::invalid(
                 "checkpoint",
                 "holds no artificial viscosity coefficients (it was written by the Riemann \
                  scheme, which has none); resume it with formulation='riemann'",
             ));
         }
-        let viscous = config.artificial_viscosity();
         let mut sim = Self::unevaluated(domain, initial, config, layers, terrain)?;
         sim.engine.resume(checkpoint);
         if !viscous {
