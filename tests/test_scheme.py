@@ -153,9 +153,10 @@ def test_2d_still_water_with_a_tiny_bump_stays_at_linear_amplitude():
 
 @pytest.mark.xfail(strict=True, raises=AssertionError,
                    reason="issue 11: the bore leaves through the layers (the old layered "
-                   "default diverged at 0.11 s), but the domain keeps h* within 1.04 % and u* "
-                   "within 2.9 %: the layer's outer edge is a wall, and the inflow u* that the "
-                   "unbounded solution has there can only come from stretched particles")
+                   "default diverged at 0.11 s), and with the sink on the wave speed the "
+                   "domain keeps h* within 0.63 %, but u* only within 2.2 %, next to the "
+                   "left layer: its outer edge is a wall, so the inflow u* drains it of "
+                   "particles (spacing 7 dx by 8 s)")
 def test_a_bore_leaves_through_absorbing_layers_1d():
     """A 1.0 | 0.5 m dam break with 2 m layers on both ends: once both waves have left, the
     domain holds Stoker's middle state (h* = 0.727 m, u* = 0.92 m/s) within 1 %."""

@@ -2,17 +2,37 @@
 //! added outside the physical domain the shallow-water equations get the sink
 //!
 //! ```text
-//! dA/dt = ... - sigma(x) (A - A_out),    dv/dt = ... - sigma(x) (v - v_out)
+//! dc/dt = ... - sigma(x) (c - c_out),    dv/dt = ... - sigma(x) (v - v_out),    c = sqrt(g A)
 //! ```
 //!
-//! Damping both fields with the same sigma is the matched form: the linear characteristic
-//! variables v +- (g/c) eta decouple and each decays as exp(-int sigma dx / c) without
-//! reflecting (docs/absorbing-layers.md). The sink is integrated exactly over a step,
-//! (A - A_out) <- (A - A_out) exp(-sigma dt), so no sigma, however large, limits dt.
+//! Damping both fields with the same sigma is the matched form: the characteristic variables
+//! v_n +- 2c decouple and each decays as exp(-int sigma dx / |v_n +- c|) without feeding the
+//! other (docs/absorbing-layers.md). To first order in A - A_out the depth's sink is the
+//! paper's, dA/dt = -sigma (A - A_out); relaxing the wave speed rather than the depth keeps
+//! the invariants apart at any amplitude, so a bore or a rarefaction (a simple wave) enters
+//! the layer without a reflected wave of second order. The sink is integrated exactly over
+//! a step, (c - c_out) <- (c - c_out) exp(-sigma dt), so no sigma, however large, limits dt.
 
 use super::incident::{Field, Incident, WaveState};
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
+
+/// The factor on the depth's decayed deviation that makes the sink relax the wave speed
+/// c = sqrt(g A) at the velocity's rate instead of the depth: with `decay` = exp(-sigma dt),
+/// sqrt(A') - sqrt(A_t) = (sqrt(A) - sqrt(A_t)) decay, that is
+/// A' - A_t = (A - A_t) decay (sqrt(A') + sqrt(A_t)) / (sqrt(A) + sqrt(A_t)).
+/// The Riemann invariants v_n +- 2c then relax each at its own rate without feeding the
+/// other, at any amplitude (docs/absorbing-layers.md, the invariant form); to first order
+/// in A - A_t the factor is 1, the paper's sink.
+#[inline]
+fn celerity_factor<R: Real>(depth: R, target: R, decay: R) -> R {
+    let (s, t) = (depth.max(R::zero()).sqrt(), target.max(R::zero()).sqrt());
+    if s + t <= R::zero() {
+        return R::one();
+    }
+    let relaxed = t + (s - t) * decay;
+    (relaxed + t) / (s + t)
+}
 
 /// Damping coefficient sigma(xi) across a layer of width L; xi is the distance into it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -362,8 +382,10 @@ impl<R: Real, const D: usize> Layers<R, D> {
                         let l = &self.layers[layer[a]];
                         let (still, scale) = self.local(l, bed);
                         let wave = self.wave_cached(&mut last, layer[a], x, target, i, still);
-                        let target = still * share + wave.map_or(R::zero(), |w| w.parts[a]);
-                        q[a] = target + (q[a] - target) * (-sigma[a] * scale * dt).exp();
+                        let part = still * share + wave.map_or(R::zero(), |w| w.parts[a]);
+                        let whole = still + wave.map_or(R::zero(), |w| w.eta);
+                        let decay = (-sigma[a] * scale * dt).exp();
+                        q[a] = part + (q[a] - part) * decay * celerity_factor(*depth, whole, decay);
                     }
                 }
                 q.sum()
@@ -379,7 +401,8 @@ impl<R: Real, const D: usize> Layers<R, D> {
                 let (still, scale) = self.local(l, bed);
                 let wave = self.wave(sink.layer, x, target, i, still);
                 let target = still + wave.map_or(R::zero(), |w| w.eta);
-                target + (*depth - target) * (-sink.sigma * scale * dt).exp()
+                let decay = (-sink.sigma * scale * dt).exp();
+                target + (*depth - target) * decay * celerity_factor(*depth, target, decay)
             }
         };
         let new_mass = mass * (new_depth / *depth);
@@ -576,6 +599,70 @@ mod tests {
         layers.corners = CornerRule::Max;
         assert_eq!(layers.sink(&corner).unwrap().sigma, 3.0);
         assert!(layers.sink(&Vector::<f64, 2>::new(5.0, 5.0)).is_none());
+    }
+
+    #[test]
+    fn sink_relaxes_the_wave_speed_at_the_velocity_rate() {
+        // A large disturbance (twice the outer depth): sqrt(A) and v relax by the same
+        // factor, so v +- 2c do too, and the particle's volume follows its depth.
+        let layers = in_box(vec![layer(Profile::Constant { sigma_max: 3.0 })], false);
+        let x = Vector::<f64, 2>::new(11.0, 5.0);
+        let decay = (-3.0_f64 * 0.1).exp();
+        let mut v = Vector::<f64, 2>::new(0.5, 0.2);
+        let mut depth = 2.0;
+        let m = layers.apply_depth(
+            &x,
+            &mut depth,
+            None,
+            0.2,
+            0.1,
+            None,
+            &Target::at_time(0.0),
+            0,
+        );
+        layers.apply_velocity(&x, &mut v, 0.1, None, &Target::at_time(0.0), 0);
+        assert!((depth.sqrt() - 1.0 - (2.0_f64.sqrt() - 1.0) * decay).abs() < 1e-15);
+        assert!((v - Vector::<f64, 2>::new(0.5, 0.2) * decay).norm() < 1e-15);
+        assert!((m - 0.1 * depth).abs() < 1e-15);
+        // The split form gives a 1D layer the same law (its one part is the depth).
+        let l1 = Layer::<f64, 1> {
+            axis: 0,
+            high: true,
+            inner: 10.0,
+            width: 2.0,
+            profile: Profile::Constant { sigma_max: 3.0 },
+            depth_out: 1.0,
+            velocity_out: Vector::<f64, 1>::zeros(),
+            damp_depth: true,
+            damp_velocity: true,
+        };
+        let layers1 = Layers::<f64, 1> {
+            layers: vec![l1],
+            corners: CornerRule::Sum,
+            lo: Vector::<f64, 1>::zeros(),
+            hi: Vector::<f64, 1>::new(10.0),
+            split: true,
+            tangential: 0.0,
+            level: None,
+            incident: Vec::new(),
+            fields: Vec::new(),
+        };
+        let (x1, mut parts, mut depth1) = (
+            Vector::<f64, 1>::new(11.0),
+            Vector::<f64, 1>::new(0.25),
+            0.25,
+        );
+        layers1.apply_depth(
+            &x1,
+            &mut depth1,
+            Some(&mut parts),
+            0.025,
+            0.1,
+            None,
+            &Target::at_time(0.0),
+            0,
+        );
+        assert!((depth1.sqrt() - 1.0 + 0.5 * decay).abs() < 1e-15 && parts[0] == depth1);
     }
 
     #[test]
