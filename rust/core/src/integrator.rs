@@ -135,6 +135,12 @@ fn leapfrog<R: Real, const D: usize>(
                     *x += *v * dt;
                     domain.enforce(x, &mut [v]);
                 });
+            // A particle crosses the domain's edge in the drift, with the water it has then:
+            // the depth sink's second half (in the scheme's evaluation) already acts on it on
+            // its new side. (Counted after the evaluation, the budget was off by that half
+            // sink on every particle a mean flow carried into a layer: 3e-5 m^2 in 10 s of
+            // a dam break through layers.)
+            absorber.track_crossings(&st.x, &st.mass);
         }
     }
     scheme.evaluate(e, dt)?;
@@ -147,7 +153,7 @@ fn leapfrog<R: Real, const D: usize>(
     }
     e.apply_friction(half);
     if let Some(absorber) = &mut e.absorber {
-        absorber.track_crossings(&e.state.x, &e.state.mass);
+        absorber.end_step();
     }
     e.check_state()
 }

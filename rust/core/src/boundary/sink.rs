@@ -144,10 +144,14 @@ impl<R: Real, const D: usize> Absorber<R, D> {
         Ok(())
     }
 
-    /// Water carried across the physical domain's edges by particles this step.
     /// Ends the step's samples of the wave fields.
-    pub fn track_crossings(&mut self, x: &[Vector<R, D>], mass: &[R]) {
+    pub fn end_step(&mut self) {
         self.sampled_at = None;
+    }
+
+    /// Water carried across the physical domain's edges by particles since the last call
+    /// (in a step's drift, or by a split that placed a daughter beyond the edge).
+    pub fn track_crossings(&mut self, x: &[Vector<R, D>], mass: &[R]) {
         let layers = &self.layers;
         let crossed: Vec<f64> = x
             .par_iter()
