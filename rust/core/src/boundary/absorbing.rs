@@ -351,14 +351,15 @@ impl<R: Real, const D: usize> Layers<R, D> {
     /// The depth sink over `dt` on one particle, integrated exactly; returns its new water
     /// volume (the particle keeps its area, so its volume follows its depth). With split
     /// layers `parts` are its depth parts (summing to the depth): each part relaxes with its
-    /// own axis' sigma. Outside every layer the parts are rebalanced to A/D, which changes
-    /// nothing there (only their sum enters the dynamics) and lets a particle enter a layer
-    /// with a balanced split.
+    /// own axis' sigma. Outside every layer the parts are rebalanced, which changes nothing
+    /// there (only their sum enters the dynamics) and lets a particle enter a layer with the
+    /// split its flow gives ([`Layers::rebalanced`]).
     #[inline]
     #[allow(clippy::too_many_arguments)]
     pub fn apply_depth(
         &self,
         x: &Vector<R, D>,
+        v: &Vector<R, D>,
         depth: &mut R,
         parts: Option<&mut Vector<R, D>>,
         mass: R,
@@ -372,7 +373,7 @@ impl<R: Real, const D: usize> Layers<R, D> {
                 let (sigma, layer) = self.sigma_axes(x);
                 let share = R::one() / R::of(D as f64);
                 if layer.iter().all(|&k| k == usize::MAX) {
-                    *q = Vector::from_element(*depth * share);
+                    *q = self.rebalanced(x, v, *depth, bed);
                     return mass;
                 }
                 // The axes of one layer share its wave: evaluated once per layer.
@@ -408,6 +409,39 @@ impl<R: Real, const D: usize> Layers<R, D> {
         let new_mass = mass * (new_depth / *depth);
         *depth = new_depth;
         new_mass
+    }
+
+    /// The depth parts of a particle outside every layer, at `x` with velocity `v` and depth
+    /// `depth` over the bed `bed`: the still depth H of the nearest layer shared equally, and
+    /// the disturbance A - H along the flow, q_a = H / D + (A - H) v_a^2 / |v|^2 (equally at
+    /// rest). A plane wave of direction n has exactly these parts, n_a^2 of its disturbance
+    /// each (its parts evolve by -H d(v_a)/d(x_a)); a bore or a current entering a layer
+    /// brings its rise in the part its layer damps, where an equal split left the rest to
+    /// the weak tangential share and the layer reflected (8 % of a 2D planar bore).
+    fn rebalanced(
+        &self,
+        x: &Vector<R, D>,
+        v: &Vector<R, D>,
+        depth: R,
+        bed: Option<R>,
+    ) -> Vector<R, D> {
+        let share = R::one() / R::of(D as f64);
+        let nearest = self.layers.iter().max_by(|a, b| {
+            a.depth_into(x)
+                .to_f64()
+                .total_cmp(&b.depth_into(x).to_f64())
+        });
+        let Some(l) = nearest else {
+            return Vector::from_element(depth * share);
+        };
+        let still = self.local(l, bed).0;
+        let speed2 = v.norm_squared();
+        let along = if speed2 > R::zero() {
+            v.component_mul(v) / speed2
+        } else {
+            Vector::from_element(share)
+        };
+        Vector::from_element(still * share) + along * (depth - still)
     }
 
     /// The velocity sink over `dt` on one particle, integrated exactly: the split form damps
@@ -557,6 +591,7 @@ mod tests {
         let mut depth = 1.2;
         let m = layers.apply_depth(
             &x,
+            &Vector::zeros(),
             &mut depth,
             None,
             0.12,
@@ -575,6 +610,7 @@ mod tests {
         assert_eq!(
             layers.apply_depth(
                 &inside,
+                &Vector::zeros(),
                 &mut depth,
                 None,
                 0.12,
@@ -612,6 +648,7 @@ mod tests {
         let mut depth = 2.0;
         let m = layers.apply_depth(
             &x,
+            &Vector::zeros(),
             &mut depth,
             None,
             0.2,
@@ -654,6 +691,7 @@ mod tests {
         );
         layers1.apply_depth(
             &x1,
+            &Vector::zeros(),
             &mut depth1,
             Some(&mut parts),
             0.025,
@@ -674,6 +712,7 @@ mod tests {
         let mut depth = 1.3;
         let m = layers.apply_depth(
             &x,
+            &Vector::zeros(),
             &mut depth,
             Some(&mut parts),
             0.13,
@@ -693,6 +732,7 @@ mod tests {
         assert_eq!(
             layers.apply_depth(
                 &inside,
+                &Vector::zeros(),
                 &mut depth,
                 Some(&mut parts),
                 0.13,

@@ -88,7 +88,7 @@ impl<R: Real, const D: usize> Absorber<R, D> {
             sampled: &self.sampled,
         };
         let (layers, target) = (&self.layers, &target);
-        let bed = &st.bed;
+        let (bed, v) = (&st.bed, &st.v);
         let fields =
             st.x.par_iter()
                 .zip(st.depth.par_iter_mut())
@@ -101,6 +101,7 @@ impl<R: Real, const D: usize> Absorber<R, D> {
                     let old = *mass;
                     *mass = layers.apply_depth(
                         x,
+                        &v[i],
                         depth,
                         Some(q),
                         old,
@@ -116,8 +117,17 @@ impl<R: Real, const D: usize> Absorber<R, D> {
             fields
                 .map(|(i, ((x, depth), mass))| {
                     let old = *mass;
-                    *mass =
-                        layers.apply_depth(x, depth, None, old, dt, bed.get(i).copied(), target, i);
+                    *mass = layers.apply_depth(
+                        x,
+                        &v[i],
+                        depth,
+                        None,
+                        old,
+                        dt,
+                        bed.get(i).copied(),
+                        target,
+                        i,
+                    );
                     mass.to_f64() - old.to_f64()
                 })
                 .collect()
