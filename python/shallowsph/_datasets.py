@@ -134,6 +134,12 @@ def _snapshot_fields(sim) -> dict:
         still = sim.scene.still_depth(np.asarray(p["position"], dtype=np.float64))
         eta = (p["depth"] - still).astype(p["depth"].dtype)
     per = ("particle",)
+    width = particle_capacity(sim)
+    if width > len(p["depth"]):
+        # Particle splitting adds particles as the run goes: every snapshot has the run's
+        # capacity of them, those not born yet missing (NaN; in_layer -1).
+        p = {key: _padded(value, width) for key, value in p.items()}
+        eta = _padded(eta, width)
     out = {}
     for a in range(dim):
         out[AXES[a]] = (per, p["position"][:, a], {
@@ -164,11 +170,15 @@ def _snapshot_fields(sim) -> dict:
     out["smoothing_length"] = (per, p["smoothing_length"], {
         "long_name": "SPH smoothing length h", "units": "m",
     })
-    out["in_layer"] = (per, p["in_layer"].astype(np.int8), {
-        "long_name": "particle is in an absorbing layer",
-        "flag_values": np.array([0, 1], dtype=np.int8),
-        "flag_meanings": "physical_domain absorbing_layer",
-    })
+    flags = {"flag_values": np.array([0, 1], dtype=np.int8),
+             "flag_meanings": "physical_domain absorbing_layer"}
+    in_layer = p["in_layer"].astype(np.int8)
+    if _splits(sim):
+        in_layer = np.where(np.isnan(p["depth"]), -1, in_layer).astype(np.int8)
+        flags = {"flag_values": np.array([-1, 0, 1], dtype=np.int8),
+                 "flag_meanings": "not_yet_made physical_domain absorbing_layer"}
+    out["in_layer"] = (per, in_layer, {"long_name": "particle is in an absorbing layer",
+                                       **flags})
     for key, (name, long_name, power) in DIAGNOSTICS.items():
         units = _units_power(dim + power) + (" s-2" if "energy" in name else "")
         out[name] = ((), np.float64(d[key]), {"long_name": long_name, "units": units})
@@ -181,11 +191,33 @@ def _snapshot_fields(sim) -> dict:
     return out
 
 
+def _splits(sim) -> bool:
+    """Whether ``sim`` splits particles (``split_spacing``), so that its count may grow."""
+    return sim.user_options.get("split_spacing") is not None
+
+
+def particle_capacity(sim) -> int:
+    """How many particles a run file holds per snapshot: the count, or with particle
+    splitting (``split_spacing``) the most the run may make (``max_particles``)."""
+    if _splits(sim):
+        return max(len(sim), int(sim.user_options["max_particles"]))
+    return len(sim)
+
+
+def _padded(values, width: int):
+    """``values`` (one entry per particle) extended to ``width`` entries, NaN (floats) or
+    False (flags) for particles not yet made."""
+    values = np.asarray(values)
+    pad = [(0, width - len(values))] + [(0, 0)] * (values.ndim - 1)
+    fill = np.nan if values.dtype.kind == "f" else 0
+    return np.pad(values, pad, constant_values=fill)
+
+
 def _run_dataset(sim, times, frames, gauges=(), status: str = "complete"):
     """The run file's Dataset of the snapshot ``frames`` (lists of :func:`_snapshot_fields`)
     taken at ``times``, and the series of ``gauges``."""
     xr = require_xarray()
-    n = len(sim)
+    n = particle_capacity(sim)
     template = frames[0] if frames else _snapshot_fields(sim)
     coords = {
         "time": ("time", np.array(times, dtype=np.float64), TIME_ATTRS),
@@ -201,7 +233,8 @@ def _run_dataset(sim, times, frames, gauges=(), status: str = "complete"):
         else:
             stacked = np.zeros((0,) + np.shape(value), dtype=np.asarray(value).dtype)
         (coords if name in AXES else data)[name] = (("time",) + dims, stacked, attrs)
-    attrs = _global_attrs(f"shallowsph run: {sim.dim}D scene of {n} particles")
+    count = f"up to {n}" if n > len(sim) else f"{n}"
+    attrs = _global_attrs(f"shallowsph run: {sim.dim}D scene of {count} particles")
     attrs["featureType"] = "trajectory"
     attrs.update(scene_attributes(sim.scene, sim))
     attrs["steps"] = _steps_attribute(sim.steps)

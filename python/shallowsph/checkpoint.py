@@ -74,7 +74,8 @@ def to_bytes(sim, where: str = "") -> bytes:
         user_options=sim.user_options,
         scene=dict(lo=scene.lo, hi=scene.hi, dx=scene.dx, gravity=scene.gravity,
                    corners=scene.corners, boundaries=boundaries,
-                   depth=scene.depth if isinstance(scene.depth, (int, float)) else None),
+                   depth=scene.depth if isinstance(scene.depth, (int, float)) else None,
+                   particles=scene.n_particles),
         time=data["time"],
         steps=data["steps"],
         initial_diagnostics=_plain(sim.initial_diagnostics),
@@ -331,10 +332,13 @@ def load(cls, path, scene=None, data: Optional[bytes] = None):
         scene = _scene(meta["scene"], terrain)
     elif not isinstance(scene, Scene):
         raise TypeError(f"`scene` must be a shallowsph.Scene or None, got {type(scene).__name__}")
-    elif scene.dim != meta["dim"] or scene.n_particles != n:
+    elif scene.dim != meta["dim"] or scene.n_particles != meta["scene"].get("particles", n):
+        # A run that split particles (split_spacing) holds more than its scene placed.
+        started = meta["scene"].get("particles", n)
+        split = "" if started == n else f" (it started with {started})"
         raise CheckpointError(
             f"`scene` is not the one {str(path)!r} was made with: the checkpoint holds a "
-            f"{meta['dim']}D run of {n} particles, the scene has {scene.dim}D and "
+            f"{meta['dim']}D run of {n} particles{split}, the scene has {scene.dim}D and "
             f"{scene.n_particles} particles"
         )
     elif (json.loads(json.dumps(core_layout(scene))) != layout
@@ -346,7 +350,7 @@ def load(cls, path, scene=None, data: Optional[bytes] = None):
     still = arrays.pop("still_depth")
     data = dict(arrays, **meta["scalars"])
     resolved = meta["user_options"]
-    options = core_options(resolved, meta["scene"]["gravity"])
+    options = core_options(resolved, meta["scene"]["gravity"], meta["scene"]["dx"])
     try:
         core = CoreSimulation.restore(data=data, terrain=terrain,
                                       fields=scene.wave_fields() or None,

@@ -82,6 +82,8 @@ OPTIONS = (
     Option("precision", "float64", choices=("float64", "float32"), core=False),
     Option("preset", None, choices=(None, *PRESETS), core=False),
     Option("rollback", True, "bool"),
+    Option("split_spacing", None, "number", low=1.0, low_open=True, optional=True),
+    Option("max_particles", None, "int", low=1, optional=True),
 )
 #: Option name -> Option.
 BY_NAME = {o.name: o for o in OPTIONS}
@@ -167,11 +169,13 @@ def available_cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def core_options(resolved: Mapping[str, Any], gravity: float) -> dict:
+def core_options(resolved: Mapping[str, Any], gravity: float, dx: float) -> dict:
     """The options dict the compiled core takes: the core's options of ``resolved`` (see
-    :func:`resolve`) and the scene's gravity."""
+    :func:`resolve`), the scene's gravity and its lattice spacing ``dx`` [m] (particle
+    splitting's unit)."""
     out = {o.name: resolved[o.name] for o in OPTIONS if o.core}
     out["gravity"] = gravity
+    out["dx"] = dx
     return out
 
 

@@ -152,6 +152,21 @@ class Simulation:
         :class:`SimulationDiverged` with the last good state in place (and savable). The copy
         costs 72 bytes per particle in 2D at float64 (BENCHMARKS.md); ``False`` saves it, and
         a diverged run is then left in its diverged (non-finite) state.
+    split_spacing : float, optional
+        Split a particle whose spacing (its area m / A, to the power 1/dim) grows beyond
+        ``split_spacing * scene.dx`` into two daughters along the direction the flow
+        stretches it, each with half its water and its velocity, depth and smoothing length
+        (Riemann formulation only; the split keeps volume, momentum and energy exactly; a
+        strongly stretching flow then gains up to 0.2 % of its wave energy, not falling with
+        dx: the daughters' uneven spacing). For flows that stretch the particles for good: a mean current that
+        draws water out of an absorbing layer (a bore leaving through layers keeps Stoker's
+        middle state within 1 % with 1.5, docs/absorbing-layers.md). Not for dry fronts:
+        there the daughters outrun the exact front (docs/coast.md). Default None: the
+        particle count never changes. Particles are added at the end, a parent keeps its
+        index; run files hold ``max_particles`` per snapshot, the unborn ones NaN.
+    max_particles : int, optional
+        The most particles splitting may make (default four times the initial count); once
+        reached, no more particles are split (``len(sim)`` is the count).
 
     Notes
     -----
@@ -181,6 +196,8 @@ class Simulation:
         min_depth = 0.0 if scene.bed is not None else float(np.min(state["depth"]))
         resolved = _options.resolve(options, layered=bool(scene.layers), min_depth=min_depth)
         check_scales(scene, state, resolved)
+        if resolved["split_spacing"] is not None and resolved["max_particles"] is None:
+            resolved["max_particles"] = 4 * len(state["depth"])
         layout = _options.core_layout(scene)
         core = CoreSimulation(
             position=state["position"],
@@ -189,7 +206,8 @@ class Simulation:
             area=state["area"],
             terrain=scene.terrain(resolved["smoothing"]),
             fields=scene.wave_fields() or None,
-            **_options.core_arguments(layout, _options.core_options(resolved, scene.gravity),
+            **_options.core_arguments(layout, _options.core_options(resolved, scene.gravity,
+                                                                            scene.dx),
                                       resolved["precision"]),
         )
         self._attach(scene, resolved, options.get("preset"), layout, core,
@@ -206,10 +224,10 @@ class Simulation:
         #: (checkpoints, scene files, sweeps).
         self.user_options = dict(resolved)
         #: The options the core runs with (:attr:`user_options` and the gravity).
-        self.options = _options.core_options(resolved, scene.gravity)
+        self.options = _options.core_options(resolved, scene.gravity, scene.dx)
         self.precision = resolved["precision"]
         self._layout = layout
-        self._still_depth = still_depth
+        self._still = np.asarray(still_depth, dtype=np.float64)
         self._sim = core
         #: Set when a run without the rollback copy diverged (its message).
         self._diverged = None
@@ -220,6 +238,19 @@ class Simulation:
         self.initial_diagnostics = (
             self.diagnostics() if initial_diagnostics is None else initial_diagnostics
         )
+
+    @property
+    def _still_depth(self) -> np.ndarray:
+        """Each particle's still-water depth at its starting point [m]; a particle that
+        splitting added (``split_spacing``) takes its parent's."""
+        known = len(self._still)
+        if len(self._sim) > known:
+            still = np.empty(len(self._sim))
+            still[:known] = self._still
+            for k, parent in enumerate(self._sim.split_parents(known), start=known):
+                still[k] = still[parent]
+            self._still = still
+        return self._still
 
     @classmethod
     def _from_core(cls, scene: Scene, resolved: dict, preset: Optional[str], layout: dict,

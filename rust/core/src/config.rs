@@ -159,6 +159,9 @@ pub struct Config<R: Real> {
     /// state's worth of memory: 72 B per particle in 2D at f64 under the Riemann scheme, 88 B
     /// under the others). Without it a diverged run is left in its diverged state.
     pub rollback: bool,
+    /// Particle splitting where the flow stretches the particles ([`crate::refinement`]);
+    /// `None`: never (the particle count stays).
+    pub split: Option<crate::refinement::Splitting<R>>,
 }
 
 impl<R: Real> Default for Config<R> {
@@ -180,6 +183,7 @@ impl<R: Real> Default for Config<R> {
             background_depth: R::zero(),
             threads: None,
             rollback: true,
+            split: None,
         }
     }
 }
@@ -253,6 +257,14 @@ impl<R: Real> Config<R> {
             background_depth: o.real("background_depth")?,
             threads: o.optional_count("threads")?,
             rollback: o.flag("rollback")?,
+            split: match o.optional_real("split_spacing")? {
+                None => None,
+                Some(ratio) => Some(crate::refinement::Splitting {
+                    ratio,
+                    dx: o.real("dx")?,
+                    max_particles: o.count("max_particles")?,
+                }),
+            },
         };
         config.validate()?;
         Ok(config)
@@ -333,6 +345,27 @@ impl<R: Real> Config<R> {
                      all cores"
                 ),
             ));
+        }
+        if let Some(split) = self.split {
+            positive("dx", split.dx)?;
+            if !(split.ratio.is_finite() && split.ratio > R::one()) {
+                return Err(Error::invalid(
+                    "split_spacing",
+                    format!(
+                        "must be a finite number > 1 (a spacing in units of dx beyond which \
+                         a particle is split), got {}",
+                        split.ratio
+                    ),
+                ));
+            }
+            if !matches!(self.formulation, Formulation::Riemann(_)) {
+                return Err(Error::invalid(
+                    "split_spacing",
+                    "particle splitting needs the Riemann formulation (the default), whose \
+                     depth is a state the daughters keep; the summation and continuity \
+                     formulations re-space their particles through h",
+                ));
+            }
         }
         Ok(())
     }

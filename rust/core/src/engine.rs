@@ -48,6 +48,11 @@ pub struct Engine<R: Real, const D: usize> {
     pub absorber: Option<Absorber<R, D>>,
     /// The bed and its roughness (each absent: no cost).
     pub terrain: Terrain<R, D>,
+    /// The particles splitting added ([`crate::refinement`]): particle `split_base + j` is a
+    /// daughter of particle `split_parents[j]` (empty, no cost, without splitting).
+    pub split_parents: Vec<u32>,
+    /// The particle count when this engine was built (at the start or a restore).
+    pub split_base: usize,
 }
 
 impl<R: Real, const D: usize> Engine<R, D> {
@@ -66,6 +71,7 @@ impl<R: Real, const D: usize> Engine<R, D> {
             + heap_bytes(&self.grad_v)
             + self.nb.memory_bytes()
             + self.absorber.as_ref().map_or(0, |a| heap_bytes(&a.inside))
+            + heap_bytes(&self.split_parents)
     }
 
     /// Builds the neighbour cloud at the current positions with `v_eval` (the state's

@@ -49,6 +49,7 @@ pub mod kernels;
 pub mod math;
 pub mod neighbours;
 pub mod particles;
+pub mod refinement;
 pub mod scheme;
 pub mod simulation;
 pub mod terrain;

@@ -78,6 +78,15 @@ macro_rules! columns {
                 Ok(state)
             }
 
+            /// Appends a copy of particle `i` to every column that has entries (an optional
+            /// column left empty stays empty).
+            pub fn push_copy(&mut self, i: usize) {
+                $( if !self.$field.is_empty() {
+                    let value = self.$field[i];
+                    self.$field.push(value);
+                } )*
+            }
+
             /// Refuses columns whose lengths disagree with the positions' (a column marked
             /// optional may also be empty).
             pub fn check_lengths(&self) -> Result<()> {

@@ -261,6 +261,8 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             time: 0.0,
             steps: 0,
             dt_next: R::zero(),
+            split_parents: Vec::new(),
+            split_base: n,
         };
         Ok(Self {
             scheme: AnyScheme::new(engine.config.formulation),
@@ -293,6 +295,25 @@ impl<R: Real, const D: usize> Simulation<R, D> {
     /// The numerical options.
     pub fn config(&self) -> &Config<R> {
         &self.engine.config
+    }
+
+    /// The parent of every particle from index `since` on that splitting added since this
+    /// simulation was built or restored (the particles before `since` are known to the
+    /// caller; `since` at least the count at that time).
+    pub fn split_parents_since(&self, since: usize) -> Result<&[u32]> {
+        let e = &self.engine;
+        match since.checked_sub(e.split_base) {
+            Some(j) if j <= e.split_parents.len() => Ok(&e.split_parents[j..]),
+            _ => Err(Error::invalid(
+                "since",
+                format!(
+                    "must be between {} (the count when the simulation was built or \
+                     restored) and {}, got {since}",
+                    e.split_base,
+                    e.state.len()
+                ),
+            )),
+        }
     }
 
     /// Number of particles.

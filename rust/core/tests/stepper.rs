@@ -3,6 +3,7 @@
 //! Each property has a 1D case and a 2D case; the tolerances follow from the arithmetic
 //! (exact sums, or round-off of a sum of N terms), not from today's output.
 
+use shallowsph_core::refinement::Splitting;
 use shallowsph_core::{
     Config, Domain, Error, Formulation, InitialState, Layer, Layers, PressureForm, Profile, Side,
     Simulation, SmoothingLength, Vector,
@@ -519,4 +520,68 @@ fn a_step_that_no_longer_advances_the_clock_is_an_error_not_a_hang() {
         "{err}"
     );
     assert_eq!(sim.time(), 0.0);
+}
+
+#[test]
+fn splitting_keeps_volume_and_momentum_and_stays_deterministic() {
+    // A periodic flow v_a = sin(2 pi x_a / L) m/s stretches the particles about x = 0;
+    // with splitting at 1.2 dx they are split there. Splitting halves volumes, which is
+    // exact, and keeps each velocity: the volume stays the same sum up to the round-off of
+    // a reordered sum, and the symmetric scheme's momentum up to the usual round-off.
+    fn case<const D: usize>(threads: usize) -> Simulation<f64, D> {
+        let (len, dx) = (6.0, if D == 1 { 0.05 } else { 0.2 });
+        let flow = move |x: &Vector<f64, D>| {
+            Vector::<f64, D>::from_fn(|a, _| (2.0 * std::f64::consts::PI * x[a] / len).sin())
+        };
+        let config = Config {
+            background_depth: 1.0,
+            split: Some(Splitting {
+                dx,
+                ratio: 1.2,
+                max_particles: usize::MAX,
+            }),
+            ..config(RIEMANN, threads)
+        };
+        let initial = lattice::<D>(len, dx, |_| 1.0, flow);
+        let mut sim = Simulation::new(domain(len, Side::Periodic), initial, config).unwrap();
+        let (volume, momentum) = (sim.diagnostics().volume, sim.diagnostics().momentum);
+        let n = sim.len();
+        sim.advance(1.5, None).unwrap();
+        assert!(sim.len() > n, "{D}D: nothing was split");
+        let after = sim.diagnostics();
+        let round_off = f64::EPSILON * sim.len() as f64 * volume;
+        assert!((after.volume - volume).abs() <= round_off, "{D}D volume");
+        for (after, before) in after.momentum.iter().zip(momentum) {
+            let drift = (after - before).abs();
+            assert!(
+                drift <= 1e-13 * volume * sim.steps() as f64,
+                "{D}D momentum {drift:e}"
+            );
+        }
+        sim
+    }
+    assert_same(&case::<1>(1), &case::<1>(2));
+    assert_same(&case::<2>(1), &case::<2>(2));
+}
+
+#[test]
+fn splitting_stops_at_the_particle_cap() {
+    let (len, dx) = (6.0, 0.05);
+    let flow = move |x: &Vector<f64, 1>| {
+        Vector::<f64, 1>::new((2.0 * std::f64::consts::PI * x[0] / len).sin())
+    };
+    let n = (len / dx).round() as usize;
+    let config = Config {
+        background_depth: 1.0,
+        split: Some(Splitting {
+            dx,
+            ratio: 1.2,
+            max_particles: n + 3,
+        }),
+        ..config(RIEMANN, 2)
+    };
+    let initial = lattice::<1>(len, dx, |_| 1.0, flow);
+    let mut sim = Simulation::new(domain(len, Side::Periodic), initial, config).unwrap();
+    sim.advance(1.5, None).unwrap();
+    assert_eq!(sim.len(), n + 3);
 }

@@ -3,7 +3,7 @@
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use numpy::{PyReadonlyArray1, PyReadonlyArray2};
+use numpy::{PyArray1, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -468,6 +468,20 @@ impl CoreSimulation {
             Inner::F64D1(_) | Inner::F32D1(_) => 1,
             Inner::F64D2(_) | Inner::F32D2(_) => 2,
         }
+    }
+
+    /// The parent of each particle from index `since` on that splitting added (int64 array).
+    fn split_parents<'py>(
+        &self,
+        py: Python<'py>,
+        since: usize,
+    ) -> PyResult<Bound<'py, PyArray1<i64>>> {
+        let parents: Vec<i64> = dispatch!(&self.inner, sim, {
+            sim.split_parents_since(since)
+                .map(|p| p.iter().map(|&i| i as i64).collect())
+        })
+        .map_err(to_py)?;
+        Ok(PyArray1::from_vec(py, parents))
     }
 
     /// Number of particles.

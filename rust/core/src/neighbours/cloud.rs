@@ -398,6 +398,8 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
             c.omega.resize(order.len(), R::one());
         }
         c.sound.resize(order.len(), R::zero());
+        // Particle splitting (crate::refinement) adds particles between builds.
+        self.slot.resize(n, 0);
         for (k, &p) in order.iter().enumerate() {
             if (p as usize) < n {
                 self.slot[p as usize] = k as u32;

@@ -1,0 +1,139 @@
+"""Particle splitting (``split_spacing``): a flow that stretches the particles for good, such
+as a mean current drawing water out of an absorbing layer, keeps its resolution.
+
+The bore cases are issue 11's bores through layers (targets: Stoker's middle state within
+1 % once both waves have left); the rest is what a run with a growing particle count must
+keep: the water budget, bitwise restarts, run files, clean refusals.
+"""
+
+import numpy as np
+import pytest
+
+import shallowsph as ss
+
+H_STAR, U_STAR = ss.analysis.stoker_star_state(1.0, 0.5)
+
+
+def _bore(dim, dx, width=0.6, half_length=10.0, **layer):
+    boundaries = {"x-": ss.AbsorbingLayer(width=2.0, **layer),
+                  "x+": ss.AbsorbingLayer(width=2.0, **layer)}
+    lo, hi = (-half_length,), (half_length,)
+    if dim == 2:
+        lo, hi = (-half_length, 0.0), (half_length, width)
+        boundaries.update({"y-": "periodic", "y+": "periodic"})
+    return ss.Scene(lo=lo, hi=hi, dx=dx, boundaries=boundaries,
+                    depth=lambda p: np.where(p[:, 0] < 0.0, 1.0, 0.5))
+
+
+def _star_errors(sim):
+    p = sim.particles()
+    inside = ~p["in_layer"]
+    return (np.max(np.abs(p["depth"][inside] - H_STAR)) / H_STAR,
+            np.max(np.abs(p["velocity"][inside, 0] - U_STAR)) / U_STAR)
+
+
+def test_a_bore_leaves_through_absorbing_layers_with_splitting_1d():
+    """The 1.0 | 0.5 m dam break with 2 m layers on both ends: by 8 s both waves have left
+    (the rarefaction's tail at 5.7 s), and the domain holds h*, u* within 1 % (without
+    splitting u* misses by 2.2 % beside the left layer, which the outflow drains of
+    particles: tests/test_scheme.py)."""
+    sim = ss.Simulation(_bore(1, 0.02), split_spacing=1.5)
+    n = len(sim)
+    sim.run(until=8.0)
+    assert len(sim) > n
+    depth_error, velocity_error = _star_errors(sim)
+    assert depth_error <= 0.01 and velocity_error <= 0.01, (depth_error, velocity_error)
+
+
+def test_a_planar_bore_leaves_through_split_layers_with_splitting_2d():
+    """The same bore across a channel periodic in y (dx = 0.05 m, 0.6 m wide, 12 m long, so
+    that both waves have left by 3.4 s) through split layers: at 6 s within issue 11's 2D
+    bound, 2 % of the step's states (the 1D bound is 1 %: at this dx the 2D run sits at
+    0.3-0.6 % in depth and 0.7-1.1 % in velocity between 4 and 6 s) and planar (|v_y| at
+    round-off). Without splitting a 20 m channel's run stops at 6.6 s: the outflow
+    stretches the left layer's particles until their kernel no longer fits the period."""
+    sim = ss.Simulation(_bore(2, 0.05, half_length=6.0), split_spacing=1.5)
+    sim.run(until=6.0)
+    depth_error, velocity_error = _star_errors(sim)
+    assert depth_error <= 0.02 and velocity_error <= 0.02, (depth_error, velocity_error)
+    assert np.max(np.abs(sim.particles()["velocity"][:, 1])) <= 1e-10
+
+
+def test_a_long_run_that_reaches_the_particle_cap_goes_on_and_keeps_its_budget():
+    """24 s of the 1D bore (three times its waves' exit time, the mean current drawing water
+    through both layers all the while) with a cap of 1.2 times the initial count: splitting
+    stops at the cap, the run goes on, the state stays finite and the water budget closes
+    to round-off."""
+    sim = ss.Simulation(_bore(1, 0.05), split_spacing=1.5)
+    cap = int(1.2 * len(sim))
+    sim = ss.Simulation(_bore(1, 0.05), split_spacing=1.5, max_particles=cap)
+    start = sim.diagnostics()
+    sim.run(until=24.0)
+    assert len(sim) == cap
+    p = sim.particles()
+    assert np.all(np.isfinite(p["velocity"])) and np.all(p["depth"] > 0)
+    d = sim.diagnostics()
+    total = d["volume"] + d["volume_layers"]
+    expected = start["volume"] + start["volume_layers"] + d["volume_sink"]
+    assert abs(total - expected) <= 1e-12 * expected
+    assert abs(d["volume"] - start["volume"] - d["volume_exchanged"]) <= 1e-12 * expected
+
+
+@pytest.mark.parametrize("dim", [1, 2])
+def test_volume_momentum_and_energy_survive_splitting(dim):
+    """A periodic box whose flow stretches the particles about x = 0 (v_x = sin(2 pi x/L)
+    m/s, Froude 0.3): splitting adds particles, the volume stays the same to round-off of a
+    reordered sum, the momentum at round-off, and the total energy, which the split itself
+    keeps exactly, grows by at most 1 % of the wave energy (issue 11's bound for the
+    default; the daughters' uneven spacing gains 0.2 % in 1D at any dx, see
+    rust/core/src/refinement.rs)."""
+    length, dx = 6.0, (0.05 if dim == 1 else 0.15)
+
+    def velocity(p):
+        v = np.zeros_like(p)
+        v[:, 0] = np.sin(2 * np.pi * p[:, 0] / length)
+        return v
+
+    sides = {s: "periodic" for s in ("x-", "x+", "y-", "y+")[: 2 * dim]}
+    scene = ss.Scene(lo=(0.0,) * dim, hi=(length,) * dim, dx=dx, depth=1.0,
+                     velocity=velocity, boundaries=sides)
+    sim = ss.Simulation(scene, split_spacing=1.1)
+    start, n = sim.diagnostics(), len(sim)
+    sim.run(until=1.0)
+    assert len(sim) > n
+    d = sim.diagnostics()
+    assert abs(d["volume"] - start["volume"]) <= 1e-15 * len(sim) * start["volume"]
+    momentum = np.sum(sim.particles()["volume"][:, None] * sim.particles()["velocity"], axis=0)
+    assert np.max(np.abs(momentum)) <= 1e-13 * start["volume"]
+    assert d["energy"] <= start["energy"] + 0.01 * start["wave_energy"]
+
+
+def test_a_restart_with_splitting_is_bitwise_and_its_run_file_holds_the_cap(tmp_path):
+    xr = pytest.importorskip("xarray")
+    sim = ss.Simulation(_bore(1, 0.05), split_spacing=1.5)
+    n = len(sim)
+    sim.run(until=5.0, every=1.0, output=tmp_path / "run.nc")
+    assert len(sim) > n
+    sim.save(tmp_path / "run.ckpt")
+    again = ss.Simulation.load(tmp_path / "run.ckpt", sim.scene)
+    sim.run(until=7.0)
+    again.run(until=7.0)
+    for key in ("position", "velocity", "depth", "volume"):
+        np.testing.assert_array_equal(sim.particles()[key], again.particles()[key])
+    assert sim.diagnostics()["wave_energy"] == again.diagnostics()["wave_energy"]
+    with xr.open_dataset(tmp_path / "run.nc") as ds:
+        assert ds.sizes["particle"] == sim.user_options["max_particles"] == 4 * n
+        first, last = ds.depth.isel(time=0), ds.depth.isel(time=-1)
+        assert int(np.isfinite(first).sum()) == n
+        assert int(np.isfinite(last).sum()) > n
+        assert set(np.unique(ds.in_layer.isel(time=0).values[n:])) == {-1}
+
+
+def test_splitting_is_refused_where_it_cannot_work():
+    scene = ss.Scene(lo=(0.0,), hi=(10.0,), dx=0.1, depth=1.0)
+    with pytest.raises(ValueError, match="split_spacing"):
+        ss.Simulation(scene, split_spacing=1.0)
+    with pytest.raises(ValueError, match="split_spacing.*Riemann"):
+        ss.Simulation(scene, split_spacing=1.5, formulation="summation")
+    with pytest.raises(ValueError, match="max_particles"):
+        ss.Simulation(scene, split_spacing=1.5, max_particles=0)
