@@ -116,6 +116,7 @@ def test_the_riemann_schemes_divergence_advice_names_only_its_own_knobs():
         sim.run(until=30.0)
     message = str(info.value)
     assert "smoothing length" in message and "longer than" in message
+    assert "split_spacing" in message  # tests/test_splitting.py: the channel then runs on
     assert "viscosity" not in message
     assert 0.0 < sim.time < 30.0
     _finite_positive(sim)

@@ -289,7 +289,8 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
                             "the flow stretched the particles apart, their smoothing length grew \
                              with their volume, and the kernel support ({} m) is now more than \
                              half the periodic axis {a} ({} m long); make that axis longer than \
-                             {} m, or avoid draining the water there",
+                             {} m, split the stretched particles (`split_spacing=1.5`, Riemann \
+                             formulation), or avoid draining the water there",
                             radius,
                             extent[a],
                             R::of(2.0) * radius
