@@ -66,10 +66,11 @@ def stability(quick):
     out = {}
     # --quick (the test suite's run) checks the default share over 50 s; the figures in
     # docs/absorbing-layers.md come from the full run.
+    # (at a coarser dx: the smoke run checks that the study runs, not its figures).
     times = (10,) if quick else (25, 50, 100, 150, 300)
     for beta in ((0.05,) if quick else (0.0, 0.05, 0.1)):
         lay = ss.AbsorbingLayer(3.0, tangential=beta)
-        scene = ss.Scene(lo=(0.0, 0.0), hi=(12.0, 12.0), dx=0.2, depth=H,
+        scene = ss.Scene(lo=(0.0, 0.0), hi=(12.0, 12.0), dx=0.4 if quick else 0.2, depth=H,
                          eta=lambda p: 0.01 * np.exp(-np.sum((p - 8.4) ** 2, axis=1) / 1.5**2),
                          boundaries={s: lay for s in ("x-", "x+", "y-", "y+")})
         sim = ss.Simulation(scene)
@@ -98,7 +99,7 @@ def run(quick: bool):
     results = {"meta": {"g": G, "H": H, "c": C, "w": w, "quick": quick,
                         "shallowsph": ss.__version__}}
     dx1 = 0.2 if quick else 0.1
-    dx2 = 0.3 if quick else 0.15
+    dx2 = 0.5 if quick else 0.15
 
     # -- Fig. 1 / Fig. 2 of the seed -------------------------------------------------------
     paper = paper_pulse_1d(dx=0.2 if quick else 0.1)

@@ -128,8 +128,8 @@ def run(quick):
         scale = opts.pop("scale", 1.0)
         row = {}
         for problem, fn, dx in (("pulse", pulse, 0.05), ("stoker", stoker, 0.01), ("train", wave_train, 0.1)):
-            if quick and problem == "train":
-                dx *= 2
+            if quick:  # a smoke run of every knob: the table comes from the full run
+                dx *= 4 if problem == "stoker" else 2
             try:
                 value, seconds = timed(lambda: fn(dx=dx * scale, **opts), repeat)
             except ss.ShallowSphError as exc:  # a setting that diverges is a result too
