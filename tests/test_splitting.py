@@ -137,3 +137,7 @@ def test_splitting_is_refused_where_it_cannot_work():
         ss.Simulation(scene, split_spacing=1.5, formulation="summation")
     with pytest.raises(ValueError, match="max_particles"):
         ss.Simulation(scene, split_spacing=1.5, max_particles=0)
+    with pytest.raises(ValueError, match="max_particles=100 leaves no room.*100 particles"):
+        ss.Simulation(scene, split_spacing=1.5, max_particles=100)
+    with pytest.raises(ValueError, match="max_particles=500 caps particle splitting, which is off"):
+        ss.Simulation(scene, max_particles=500)

@@ -196,8 +196,7 @@ class Simulation:
         min_depth = 0.0 if scene.bed is not None else float(np.min(state["depth"]))
         resolved = _options.resolve(options, layered=bool(scene.layers), min_depth=min_depth)
         check_scales(scene, state, resolved)
-        if resolved["split_spacing"] is not None and resolved["max_particles"] is None:
-            resolved["max_particles"] = 4 * len(state["depth"])
+        _check_splitting(resolved, len(state["depth"]))
         layout = _options.core_layout(scene)
         core = CoreSimulation(
             position=state["position"],
@@ -648,3 +647,23 @@ def _signature() -> inspect.Signature:
 
 
 Simulation.__init__.__signature__ = _signature()
+
+
+def _check_splitting(resolved: dict, n: int) -> None:
+    """Fills in ``max_particles`` (four times the ``n`` particles the scene places) where
+    ``split_spacing`` is given, and refuses a cap that has nothing to cap."""
+    cap = resolved["max_particles"]
+    if resolved["split_spacing"] is None:
+        if cap is not None:
+            raise ValueError(
+                f"max_particles={cap} caps particle splitting, which is off: pass "
+                "split_spacing (e.g. 1.5) to split stretched particles, or drop max_particles"
+            )
+        return
+    if cap is None:
+        resolved["max_particles"] = 4 * n
+    elif cap <= n:
+        raise ValueError(
+            f"max_particles={cap} leaves no room to split: the scene places {n} particles "
+            f"already; give more than {n} (the default is four times as many, {4 * n})"
+        )
