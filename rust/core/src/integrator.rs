@@ -12,7 +12,6 @@ use std::time::Instant;
 use rayon::prelude::*;
 
 use crate::engine::{Checkpoint, Engine};
-use crate::equations::riemann::Matrix;
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
 use crate::scheme::Scheme;
@@ -52,23 +51,8 @@ pub fn advance<R: Real, const D: usize>(
             return Err(stalled(e, dt));
         }
         if let Some(split) = e.config.split {
-            // Split along each particle's strain (the last evaluation's velocity gradient),
-            // then the daughters' rates and the step they allow, before the step takes them.
-            let grad_v = &e.grad_v;
-            let direction = |i: usize| match grad_v.get(i) {
-                Some(g) => crate::refinement::stretch_direction(g),
-                None => crate::refinement::stretch_direction(&Matrix::zeros()),
-            };
-            let parents =
-                crate::refinement::split_stretched(&mut e.state, &e.domain, &split, direction);
-            if !parents.is_empty() {
-                e.split_parents.extend(parents.iter().map(|&p| p as u32));
-                if let Some(a) = &mut e.absorber {
-                    let sides: Vec<bool> = parents.iter().map(|&p| a.inside[p]).collect();
-                    a.inside.extend(sides);
-                    // A daughter placed across the domain's edge carries its water over.
-                    a.track_crossings(&e.state.x, &e.state.mass);
-                }
+            // The daughters' rates and the step they allow, before the step takes them.
+            if crate::refinement::split_engine(e, &split) {
                 scheme.start(e)?;
                 continue;
             }

@@ -20,6 +20,7 @@
 use rayon::prelude::*;
 
 use crate::boundary::Domain;
+use crate::engine::Engine;
 use crate::equations::riemann::Matrix;
 use crate::math::{Real, Vector};
 use crate::particles::State;
@@ -49,6 +50,26 @@ pub fn stretch_direction<R: Real, const D: usize>(grad_v: &Matrix<R, D>) -> Vect
         (e[0], e[1]) = (angle.cos(), angle.sin());
     }
     e
+}
+
+/// Splits the stretched particles of `e` ([`split_stretched`]) along each one's strain (the
+/// last evaluation's velocity gradient), and keeps the engine's books: each daughter's
+/// parent, and its side of the absorbing layers' inner edges (a daughter placed across one
+/// carries its water over). Returns whether any particle was split.
+pub fn split_engine<R: Real, const D: usize>(e: &mut Engine<R, D>, split: &Splitting<R>) -> bool {
+    let grad_v = &e.grad_v;
+    let direction = |i: usize| stretch_direction(grad_v.get(i).unwrap_or(&Matrix::zeros()));
+    let parents = split_stretched(&mut e.state, &e.domain, split, direction);
+    if parents.is_empty() {
+        return false;
+    }
+    e.split_parents.extend(parents.iter().map(|&p| p as u32));
+    if let Some(a) = &mut e.absorber {
+        let sides: Vec<bool> = parents.iter().map(|&p| a.inside[p]).collect();
+        a.inside.extend(sides);
+        a.track_crossings(&e.state.x, &e.state.mass);
+    }
+    true
 }
 
 /// Splits every particle of `st` whose area exceeds the limit of `split`, the most stretched
