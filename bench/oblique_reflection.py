@@ -111,7 +111,7 @@ def measure(theta_deg: float, dx: float, scale, tangential=None, split=True, ord
                     axis=0).reshape(len(ys), len(xs))
     fit = separate_plane_waves(z, xs, ys, ly)
     layer = scene.layers["x+"]
-    continuum = layer.continuum_reflection(G, H) ** math.cos(theta)
+    continuum = layer.continuum_reflection(G, H, dim=2) ** math.cos(theta)
     return dict(theta=theta_deg, dx=dx, scale=scale, tangential=layer.tangential,
                 split=layer.split, order=order, length=length, reflection=fit["reflection"],
                 incident=fit["incident"] / A, others=fit["others"], residual=fit["residual"],

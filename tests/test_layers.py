@@ -22,7 +22,7 @@ def pulse_scene(layer, *, a=0.01, w=1.5, x0=None, length=60.0, dx=0.1, left="wal
 def test_issue_1d_acceptance():
     """H = 1, a = 0.01, w = 1.5 m, dx = 0.1, wall at x-, default layer 2w at x+: R_A <= 1 %."""
     r = ss.reflection(pulse_scene(ss.AbsorbingLayer(width=3.0)), until=40.0, every=0.2)
-    # The continuum law gives exp(-10) = 4.5e-5 for the default; what is left is the discrete
+    # The continuum law gives exp(-20) = 2e-9 for the default; what is left is the discrete
     # floor of a layer 30 particles wide, well under the 1 % target.
     assert r.amplitude <= 0.01
     assert r.energy <= 1e-4
@@ -32,10 +32,12 @@ def test_issue_1d_acceptance():
 @pytest.mark.slow
 def test_issue_2d_acceptance():
     """Radial pulse in a 16 m square, layers 2w on all four sides: residual after the wave
-    left <= 3 %. Run on the quarter x, y >= 8 m with walls on the symmetry lines: a wall is
-    a mirror in this solver (its particles' images), so the quarter is the square's
-    symmetric solution, corners included, at a quarter of the cost (measured 2.07 % / 2.24 %
-    against the square's 2.16 % / 2.34 %, whose lattice spacing differs by 1 %)."""
+    left at most 0.5 % of the incident amplitude (issue 12; issue 3 asked for 3 %, which
+    the split layer with a tangential share met at 2.07 %). Run on the quarter x, y >= 8 m
+    with walls on the symmetry lines: a wall is a mirror in this solver (its particles'
+    images), so the quarter is the square's symmetric solution, corners included, at a
+    quarter of the cost (with the tangential share it measured 2.07 % / 2.24 % against the
+    square's 2.16 % / 2.34 %, whose lattice spacing differs by 1 %)."""
     w = 1.5
     layer = ss.AbsorbingLayer(width=2 * w)
     scene = ss.Scene(lo=(8.0, 8.0), hi=(16.0, 16.0), dx=0.15, depth=1.0,
@@ -43,9 +45,9 @@ def test_issue_2d_acceptance():
                      boundaries={"x-": "wall", "y-": "wall", "x+": layer, "y+": layer})
     gone = (math.hypot(8.0, 8.0) + 2 * w) / C
     r = ss.reflection(scene, until=8.0, every=0.25, window=(gone, 8.0))
-    assert r.amplitude <= 0.03
+    assert r.amplitude <= 0.005
     # Residual relative to the incident amplitude at the boundary, also while the wave leaves.
-    assert np.max(np.abs(r.eta - r.eta_reference)) / r.incident <= 0.03
+    assert np.max(np.abs(r.eta - r.eta_reference)) / r.incident <= 0.005
 
 
 @settings(max_examples=8)
@@ -193,10 +195,11 @@ def test_tangential_outer_current_is_kept():
 @pytest.mark.slow
 def test_layers_stay_quiet_over_long_2d_runs():
     """Long run, 2D: after a pulse has left a box closed by layers on all sides, the wave
-    energy left in it only decays (bench/layer_long_run.py: 5.3e-7 of the pulse's at 40 s,
-    4.2e-8 at 200 s). Berenger's split layer without its tangential share is only weakly
-    well-posed, and on this scene grew it 86-fold between 50 and 200 s (past the pulse's own
-    energy by 325 s); so did an unsplit PML (docs/absorbing-layers.md)."""
+    energy left in it only decays (bench/layer_long_run.py: 6.0e-7 of the pulse's at 50 s,
+    3.5e-8 at 200 s, 9.1e-9 at 400 s). Berenger's split layer without the lattice filter
+    (`filter=0`) grew it 27-fold between 40 and 200 s on this scene (past the pulse's own
+    energy by 400 s): on the lattice the shortest waves travel backwards, which a matched
+    layer amplifies; so did an unsplit PML (docs/absorbing-layers.md)."""
     layer = ss.AbsorbingLayer(2.0)
     scene = ss.Scene(lo=(0.0, 0.0), hi=(8.0, 8.0), dx=0.25, depth=1.0,
                      eta=gaussian((5.6, 5.6), 1.0, 0.01),

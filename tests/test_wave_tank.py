@@ -9,11 +9,15 @@ wavelength and more; in 2D at 25 points per wavelength the second-order error is
 """
 
 import math
+import pathlib
+import sys
 
 import numpy as np
 import pytest
 
 import shallowsph as ss
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 G, H = 9.81, 1.0
 C = math.sqrt(G * H)
@@ -84,6 +88,22 @@ def test_a_steep_wave_loses_its_first_harmonic_as_the_shallow_water_equations_sa
     s = xs / breaking
     fubini = 1 - s**2 / 8 + s**4 / 192 - s**6 / 9216  # 2 J1(s) / s
     assert np.all(np.abs(amplitude / fubini - 1) <= 0.01), (amplitude, fubini)
+
+
+@pytest.mark.parametrize("degrees", [45, 60])
+def test_a_2d_layer_reflects_a_plane_wave_at_most_1_percent_up_to_60_degrees(degrees):
+    """Issue 12: a plane wave one layer width long reflects at most 1 % at every angle of
+    incidence up to 60 degrees. The set-up of bench/oblique_reflection.py (a periodic
+    channel, T = 4 s, a = 1 mm, dx = L / 25, incident and reflected waves fitted on a grid
+    of gauges). The continuum split layer leaves exp(-20 cos(theta)), 7e-7 at 45 and 4.5e-5
+    at 60 degrees; the rest is the discrete layer's (docs/wave-tank.md)."""
+    sys.path.insert(0, str(ROOT / "bench"))
+    from oblique_reflection import measure
+
+    row = measure(degrees, dx=0.5, scale=None)
+    assert row["reflection"] <= 0.01
+    # The maker's wave arrives at its amplitude (its own error at dx = L/25 is a few %).
+    assert abs(row["incident"] - 1) <= 0.05
 
 
 def test_an_oblique_wave_enters_a_2d_basin_at_its_angle_and_amplitude():

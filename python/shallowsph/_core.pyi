@@ -23,7 +23,8 @@ class SimulationDiverged(ShallowSphError):
 # reads them, and its errors name the key.
 _Options = dict[str, Any]
 # {"layers": [layer spec tables], "corners": "sum" | "max", "lo": [...], "hi": [...],
-#  "split": bool, "tangential": float}, or None without layers.
+#  "split": bool, "tangential": float, "filter": float | None, "level": float | None},
+#  or None without layers.
 _Absorbing = Optional[dict[str, Any]]
 
 class _Particles(TypedDict):

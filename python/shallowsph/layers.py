@@ -19,8 +19,13 @@ BOUNDARY_KINDS = ("wall", "periodic")
 PROFILES = ("shifted_hyperbolic", "hyperbolic", "polynomial", "constant")
 DAMPED = ("both", "depth", "velocity")
 
-#: sigma_max = K c / L when not given, for the polynomial and constant profiles.
-DEFAULT_SIGMA_SCALE = 10.0
+#: sigma_max = K c / L when not given, for the polynomial and constant profiles, by the
+#: scene's dimension. In 1D waves meet the layer normally, and K = 10 is where the discrete
+#: layer reflects least (and a bore's current through it is kept best: 0.63 / 2.2 % of h*
+#: / u* against 3.1 / 5.5 % at K = 20). In 2D a layer normal to x damps a wave at theta
+#: from its normal by exp(-cos(theta) / c int sigma) each way: K = 10 leaves 7.5 % at 75
+#: degrees in the continuum, K = 20 0.56 % (docs/absorbing-layers.md).
+DEFAULT_SIGMA_SCALE = {1: 10.0, 2: 20.0}
 #: The same for a generating layer. Its outer wall cannot move with the wave it prescribes:
 #: there the state departs from the target by the whole wave, and that departure reaches the
 #: domain damped once by exp(-int sigma / c), which the generated wave lacks: 0.7 % at
@@ -45,15 +50,18 @@ class AbsorbingLayer:
     profile : {"polynomial", "shifted_hyperbolic", "hyperbolic", "constant"}
         sigma across the layer: ``sigma_max (xi/L)^order``, ``c/(L - xi) - c/L`` (Modave et
         al. 2014; no parameter), ``c/(L - xi)``, or ``sigma_max``; c = sqrt(g A_out). The
-        default, linear with sigma_max = 10 c/L, reflected least in the study
+        default, linear with sigma_max = 10 c/L in 1D and 20 c/L in 2D, reflected least in
+        the study
         (docs/absorbing-layers.md).
     order : float, default 1
         Exponent of the polynomial profile (1 = linear).
     sigma_max : float, optional
-        Peak damping rate [1/s] of the polynomial and constant profiles; default
-        ``10 c / L``, for which the continuum reflection exp(-2/c int sigma) is below 0.2 %
-        for order <= 2; ``20 c / L`` for a generating layer, whose generated wave falls short
-        by exp(-1/c int sigma) (0.7 % at 10 c / L, 5e-5 at 20 c / L).
+        Peak damping rate [1/s] of the polynomial and constant profiles; default ``10 c / L``
+        in 1D (continuum reflection exp(-2/c int sigma) = 4.5e-5; the discrete layer's
+        floor is lowest there) and ``20 c / L`` in 2D, where a wave at theta from the
+        layer's normal is damped by cos(theta) of that: exp(-20 cos(theta)) is 0.56 % at 75
+        degrees. A generating layer takes ``20 c / L`` in both: its wave falls short by
+        exp(-1/c int sigma) = 5e-5.
     damp : {"both", "depth", "velocity"}
         Which fields the sink acts on. ``"both"`` is the matched form that does not reflect in
         the continuum; the one-sided forms are there to show that they reflect.
@@ -68,12 +76,20 @@ class AbsorbingLayer:
         along the layer is not touched. Matched at every angle of incidence in the continuum;
         the unsplit sponge (``False``) damps all of A and v and is matched only at normal
         incidence. Identical in 1D. All layers of a scene share one choice.
-    tangential : float, default 0.05
+    tangential : float, default 0
         Split form only: the fraction of sigma that also damps the other axes' depth parts and
-        velocity components. 0 is Berenger's split layer, which absorbs best (2D residual
-        0.08 %) but is only weakly well-posed: its undamped tangential parts grew noise
-        400-fold between t = 25 and 100 s in 2D. 1 is the unsplit sponge (17 %). The default
-        stays bounded in 150 s runs and leaves 2 % (docs/absorbing-layers.md).
+        velocity components, like a sponge (1 is the unsplit sponge with summed corners). 0
+        is Berenger's split layer, which absorbs best; a share was how the layer was kept
+        stable before the lattice filter (0.05 left 2.1 % after a 2D radial pulse and 4.3 %
+        of a plane wave at 60 degrees).
+    filter : float, default 0.2
+        The lattice filter's rate as a share of sigma: in the layer each particle's velocity
+        and surface relax to their kernel mean over its neighbours at ``filter * sigma``. It
+        damps the lattice's shortest waves (a checkerboard at 96 % of that rate), which
+        otherwise grew in 2D split layers over runs of minutes (27-fold in 160 s), and a
+        long wave hardly at all (1.4 % of the rate at 25 particles per wavelength). 0 turns
+        it off. With the default a 2D radial pulse leaves 0.1 % and the noise left in a
+        closed 2D box decays over 600 s (docs/absorbing-layers.md).
     incident : RegularWave, IrregularWave or callable, optional
         A wave for the layer to generate (a wave maker): the layer relaxes to still water
         plus this wave instead of still water, so the wave enters the domain while what the
@@ -102,7 +118,8 @@ class AbsorbingLayer:
         depth_out: Optional[float] = None,
         velocity_out: Optional[Sequence[float]] = None,
         split: bool = True,
-        tangential: float = 0.05,
+        tangential: float = 0.0,
+        filter: float = 0.2,
         incident=None,
     ):
         self.width = number("width", width, low=0.0, low_open=True)
@@ -120,6 +137,7 @@ class AbsorbingLayer:
         self.velocity_out = velocity_out
         self.split = boolean("split", split)
         self.tangential = number("tangential", tangential, low=0.0, high=1.0)
+        self.filter = number("filter", filter, low=0.0)
         from .waves import _Wave
 
         if incident is not None and not (isinstance(incident, _Wave) or callable(incident)):
@@ -130,8 +148,10 @@ class AbsorbingLayer:
             )
         self.incident = incident
 
-    def sigma(self, xi, gravity: float = 9.81, depth_out: float = 1.0):
-        """sigma(xi) [1/s] at distances ``xi`` into the layer [m] (array or float)."""
+    def sigma(self, xi, gravity: float = 9.81, depth_out: float = 1.0,
+              dim: Optional[int] = None):
+        """sigma(xi) [1/s] at distances ``xi`` into the layer [m] (array or float), in a
+        scene of dimension ``dim`` (needed only for the default sigma_max)."""
         import numpy as np
 
         xi = np.clip(np.asarray(xi, dtype=float), 0.0, self.width)
@@ -142,28 +162,36 @@ class AbsorbingLayer:
             return c / gap - c / length
         if self.profile == "hyperbolic":
             return c / gap
-        sigma_max = self.resolved_sigma_max(c)
+        sigma_max = self.resolved_sigma_max(c, dim)
         if self.profile == "constant":
             return np.full_like(xi, sigma_max)
         return sigma_max * (xi / length) ** self.order
 
-    def resolved_sigma_max(self, c: float) -> float:
-        """sigma_max [1/s], with the default ``10 c / L`` filled in (``20 c / L`` for a
-        generating layer)."""
+    def resolved_sigma_max(self, c: float, dim: Optional[int] = None) -> float:
+        """sigma_max [1/s] in a scene of dimension ``dim``, with the default filled in:
+        ``10 c / L`` in 1D, ``20 c / L`` in 2D and for a generating layer."""
         if self.sigma_max is not None:
             return self.sigma_max
-        scale = DEFAULT_SIGMA_SCALE if self.incident is None else DEFAULT_SIGMA_SCALE_GENERATING
-        return scale * c / self.width
+        if self.incident is not None:
+            return DEFAULT_SIGMA_SCALE_GENERATING * c / self.width
+        if dim not in DEFAULT_SIGMA_SCALE:
+            raise ValueError(
+                f"the default sigma_max depends on the scene's dimension (10 c/L in 1D, 20 c/L "
+                f"in 2D): pass dim=1 or dim=2, got {dim!r}"
+            )
+        return DEFAULT_SIGMA_SCALE[dim] * c / self.width
 
-    def continuum_reflection(self, gravity: float = 9.81, depth_out: float = 1.0) -> float:
+    def continuum_reflection(self, gravity: float = 9.81, depth_out: float = 1.0,
+                             dim: Optional[int] = None) -> float:
         """R = exp(-2/c int_0^L sigma dxi): reflection of the continuum layer with a wall behind
         it, for a normally incident linear wave: the wave decays as exp(-1/c int sigma) each way
-        (docs/absorbing-layers.md, "Profile and sigma_max"). 0 for the
-        hyperbolas, whose integral diverges."""
+        (docs/absorbing-layers.md, "Profile and sigma_max"); at theta from the normal,
+        R^cos(theta). 0 for the hyperbolas, whose integral diverges. ``dim`` is the scene's
+        dimension, needed only for the default sigma_max."""
         if self.profile in ("hyperbolic", "shifted_hyperbolic"):
             return 0.0
         c = math.sqrt(gravity * (self.depth_out or depth_out))
-        s = self.resolved_sigma_max(c)
+        s = self.resolved_sigma_max(c, dim)
         integral = s * self.width / (self.order + 1.0 if self.profile == "polynomial" else 1.0)
         return math.exp(-2.0 * integral / c)
 
@@ -171,7 +199,8 @@ class AbsorbingLayer:
         return (
             f"AbsorbingLayer(width={self.width}, profile={self.profile!r}, order={self.order}, "
             f"sigma_max={self.sigma_max}, damp={self.damp!r}, depth_out={self.depth_out}, "
-            f"velocity_out={self.velocity_out}, split={self.split}, tangential={self.tangential}"
+            f"velocity_out={self.velocity_out}, split={self.split}, tangential={self.tangential}, "
+            f"filter={self.filter}"
             + ("" if self.incident is None else f", incident={self.incident!r}") + ")"
         )
 

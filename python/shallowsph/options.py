@@ -195,6 +195,7 @@ def core_layout(scene) -> dict:
         hi=list(scene.hi),
         split=None if first is None else first.split,
         tangential=None if first is None else first.tangential,
+        filter=None if first is None else first.filter,
     )
     if layered and scene.bed is not None:
         # Over a bed each layer particle relaxes to its own still depth, level - bed.
@@ -218,7 +219,9 @@ def core_arguments(layout: Mapping[str, Any], options: Mapping[str, Any], precis
     if layout["layers"] is not None:
         absorbing = dict(layers=layout["layers"], corners=layout["corners"],
                          lo=list(layout["lo"]), hi=list(layout["hi"]), split=layout["split"],
-                         tangential=layout["tangential"], level=layout.get("level"))
+                         tangential=layout["tangential"],
+                         # Absent from checkpoints written before the filter (none then).
+                         filter=layout.get("filter"), level=layout.get("level"))
     return dict(
         lo=list(layout["box_lo"]),
         hi=list(layout["box_hi"]),

@@ -201,10 +201,11 @@ class Scene:
         self.eta = eta
         self.velocity = velocity
         self.boundaries = self._boundaries(boundaries)
-        if len({(layer.split, layer.tangential) for layer in self.layers.values()}) > 1:
+        if len({(layer.split, layer.tangential, layer.filter)
+                for layer in self.layers.values()}) > 1:
             raise ValueError(
-                "`boundaries`: all absorbing layers of a scene must share one `split` and "
-                "`tangential` setting"
+                "`boundaries`: all absorbing layers of a scene must share one `split`, "
+                "`tangential` and `filter` setting"
             )
         if corners not in ("sum", "max"):
             raise ValueError(f"`corners` must be 'sum' or 'max', got {corners!r}")
@@ -637,6 +638,7 @@ class Scene:
                                      sigma_max=layer.sigma_max, damp=layer.damp,
                                      depth_out=depth_out, velocity_out=layer.velocity_out,
                                      split=layer.split, tangential=layer.tangential,
+                                     filter=layer.filter,
                                      incident=layer.incident)
             velocity_out = layer.velocity_out or (0.0,) * self.dim
             if len(velocity_out) != self.dim:
@@ -655,7 +657,7 @@ class Scene:
                                                 width, depth_out)]
             specs.append(dict(
                 axis=axis, high=high, inner=inner, width=width, profile=layer.profile,
-                order=layer.order, sigma_max=resized.resolved_sigma_max(c), c=c,
+                order=layer.order, sigma_max=resized.resolved_sigma_max(c, self.dim), c=c,
                 depth_out=depth_out, velocity_out=list(velocity_out), damp=layer.damp,
                 incident=incident,  # None for a callable: wave_fields() attaches it
             ))

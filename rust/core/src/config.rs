@@ -445,8 +445,8 @@ impl<R: Real, const D: usize> Incident<R, D> {
 
 impl<R: Real, const D: usize> Layers<R, D> {
     /// The layers of a scene from their spec: `layers` (a table per layer, see
-    /// [`Layer::from_options`]), `corners`, the physical domain's `lo` and `hi`, `split` and
-    /// `tangential`; checked.
+    /// [`Layer::from_options`]), `corners`, the physical domain's `lo` and `hi`, `split`,
+    /// `tangential` and `filter`; checked.
     pub fn from_options(o: &Options) -> Result<Self> {
         let layers = o
             .tables("layers")?
@@ -483,6 +483,8 @@ impl<R: Real, const D: usize> Layers<R, D> {
             hi: o.vector("hi")?,
             split: o.flag("split")?,
             tangential: o.real("tangential")?,
+            // Absent from checkpoints written before the filter: their runs had none.
+            filter: o.optional_real("filter")?.unwrap_or(R::zero()),
             level: o.optional_real("level")?,
         };
         layers.validate()?;

@@ -135,6 +135,8 @@ fn leapfrog<R: Real, const D: usize>(
             let t = e.time;
             absorber.absorb_velocity(st, half, t + 0.5 * half.to_f64())?;
             absorber.absorb_depth(st, before, t + 0.5 * before.to_f64())?;
+            // The lattice filter at the step's start, on the last evaluation's cloud.
+            absorber.filter(st, &e.nb, &e.kernel, dt);
             let domain = &e.domain;
             st.x.par_iter_mut()
                 .zip(st.v.par_iter_mut())

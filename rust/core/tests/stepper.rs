@@ -265,6 +265,7 @@ fn layered_2d() -> (Domain<f64, 2>, Layers<f64, 2>) {
         hi: Vector::from_element(7.0),
         split: false,
         tangential: 1.0,
+        filter: 0.0,
         level: None,
         incident: Vec::new(),
         fields: Vec::new(),
@@ -272,17 +273,90 @@ fn layered_2d() -> (Domain<f64, 2>, Layers<f64, 2>) {
     (domain(8.0, Side::Wall), layers)
 }
 
+/// Berenger's split layers (no tangential share) 1 m wide on every side of a 6 m physical
+/// domain, sigma constant at `sigma` [1/s], with the lattice filter at `filter` times it.
+fn split_layered_2d(sigma: f64, filter: f64) -> (Domain<f64, 2>, Layers<f64, 2>) {
+    let (d, mut layers) = layered_2d();
+    for l in &mut layers.layers {
+        l.profile = Profile::Constant { sigma_max: sigma };
+    }
+    layers.split = true;
+    layers.tangential = 0.0;
+    layers.filter = filter;
+    (d, layers)
+}
+
+#[test]
+fn the_lattice_filter_takes_a_checkerboard_out_of_the_layers_and_leaves_a_lake_at_rest() {
+    // A checkerboard of 1e-4 m on the depth in the layers: the sink relaxes it at sigma, the
+    // filter adds beta sigma (1 - mu), mu = 0.04 being the checkerboard's kernel mean on
+    // its lattice (Wendland C2, h = 1.3 dx), so with beta = 1 what is left after t is at
+    // most exp(-0.9 sigma t) of what the layer alone leaves (the scheme's own dynamics
+    // only mix the mode with longer ones, which the filter takes less of).
+    let (sigma, until) = (5.0, 0.2);
+    let in_layer = |x: &Vector<f64, 2>| x.iter().any(|&c| !(1.0..=7.0).contains(&c));
+    let checker = |x: &Vector<f64, 2>| {
+        let parity = ((x[0] / 0.2).floor() + (x[1] / 0.2).floor()) as i64 % 2;
+        1.0 + if in_layer(x) {
+            1e-4 * (2 * parity - 1) as f64
+        } else {
+            0.0
+        }
+    };
+    let left = |filter: f64| {
+        let (d, layers) = split_layered_2d(sigma, filter);
+        let initial = lattice::<2>(8.0, 0.2, checker, still);
+        let mut sim = Simulation::with_layers(d, initial, default_scheme(2), Some(layers)).unwrap();
+        sim.advance(until, None).unwrap();
+        let st = sim.state();
+        let (mut sum, mut n) = (0.0, 0);
+        for (x, a) in st.x.iter().zip(&st.depth) {
+            if in_layer(x) {
+                sum += (a - 1.0).powi(2);
+                n += 1;
+            }
+        }
+        (sum / n as f64).sqrt()
+    };
+    let (without, with) = (left(0.0), left(1.0));
+    assert!(
+        with <= (-0.9 * sigma * until).exp() * without,
+        "rms checkerboard left in the layers: {without:e} without the filter, {with:e} with it"
+    );
+    // Still water with the filter stays still: the kernel mean of a uniform field is itself.
+    let (d, layers) = split_layered_2d(sigma, 1.0);
+    let initial = lattice::<2>(8.0, 0.2, |_| 1.0, still);
+    let mut sim = Simulation::with_layers(d, initial, default_scheme(2), Some(layers)).unwrap();
+    sim.advance(2.0, None).unwrap();
+    let st = sim.state();
+    let speed = st.v.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    let rise = st.depth.iter().map(|a| (a - 1.0).abs()).fold(0.0, f64::max);
+    assert!(
+        speed <= 1e-13 && rise <= 1e-13,
+        "max |v| {speed:e} m/s, max |A - 1| {rise:e} m"
+    );
+}
+
 #[test]
 fn a_restart_continues_bitwise() {
     // Straight to t = 1 against 20 steps towards it, checkpoint, restore, then on to t = 1:
     // with layers (the water budget and the domain flags are part of the checkpoint) and
     // without.
-    for (layered, scheme) in [
-        (false, config(CONTINUITY, 2)),
-        (true, config(CONTINUITY, 2)),
-        (false, default_scheme(2)),
-        (true, default_scheme(2)),
+    for (layered, split, scheme) in [
+        (false, false, config(CONTINUITY, 2)),
+        (true, false, config(CONTINUITY, 2)),
+        (false, false, default_scheme(2)),
+        (true, false, default_scheme(2)),
+        (true, true, default_scheme(2)),
     ] {
+        // Split layers with the lattice filter, which reads the last evaluation's cloud.
+        let layered_2d = || {
+            if split {
+                split_layered_2d(5.0, 0.2)
+            } else {
+                layered_2d()
+            }
+        };
         let build = || {
             let (d, layers) = layered_2d();
             let initial = lattice::<2>(8.0, 0.2, hump(8.0, 0.05), still);

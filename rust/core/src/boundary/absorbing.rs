@@ -142,6 +142,12 @@ pub struct Layers<R: Real, const D: usize> {
     /// well-posed (in 2D its tangential parts slowly grow noise); 1 is the unsplit sponge with
     /// summed corners.
     pub tangential: R,
+    /// The lattice filter's rate as a share beta of the layers' own sigma (0: none): in a
+    /// layer each particle's velocity and surface relax to their kernel mean over its
+    /// neighbours at beta sigma ([`crate::boundary::filter`]). It damps the lattice's
+    /// shortest waves, which grew in the pure split layer over long 2D runs, and a long
+    /// wave by O((k h)^2) of beta sigma only.
+    pub filter: R,
     /// Over a bed, the still-water level [m]: each particle's sink then relaxes to its own
     /// still depth, level - z_b, and its sigma scales with its wave speed there,
     /// sigma sqrt((level - z_b) / depth_out) (the profile is resolved for depth_out, the
@@ -243,6 +249,15 @@ impl<R: Real, const D: usize> Layers<R, D> {
                     other => other,
                 })?;
             }
+        }
+        if !(self.filter.is_finite() && self.filter >= R::zero()) {
+            return Err(Error::invalid(
+                "filter",
+                format!(
+                    "must be finite and >= 0 (a share of sigma), got {}",
+                    self.filter
+                ),
+            ));
         }
         if !self.incident.is_empty() && self.incident.len() != self.layers.len() {
             return Err(Error::invalid(
@@ -515,6 +530,24 @@ impl<R: Real, const D: usize> Layers<R, D> {
         last.1
     }
 
+    /// The lattice filter's rate at `x` over the bed `bed` [1/s]: `filter` times the sum of
+    /// the layers' own sigmas there (no tangential share), each scaled as its sink is over
+    /// a bed; 0 outside every layer.
+    #[inline]
+    pub fn filter_rate(&self, x: &Vector<R, D>, bed: Option<R>) -> R {
+        if self.filter == R::zero() {
+            return R::zero();
+        }
+        let mut rate = R::zero();
+        for l in &self.layers {
+            let xi = l.depth_into(x);
+            if xi > R::zero() {
+                rate += l.profile.sigma(xi, l.width) * self.local(l, bed).1;
+            }
+        }
+        self.filter * rate
+    }
+
     /// The still depth a particle on the bed `bed` relaxes to in layer `l`, and the factor
     /// on sigma for its wave speed there: over a bed (a level and the particle's bed
     /// elevation), level - z_b and sqrt((level - z_b) / depth_out); else depth_out and 1. A
@@ -558,6 +591,7 @@ mod tests {
             hi: Vector::<f64, 2>::new(10.0, 10.0),
             split,
             tangential: 0.0,
+            filter: 0.0,
             level: None,
             incident: Vec::new(),
             fields: Vec::new(),
@@ -680,6 +714,7 @@ mod tests {
             hi: Vector::<f64, 1>::new(10.0),
             split: true,
             tangential: 0.0,
+            filter: 0.0,
             level: None,
             incident: Vec::new(),
             fields: Vec::new(),

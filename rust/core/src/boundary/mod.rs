@@ -1,9 +1,11 @@
 //! Boundaries of the computational box: reflecting walls (mirror ghost particles) and periodic
 //! axes (minimum image in the neighbour search, no ghosts), here; absorbing layers in
 //! [`absorbing`] (their profiles and sink), [`incident`] (the wave a generating layer
-//! prescribes) and [`sink`] (the sink at work and its budget).
+//! prescribes), [`filter`] (their damping of the lattice's shortest waves) and [`sink`] (the
+//! sink at work and its budget).
 
 pub mod absorbing;
+pub mod filter;
 pub mod incident;
 pub mod sink;
 

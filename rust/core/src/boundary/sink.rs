@@ -7,7 +7,9 @@ use rayon::prelude::*;
 use super::absorbing::{Layers, Target};
 use super::incident::WaveState;
 use crate::error::Result;
+use crate::kernels::Kernel;
 use crate::math::{Real, Vector};
+use crate::neighbours::Neighbours;
 use crate::particles::State;
 
 /// Layers with their budget; a scene without layers has none and pays nothing.
@@ -152,6 +154,23 @@ impl<R: Real, const D: usize> Absorber<R, D> {
                 layers.apply_velocity(x, v, dt, bed.get(i).copied(), target, i)
             });
         Ok(())
+    }
+
+    /// The layers' lattice filter over `dt` ([`super::filter`]), its volume added to the
+    /// budget. Reads the neighbour grid and cloud of the last evaluation, whose positions are
+    /// the state's until the drift; skipped for the one step after a split added particles
+    /// the cloud does not hold yet.
+    pub fn filter(
+        &mut self,
+        st: &mut State<R, D>,
+        nb: &Neighbours<R, D>,
+        kernel: &Kernel<R, D>,
+        dt: R,
+    ) {
+        if self.layers.filter == R::zero() || nb.slot.len() != st.x.len() {
+            return;
+        }
+        self.volume_sink += super::filter::apply(&self.layers, st, nb, kernel, dt);
     }
 
     /// Ends the step's samples of the wave fields.
