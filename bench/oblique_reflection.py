@@ -113,6 +113,7 @@ def measure(theta_deg: float, dx: float, scale, tangential=None, split=True, ord
     layer = scene.layers["x+"]
     continuum = layer.continuum_reflection(G, H, dim=2) ** math.cos(theta)
     return dict(theta=theta_deg, dx=dx, scale=scale, tangential=layer.tangential,
+                filter=layer.filter,
                 split=layer.split, order=order, length=length, reflection=fit["reflection"],
                 incident=fit["incident"] / A, others=fit["others"], residual=fit["residual"],
                 kx_error=fit["kx"] / (2 * math.pi / LAM * math.cos(theta)) - 1,
@@ -152,7 +153,7 @@ def main() -> None:
     old = json.loads(args.out.read_text()) if args.out.exists() else {"rows": []}
     keep = [r for r in old["rows"]
             if not any(all(r.get(key) == n[key] for key in ("dx", "scale", "theta", "order", "length",
-                                                              "tangential", "split"))
+                                                              "tangential", "split", "filter"))
                        for n in rows)]
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"command": "python bench/oblique_reflection.py",
