@@ -138,9 +138,12 @@ def test_2d_still_water_with_a_tiny_bump_stays_at_linear_amplitude():
     waves): linear theory moves the water by about c a / H = 3e-6 m/s, and nothing may grow:
     max |v| within 3e-5 m/s, the wave energy never above its initial value plus 1 %, the
     total energy never above its initial value beyond round-off. (The old default's currents
-    reached 0.16 m/s within 10 s: the square lattice relaxed.)"""
+    reached 0.16 m/s within 10 s: the square lattice relaxed.) Run on the quarter x, y >= 10 m
+    with walls on the symmetry lines: a wall is a mirror here (its particles' images), and
+    the quarter's lattice is the basin's, so it is the basin's symmetric solution at a
+    quarter of the cost."""
     bump = lambda p: 1e-6 * np.exp(-((p[:, 0] - 10.0) ** 2 + (p[:, 1] - 10.0) ** 2))
-    scene = ss.Scene(lo=(0.0, 0.0), hi=(20.0, 20.0), dx=0.2, depth=1.0, eta=bump)
+    scene = ss.Scene(lo=(10.0, 10.0), hi=(20.0, 20.0), dx=0.2, depth=1.0, eta=bump)
     sim = ss.Simulation(scene)
     start = sim.diagnostics()
     for t in np.arange(4.0, 60.0 + 1e-9, 4.0):
