@@ -62,14 +62,19 @@ def pulse_2d(layer, *, dx=0.15, w=1.5, a=0.01, length=16.0, center=0.5, until=8.
 
 def stability(quick):
     """Wave energy left in the physical domain long after a pulse, per split-layer tangential
-    share: whether noise stays bounded (2D, layers on all sides, dx = 0.2, 12 m box)."""
+    share without the lattice filter, and for the default (no share, the filter): whether
+    noise stays bounded (2D, layers on all sides, dx = 0.2, 12 m box)."""
     out = {}
-    # --quick (the test suite's run) checks the default share over 50 s; the figures in
+    # --quick (the test suite's run) checks the default over 10 s; the figures in
     # docs/absorbing-layers.md come from the full run.
     # (at a coarser dx: the smoke run checks that the study runs, not its figures).
     times = (10,) if quick else (25, 50, 100, 150, 300)
-    for beta in ((0.05,) if quick else (0.0, 0.05, 0.1)):
-        lay = ss.AbsorbingLayer(3.0, tangential=beta)
+    variants = {"default": {}}
+    if not quick:
+        variants.update({f"tangential {beta}": dict(tangential=beta, filter=0.0)
+                         for beta in (0.0, 0.05, 0.1)})
+    for beta, options in variants.items():
+        lay = ss.AbsorbingLayer(3.0, **options)
         scene = ss.Scene(lo=(0.0, 0.0), hi=(12.0, 12.0), dx=0.4 if quick else 0.2, depth=H,
                          eta=lambda p: 0.01 * np.exp(-np.sum((p - 8.4) ** 2, axis=1) / 1.5**2),
                          boundaries={s: lay for s in ("x-", "x+", "y-", "y+")})
@@ -79,7 +84,7 @@ def stability(quick):
         for t in times:
             sim.run(until=float(t), progress=False)
             row[str(t)] = sim.diagnostics()["wave_energy"] / e0
-        out[f"tangential {beta}"] = row
+        out[beta] = row
         print("stability", beta, row, flush=True)
     return out
 
@@ -181,7 +186,8 @@ def run(quick: bool):
                 print("2d", key, two[key]["R_A"], flush=True)
     for beta in (() if quick else (0.0, 0.02, 0.05, 0.1, 0.3)):
         key = f"linear k=10 | split, tangential {beta}"
-        two[key] = pulse_2d(make(2 * w, profiles["linear k=10"], tangential=beta), dx=dx2)
+        two[key] = pulse_2d(make(2 * w, profiles["linear k=10"], tangential=beta, filter=0.0),
+                            dx=dx2)
         print("2d", key, two[key]["R_A"], flush=True)
     for corners in (("max",) if quick else ("sum", "max")):
         key = f"linear k=10 | unsplit | corners {corners}"
