@@ -33,12 +33,15 @@ def main() -> None:
                         help="the split layer's tangential share (default: its default)")
     parser.add_argument("--scale", type=float, default=None,
                         help="sigma_max = scale c / width (default: the layer's default)")
+    parser.add_argument("--order", type=float, default=None, help="profile order (default: the default)")
     parser.add_argument("--until", type=float, default=600.0, help="run length [s]")
     parser.add_argument("--every", type=float, default=50.0, help="report interval [s]")
     args = parser.parse_args()
     options = {} if args.tangential is None else dict(tangential=args.tangential)
     if args.scale is not None:
         options["sigma_max"] = args.scale * (9.81 * 1.0) ** 0.5 / args.width
+    if args.order is not None:
+        options["order"] = args.order
     layer = ss.AbsorbingLayer(args.width, **options)
     center = 0.7 * args.box
     scene = ss.Scene(lo=(0.0, 0.0), hi=(args.box, args.box), dx=args.dx, depth=1.0,

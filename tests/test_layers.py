@@ -211,3 +211,37 @@ def test_layers_stay_quiet_over_long_2d_runs():
     assert early <= 1e-4 * e0  # the pulse has left
     sim.run(until=200.0)
     assert sim.diagnostics()["wave_energy"] <= early
+
+
+def test_the_lattice_filter_is_a_layer_setting_kept_by_scene_files_and_checkpoints(tmp_path):
+    """`filter` is the scene's (all layers share it), written to and read from scene files,
+    and a run with a non-default filter resumes from its checkpoint bitwise; a negative
+    share is refused with the parameter's name."""
+    layer = ss.AbsorbingLayer(1.0, filter=0.5)
+    bump = ss.shape("gaussian", center=[1.0, 1.5], width=0.4, amplitude=0.01)
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=0.1, depth=1.0, eta=bump,
+                     boundaries={s: layer for s in ("x-", "x+", "y-", "y+")})
+    again = ss.Scene.from_toml(scene.to_toml())
+    assert again.layers["x+"].filter == 0.5
+    straight = ss.Simulation(scene)
+    straight.run(until=0.5)  # the resumed run lands on 0.5 too
+    straight.run(until=1.0)
+    first = ss.Simulation(scene)
+    path = tmp_path / "run.ckpt"
+    first.run(until=0.5, checkpoint=path, checkpoint_steps=10 ** 9, checkpoint_seconds=1e-9)
+    resumed = ss.Simulation.load(path)
+    resumed.run(until=1.0)
+    for key in ("position", "velocity", "depth"):
+        assert np.array_equal(straight.particles()[key], resumed.particles()[key]), key
+    # The filter acts: the same run without it differs.
+    plain = ss.Simulation(ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=0.1, depth=1.0, eta=bump,
+                                   boundaries={s: ss.AbsorbingLayer(1.0, filter=0.0)
+                                               for s in ("x-", "x+", "y-", "y+")}))
+    plain.run(until=1.0)
+    assert not np.array_equal(plain.particles()["depth"], straight.particles()["depth"])
+    with pytest.raises(ValueError, match="filter"):
+        ss.AbsorbingLayer(1.0, filter=-0.1)
+    with pytest.raises(ValueError, match="filter"):
+        ss.Scene(lo=(0.0,), hi=(3.0,), dx=0.1, depth=1.0,
+                 boundaries={"x-": ss.AbsorbingLayer(1.0, filter=0.1),
+                             "x+": ss.AbsorbingLayer(1.0)})

@@ -1,0 +1,79 @@
+"""A 2D wave tank over a long run (issue 12: "no growth of the layers' noise" over many
+wave periods): an oblique regular wave sent by a generating layer across a channel periodic
+in y into an absorbing layer, both one wavelength wide, as in bench/oblique_reflection.py.
+
+    python bench/tank_long_run.py                                  # 30 degrees, 1000 periods
+    python bench/tank_long_run.py --periods 200 --every 20 --theta 45
+
+Every ``--every`` periods the surface is recorded on the 21 x 8 gauges for one period and
+fitted with the channel's plane waves: the incident amplitude (over the target), the
+reflection, and the residual no plane wave explains, which is where the layers' noise would
+show if it grew; and the wave energy in the physical domain at the record's end. Prints a table and writes docs/data/tank_long_run.json.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+
+import numpy as np
+
+import shallowsph as ss
+from oblique_reflection import A, C, H, LAM, PERIOD, ROOT, separate_plane_waves
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--theta", type=float, default=30.0, help="angle of incidence [deg]")
+    parser.add_argument("--dx", type=float, default=0.5, help="particle spacing [m] (L / 25)")
+    parser.add_argument("--periods", type=int, default=1000, help="run length [periods]")
+    parser.add_argument("--every", type=int, default=50, help="fit interval [periods]")
+    parser.add_argument("--out", type=Path, default=ROOT / "docs" / "data" / "tank_long_run.json")
+    args = parser.parse_args()
+    theta = math.radians(args.theta)
+    ly = LAM / math.sin(theta) if args.theta else LAM
+    wave = ss.RegularWave(amplitude=A, period=PERIOD, direction=theta)
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(3 * LAM, ly), dx=args.dx, depth=H,
+                     boundaries={"x-": ss.AbsorbingLayer(width=LAM, incident=wave),
+                                 "x+": ss.AbsorbingLayer(width=LAM),
+                                 "y-": "periodic", "y+": "periodic"})
+    sim = ss.Simulation(scene)
+    xs = np.linspace(0.5, 2.5, 21) * LAM
+    ys = (np.arange(8) + 0.5) / 8 * ly
+    points = np.array([[x, y] for y in ys for x in xs])
+    per = 20
+    start = 2 * PERIOD + 5.5 * LAM / (C * math.cos(theta)) + 2 * PERIOD
+    first = math.ceil(start / PERIOD)
+    rows = []
+    wall = time.perf_counter()
+    print(f"{'period':>7} {'a_I/a':>8} {'R %':>7} {'other %':>8} {'resid %':>8} "
+          f"{'wave energy [J/rho]':>19} {'wall s':>7}", flush=True)
+    for n in range(first, args.periods + 1, args.every):
+        times, eta = [], []
+        for j in range(per):
+            sim.run(until=(n + j / per) * PERIOD, progress=False)
+            times.append(sim.time)
+            eta.append(sim.depth_at(points) - H)
+        z = 2 * np.mean(np.array(eta) * np.exp(2j * math.pi * np.array(times) / PERIOD)[:, None],
+                        axis=0).reshape(len(ys), len(xs))
+        fit = separate_plane_waves(z, xs, ys, ly)
+        d = sim.diagnostics()
+        row = dict(period=n, incident=fit["incident"] / A, reflection=fit["reflection"],
+                   others=fit["others"], residual=fit["residual"],
+                   wave_energy=d["wave_energy"], wall=time.perf_counter() - wall)
+        rows.append(row)
+        print(f"{n:7d} {row['incident']:8.4f} {100 * row['reflection']:7.3f} "
+              f"{100 * row['others']:8.3f} {100 * row['residual']:8.3f} "
+              f"{row['wave_energy']:19.4e} {row['wall']:7.0f}", flush=True)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps({"command": "python bench/tank_long_run.py",
+                                    "theta": args.theta, "dx": args.dx,
+                                    "particles": scene.n_particles, "rows": rows},
+                                   indent=1) + "\n")
+
+
+if __name__ == "__main__":
+    main()
