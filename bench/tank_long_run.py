@@ -8,7 +8,9 @@ in y into an absorbing layer, both one wavelength wide, as in bench/oblique_refl
 Every ``--every`` periods the surface is recorded on the 21 x 8 gauges for one period and
 fitted with the channel's plane waves: the incident amplitude (over the target), the
 reflection, and the residual no plane wave explains, which is where the layers' noise would
-show if it grew; and the wave energy in the physical domain at the record's end. Prints a table and writes docs/data/tank_long_run.json.
+show if it grew; the wave energy and water volume in the physical domain at the record's
+end; and the particles' mean velocity along the channel in the maker, the domain and the
+absorbing layer over the record (a mean current the absorbed waves' momentum drives). Prints a table and writes docs/data/tank_long_run.json.
 """
 
 from __future__ import annotations
@@ -50,24 +52,34 @@ def main() -> None:
     rows = []
     wall = time.perf_counter()
     print(f"{'period':>7} {'a_I/a':>8} {'R %':>7} {'other %':>8} {'resid %':>8} "
-          f"{'wave energy [J/rho]':>19} {'wall s':>7}", flush=True)
+          f"{'wave energy [J/rho]':>19} {'volume [m^3]':>15} {'mean v_y maker/domain/absorber [m/s]':>38} "
+          f"{'wall s':>7}", flush=True)
     for n in range(first, args.periods + 1, args.every):
-        times, eta = [], []
+        times, eta, along = [], [], []
         for j in range(per):
             sim.run(until=(n + j / per) * PERIOD, progress=False)
             times.append(sim.time)
             eta.append(sim.depth_at(points) - H)
+            p = sim.particles()
+            x, vy = p["position"][:, 0], p["velocity"][:, 1]
+            along.append([vy[x < 0].mean(), vy[(x >= 0) & (x <= 3 * LAM)].mean(),
+                          vy[x > 3 * LAM].mean()])
+        current = np.mean(along, axis=0)
         z = 2 * np.mean(np.array(eta) * np.exp(2j * math.pi * np.array(times) / PERIOD)[:, None],
                         axis=0).reshape(len(ys), len(xs))
         fit = separate_plane_waves(z, xs, ys, ly)
         d = sim.diagnostics()
         row = dict(period=n, incident=fit["incident"] / A, reflection=fit["reflection"],
                    others=fit["others"], residual=fit["residual"],
-                   wave_energy=d["wave_energy"], wall=time.perf_counter() - wall)
+                   wave_energy=d["wave_energy"], volume=d["volume"],
+                   current_maker=current[0], current_domain=current[1],
+                   current_absorber=current[2],
+                   wall=time.perf_counter() - wall)
         rows.append(row)
         print(f"{n:7d} {row['incident']:8.4f} {100 * row['reflection']:7.3f} "
               f"{100 * row['others']:8.3f} {100 * row['residual']:8.3f} "
-              f"{row['wave_energy']:19.4e} {row['wall']:7.0f}", flush=True)
+              f"{row['wave_energy']:19.4e} {row['volume']:15.6f} {current[0]:12.2e} "
+              f"{current[1]:12.2e} {current[2]:12.2e} {row['wall']:7.0f}", flush=True)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"command": "python bench/tank_long_run.py",
                                     "theta": args.theta, "dx": args.dx,

@@ -81,7 +81,10 @@ class AbsorbingLayer:
         velocity components, like a sponge (1 is the unsplit sponge with summed corners). 0
         is Berenger's split layer, which absorbs best; a share was how the layer was kept
         stable before the lattice filter (0.05 left 2.1 % after a 2D radial pulse and 4.3 %
-        of a plane wave at 60 degrees).
+        of a plane wave at 60 degrees). A share is also the only sink of a mean current
+        along the layer, which absorbed oblique waves drive (their momentum flux) and the
+        split layer otherwise keeps: for runs of thousands of periods with oblique waves,
+        0.05 keeps it bounded (docs/wave-tank.md, "Long runs").
     filter : float, default 0.2
         The lattice filter's rate as a share of sigma: in the layer each particle's velocity
         and surface relax to their kernel mean over its neighbours at ``filter * sigma``. It
