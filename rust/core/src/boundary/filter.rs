@@ -19,6 +19,7 @@
 use rayon::prelude::*;
 
 use super::absorbing::Layers;
+use super::mirrored;
 use crate::kernels::{Kernel, SUPPORT};
 use crate::math::{Real, Vector};
 use crate::neighbours::Neighbours;
@@ -119,20 +120,15 @@ fn means<R: Real, const D: usize>(
                 return None;
             }
             let k = nb.slot[i] as usize;
-            let h = st.h[i];
+            let inv_h = R::one() / st.h[i];
             let mut weight = R::zero();
             let mut v_sum = Vector::<R, D>::zeros();
             let mut s_sum = Vector::<R, D>::zeros();
             nb.grid
-                .for_each_neighbor(&cloud.x[k], support * h, &cloud.x, |j, _, r2| {
+                .for_each_neighbor(&cloud.x[k], support * st.h[i], &cloud.x, |j, _, r2| {
                     let p = cloud.source[j] as usize;
-                    let w = kernel.w(r2.sqrt(), h) * st.mass[p] / st.depth[p];
-                    let mut v = st.v[p];
-                    for a in 0..D {
-                        if cloud.flip[j] & (1 << a) != 0 {
-                            v[a] = -v[a];
-                        }
-                    }
+                    let w = kernel.w_inv(r2.sqrt(), inv_h) * st.mass[p] / st.depth[p];
+                    let v = mirrored(&st.v[p], cloud.flip[j]);
                     let surface = if split {
                         st.depth_parts[p] + Vector::from_element(z(p) * share)
                     } else {
