@@ -1,6 +1,7 @@
 """Absorbing layers: absorption, robustness, water budget and the API (issue 3)."""
 
 import math
+import zipfile
 
 import numpy as np
 import pytest
@@ -213,16 +214,9 @@ def test_layers_stay_quiet_over_long_2d_runs():
     assert sim.diagnostics()["wave_energy"] <= early
 
 
-def test_the_lattice_filter_is_a_layer_setting_kept_by_scene_files_and_checkpoints(tmp_path):
-    """`filter` is the scene's (all layers share it), written to and read from scene files,
-    and a run with a non-default filter resumes from its checkpoint bitwise; a negative
-    share is refused with the parameter's name."""
-    layer = ss.AbsorbingLayer(1.0, filter=0.5)
-    bump = ss.shape("gaussian", center=[1.0, 1.5], width=0.4, amplitude=0.01)
-    scene = ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=0.1, depth=1.0, eta=bump,
-                     boundaries={s: layer for s in ("x-", "x+", "y-", "y+")})
-    again = ss.Scene.from_toml(scene.to_toml())
-    assert again.layers["x+"].filter == 0.5
+def _resumes_bitwise(scene, tmp_path):
+    """Runs ``scene`` to 1 s straight and through a checkpoint at 0.5 s, asserts the two end
+    the same bitwise, and returns the straight run and the checkpoint's path."""
     straight = ss.Simulation(scene)
     straight.run(until=0.5)  # the resumed run lands on 0.5 too
     straight.run(until=1.0)
@@ -233,6 +227,20 @@ def test_the_lattice_filter_is_a_layer_setting_kept_by_scene_files_and_checkpoin
     resumed.run(until=1.0)
     for key in ("position", "velocity", "depth"):
         assert np.array_equal(straight.particles()[key], resumed.particles()[key]), key
+    return straight, path
+
+
+def test_the_lattice_filter_is_a_layer_setting_kept_by_scene_files_and_checkpoints(tmp_path):
+    """`filter` is the scene's (all layers share it), written to and read from scene files,
+    and a run with a non-default filter resumes from its checkpoint bitwise; a negative
+    share is refused with the parameter's name."""
+    layer = ss.AbsorbingLayer(1.0, filter=0.5)
+    bump = ss.shape("gaussian", center=[1.0, 1.5], width=0.4, amplitude=0.01)
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=0.1, depth=1.0, eta=bump,
+                     boundaries={s: layer for s in ("x-", "x+", "y-", "y+")})
+    again = ss.Scene.from_toml(scene.to_toml())
+    assert again.layers["x+"].filter == 0.5
+    straight, path = _resumes_bitwise(scene, tmp_path)
     # The filter acts: the same run without it differs.
     plain = ss.Simulation(ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=0.1, depth=1.0, eta=bump,
                                    boundaries={s: ss.AbsorbingLayer(1.0, filter=0.0)
@@ -244,4 +252,44 @@ def test_the_lattice_filter_is_a_layer_setting_kept_by_scene_files_and_checkpoin
     with pytest.raises(ValueError, match="filter"):
         ss.Scene(lo=(0.0,), hi=(3.0,), dx=0.1, depth=1.0,
                  boundaries={"x-": ss.AbsorbingLayer(1.0, filter=0.1),
+                             "x+": ss.AbsorbingLayer(1.0)})
+
+
+def test_the_drift_sink_is_a_layer_setting_kept_by_scene_files_and_checkpoints(tmp_path):
+    """`drift` and `drift_time` are the scene's (all layers share them), written to and read
+    from scene files; a 2D run with them resumes from its checkpoint bitwise (the sink's
+    memory is saved), and one saved before the sink existed (no memory) still resumes; bad
+    values are refused with the parameter's name."""
+    layer = ss.AbsorbingLayer(1.0, drift=0.5, drift_time=3.0)
+    bump = ss.shape("gaussian", center=[1.0, 1.5], width=0.4, amplitude=0.01)
+
+    def scene(layer):
+        return ss.Scene(lo=(0.0, 0.0), hi=(3.0, 3.0), dx=0.1, depth=1.0, eta=bump,
+                        boundaries={s: layer for s in ("x-", "x+", "y-", "y+")})
+
+    again = ss.Scene.from_toml(scene(layer).to_toml())
+    assert (again.layers["x+"].drift, again.layers["x+"].drift_time) == (0.5, 3.0)
+    straight, path = _resumes_bitwise(scene(layer), tmp_path)
+    # The sink acts: the same run without it differs.
+    plain = ss.Simulation(scene(ss.AbsorbingLayer(1.0, drift=0.0)))
+    plain.run(until=1.0)
+    assert not np.array_equal(plain.particles()["velocity"], straight.particles()["velocity"])
+    # A checkpoint without the sink's memory (as written before it) resumes from zero memory.
+    older = tmp_path / "older.ckpt"
+    with zipfile.ZipFile(path) as source, zipfile.ZipFile(older, "w") as target:
+        names = [i.filename for i in source.infolist()]
+        assert "drift.npy" in names
+        for name in names:
+            if name != "drift.npy":
+                target.writestr(name, source.read(name))
+    old = ss.Simulation.load(older)
+    old.run(until=1.0)
+    assert np.all(np.isfinite(old.particles()["velocity"]))
+    assert not np.array_equal(old.particles()["velocity"], straight.particles()["velocity"])
+    for bad in (dict(drift=-0.1), dict(drift_time=0.0)):
+        with pytest.raises(ValueError, match=next(iter(bad))):
+            ss.AbsorbingLayer(1.0, **bad)
+    with pytest.raises(ValueError, match="drift"):
+        ss.Scene(lo=(0.0,), hi=(3.0,), dx=0.1, depth=1.0,
+                 boundaries={"x-": ss.AbsorbingLayer(1.0, drift=0.2),
                              "x+": ss.AbsorbingLayer(1.0)})

@@ -341,17 +341,15 @@ def test_a_generating_run_resumes_from_its_checkpoint_bitwise(tmp_path):
     assert again.scene.layers["x-"].incident == scene.layers["x-"].incident
 
 
-@pytest.mark.xfail(strict=True, reason="issue 12: the split layer damps only the velocity normal "
-                   "to it, so the along-layer momentum an absorbed oblique wave gives it stays "
-                   "as a mean current (7.5 mm/s in the absorbing layer after 61 periods here; "
-                   "the old tangential share kept 0.8 mm/s); to fix with a sink on the slowly "
-                   "varying velocity (docs/wave-tank.md, 'Long runs')")
 def test_a_steep_oblique_wave_train_drives_no_mean_current_in_the_layers():
     """A layer stands for the sea beyond it: an oblique wave train it absorbs must not leave
     its momentum there as a current. A 2 cm wave (a / H = 0.02) at 30 degrees across a
-    channel periodic in y (the tank of bench/tank_long_run.py at dx = L/12.5), 61 periods:
-    the particles' mean along-channel velocity in each layer within 5 Stokes drifts,
-    5 (a^2 c / 2 H^2) sin(theta) = 1.6 mm/s (a particle's mean velocity is Lagrangian)."""
+    channel periodic in y (the tank of bench/tank_long_run.py at dx = L/12.5): the particles'
+    mean along-channel velocity in each layer, over the 41st and the 121st period, within
+    5 Stokes drifts, 5 (a^2 c / 2 H^2) sin(theta) = 1.6 mm/s (a particle's mean velocity is
+    Lagrangian). Without the layers' drift sink (drift=0) the absorbing layer's grew
+    linearly, to 4.7 mm/s by the 40th period: the along-layer momentum the split layer
+    keeps."""
     a, period, theta = 0.02, 4.0, math.radians(30.0)
     lam = C * period
     ly = lam / math.sin(theta)
@@ -361,11 +359,12 @@ def test_a_steep_oblique_wave_train_drives_no_mean_current_in_the_layers():
                                  "x+": ss.AbsorbingLayer(width=lam),
                                  "y-": "periodic", "y+": "periodic"})
     sim = ss.Simulation(scene)
-    means = []
-    for j in range(20):  # over the 61st period
-        sim.run(until=(61 + j / 20) * period)
-        p = sim.particles()
-        x, vy = p["position"][:, 0], p["velocity"][:, 1]
-        means.append([vy[x < 0].mean(), vy[x > 3 * lam].mean()])
     stokes = a**2 * C / (2 * H**2) * math.sin(theta)
-    assert np.all(np.abs(np.mean(means, axis=0)) <= 5 * stokes), np.mean(means, axis=0)
+    for start in (41, 121):
+        means = []
+        for j in range(20):  # over one period
+            sim.run(until=(start + j / 20) * period)
+            p = sim.particles()
+            x, vy = p["position"][:, 0], p["velocity"][:, 1]
+            means.append([vy[x < 0].mean(), vy[x > 3 * lam].mean()])
+        assert np.all(np.abs(np.mean(means, axis=0)) <= 5 * stokes), (start, np.mean(means, 0))

@@ -23,7 +23,8 @@ class SimulationDiverged(ShallowSphError):
 # reads them, and its errors name the key.
 _Options = dict[str, Any]
 # {"layers": [layer spec tables], "corners": "sum" | "max", "lo": [...], "hi": [...],
-#  "split": bool, "tangential": float, "filter": float | None, "level": float | None},
+#  "split": bool, "tangential": float, "filter": float | None, "level": float | None,
+#  "drift": float | None, "drift_time": float | None [s]},
 #  or None without layers.
 _Absorbing = Optional[dict[str, Any]]
 

@@ -93,6 +93,17 @@ class AbsorbingLayer:
         long wave hardly at all (1.4 % of the rate at 25 particles per wavelength). 0 turns
         it off. With the default a 2D radial pulse leaves 0.1 % and the noise left in a
         closed 2D box decays over 600 s (docs/absorbing-layers.md).
+    drift : float, default 0
+        Split form in 2D only: the share of sigma that damps the slowly varying velocity
+        along the layer, the mean current that absorbed oblique waves drive (the split layer
+        damps only the normal velocity, so it otherwise keeps their along-layer momentum).
+        Each particle's along-layer deviation from the layer's target is low-passed over
+        ``drift_time`` and the sink acts on that, so a wave hardly feels it
+        (docs/wave-tank.md, "Long runs").
+    drift_time : float, default 10
+        The drift sink's low-pass time, in crossing times of the layer, width / sqrt(g
+        depth_out) (about a wave period for a layer one wavelength wide); the widest
+        layer's sets it for the scene.
     incident : RegularWave, IrregularWave or callable, optional
         A wave for the layer to generate (a wave maker): the layer relaxes to still water
         plus this wave instead of still water, so the wave enters the domain while what the
@@ -124,6 +135,8 @@ class AbsorbingLayer:
         tangential: float = 0.0,
         filter: float = 0.2,
         incident=None,
+        drift: float = 0.1,
+        drift_time: float = 30.0,
     ):
         self.width = number("width", width, low=0.0, low_open=True)
         self.profile = choice("profile", profile, PROFILES)
@@ -141,6 +154,8 @@ class AbsorbingLayer:
         self.split = boolean("split", split)
         self.tangential = number("tangential", tangential, low=0.0, high=1.0)
         self.filter = number("filter", filter, low=0.0)
+        self.drift = number("drift", drift, low=0.0)
+        self.drift_time = number("drift_time", drift_time, low=0.0, low_open=True)
         from .waves import _Wave
 
         if incident is not None and not (isinstance(incident, _Wave) or callable(incident)):
@@ -203,7 +218,7 @@ class AbsorbingLayer:
             f"AbsorbingLayer(width={self.width}, profile={self.profile!r}, order={self.order}, "
             f"sigma_max={self.sigma_max}, damp={self.damp!r}, depth_out={self.depth_out}, "
             f"velocity_out={self.velocity_out}, split={self.split}, tangential={self.tangential}, "
-            f"filter={self.filter}"
+            f"filter={self.filter}, drift={self.drift}, drift_time={self.drift_time}"
             + ("" if self.incident is None else f", incident={self.incident!r}") + ")"
         )
 

@@ -185,11 +185,12 @@ def core_layout(scene) -> dict:
     absorbing layers. Checkpoints store it, so a run resumes without the scene's functions."""
     layered = scene.layers
     first = next(iter(layered.values()), None)
+    specs = scene.layer_specs() if layered else None
     layout = dict(
         box_lo=list(scene.box_lo),
         box_hi=list(scene.box_hi),
         sides=[[s, "wall" if s in layered else scene.boundaries[s]] for s in scene.boundaries],
-        layers=scene.layer_specs() if layered else None,
+        layers=specs,
         corners=scene.corners,
         lo=list(scene.lo),
         hi=list(scene.hi),
@@ -197,6 +198,10 @@ def core_layout(scene) -> dict:
         tangential=None if first is None else first.tangential,
         filter=None if first is None else first.filter,
     )
+    if first is not None and first.drift > 0:
+        # The low-pass time in seconds: drift_time crossings of the slowest layer.
+        layout["drift"] = first.drift
+        layout["drift_time"] = first.drift_time * max(s["width"] / s["c"] for s in specs)
     if layered and scene.bed is not None:
         # Over a bed each layer particle relaxes to its own still depth, level - bed.
         layout["level"] = scene.level
@@ -221,7 +226,9 @@ def core_arguments(layout: Mapping[str, Any], options: Mapping[str, Any], precis
                          lo=list(layout["lo"]), hi=list(layout["hi"]), split=layout["split"],
                          tangential=layout["tangential"],
                          # Absent from checkpoints written before the filter (none then).
-                         filter=layout.get("filter"), level=layout.get("level"))
+                         filter=layout.get("filter"), level=layout.get("level"),
+                         # Absent without a drift sink and before it.
+                         drift=layout.get("drift"), drift_time=layout.get("drift_time"))
     return dict(
         lo=list(layout["box_lo"]),
         hi=list(layout["box_hi"]),

@@ -201,11 +201,11 @@ class Scene:
         self.eta = eta
         self.velocity = velocity
         self.boundaries = self._boundaries(boundaries)
-        if len({(layer.split, layer.tangential, layer.filter)
+        if len({(layer.split, layer.tangential, layer.filter, layer.drift, layer.drift_time)
                 for layer in self.layers.values()}) > 1:
             raise ValueError(
                 "`boundaries`: all absorbing layers of a scene must share one `split`, "
-                "`tangential` and `filter` setting"
+                "`tangential`, `filter`, `drift` and `drift_time` setting"
             )
         if corners not in ("sum", "max"):
             raise ValueError(f"`corners` must be 'sum' or 'max', got {corners!r}")
@@ -638,8 +638,8 @@ class Scene:
                                      sigma_max=layer.sigma_max, damp=layer.damp,
                                      depth_out=depth_out, velocity_out=layer.velocity_out,
                                      split=layer.split, tangential=layer.tangential,
-                                     filter=layer.filter,
-                                     incident=layer.incident)
+                                     filter=layer.filter, drift=layer.drift,
+                                     drift_time=layer.drift_time, incident=layer.incident)
             velocity_out = layer.velocity_out or (0.0,) * self.dim
             if len(velocity_out) != self.dim:
                 raise ValueError(

@@ -446,7 +446,7 @@ impl<R: Real, const D: usize> Incident<R, D> {
 impl<R: Real, const D: usize> Layers<R, D> {
     /// The layers of a scene from their spec: `layers` (a table per layer, see
     /// [`Layer::from_options`]), `corners`, the physical domain's `lo` and `hi`, `split`,
-    /// `tangential` and `filter`; checked.
+    /// `tangential`, `filter`, `drift` and `drift_time`; checked.
     pub fn from_options(o: &Options) -> Result<Self> {
         let layers = o
             .tables("layers")?
@@ -485,6 +485,9 @@ impl<R: Real, const D: usize> Layers<R, D> {
             tangential: o.real("tangential")?,
             // Absent from checkpoints written before the filter: their runs had none.
             filter: o.optional_real("filter")?.unwrap_or(R::zero()),
+            // Absent from checkpoints written before the drift sink: their runs had none.
+            drift: o.optional_real("drift")?.unwrap_or(R::zero()),
+            drift_time: o.optional_real("drift_time")?.unwrap_or(R::zero()),
             level: o.optional_real("level")?,
         };
         layers.validate()?;

@@ -141,6 +141,9 @@ columns! {
     div_v: R, Scalar, false;
     /// Depth parts of the split-field layers (empty otherwise): sum_a parts[a] = depth.
     depth_parts: Vector<R, D>, Vector, false;
+    /// The layers' low-passed along-layer velocity deviation [m/s] that their drift sink
+    /// damps ([`crate::boundary::Layers::drift`]; empty without one).
+    drift: Vector<R, D>, Vector, false;
     /// Bed elevation z_b [m] under each particle, sampled at every evaluation (empty over a
     /// flat bed).
     bed: R, Scalar, false;

@@ -135,6 +135,19 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             // Older checkpoints of the Riemann scheme carry an alpha and a div v it never reads.
             (sim.engine.state.alpha, sim.engine.state.div_v) = (Vec::new(), Vec::new());
         }
+        // The drift sink's memory: a checkpoint written before it (or without one) starts
+        // it at zero, as a new run does; one without a drift sink holds none.
+        let drifts = sim
+            .engine
+            .absorber
+            .as_ref()
+            .is_some_and(|a| a.layers.tracks_drift());
+        let st = &mut sim.engine.state;
+        if !drifts {
+            st.drift = Vec::new();
+        } else if st.drift.len() != n {
+            st.drift = vec![Vector::zeros(); n];
+        }
         let (pool, scheme) = (sim.pool.clone(), sim.scheme);
         pool.install(|| scheme.rebuild(&mut sim.engine))?;
         Ok(sim)
@@ -219,6 +232,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 Vec::new()
             },
             depth_parts: Vec::new(),
+            drift: Vec::new(),
             bed: Vec::new(),
         };
         if let Some(l) = &layers {
@@ -236,6 +250,9 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                     .iter()
                     .map(|a| Vector::from_element(*a * share))
                     .collect();
+            }
+            if l.tracks_drift() {
+                state.drift = vec![Vector::zeros(); n];
             }
         }
         let engine = Engine {

@@ -266,6 +266,8 @@ fn layered_2d() -> (Domain<f64, 2>, Layers<f64, 2>) {
         split: false,
         tangential: 1.0,
         filter: 0.0,
+        drift: 0.0,
+        drift_time: 0.0,
         level: None,
         incident: Vec::new(),
         fields: Vec::new(),
@@ -349,10 +351,13 @@ fn a_restart_continues_bitwise() {
         (true, false, default_scheme(2)),
         (true, true, default_scheme(2)),
     ] {
-        // Split layers with the lattice filter, which reads the last evaluation's cloud.
+        // Split layers with the lattice filter, which reads the last evaluation's cloud, and
+        // the drift sink, whose memory is a state column.
         let layered_2d = || {
             if split {
-                split_layered_2d(5.0, 0.2)
+                let (d, mut layers) = split_layered_2d(5.0, 0.2);
+                (layers.drift, layers.drift_time) = (0.5, 2.0);
+                (d, layers)
             } else {
                 layered_2d()
             }
@@ -368,6 +373,10 @@ fn a_restart_continues_bitwise() {
         let mut first = build();
         assert!(!first.advance_limited(1.0, None, Some(20)).unwrap());
         let checkpoint = first.checkpoint();
+        if split {
+            let drift = &checkpoint.state.drift;
+            assert!(drift.len() == checkpoint.state.len() && drift.iter().any(|w| w[1] != 0.0));
+        }
         let (d, layers) = layered_2d();
         let mut resumed = Simulation::restore(
             d,

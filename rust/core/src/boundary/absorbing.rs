@@ -148,6 +148,16 @@ pub struct Layers<R: Real, const D: usize> {
     /// shortest waves, which grew in the pure split layer over long 2D runs, and a long
     /// wave by O((k h)^2) of beta sigma only.
     pub filter: R,
+    /// Split form only: the share beta of the layers' own sigma that damps the slowly
+    /// varying part of the velocity along a layer (0: none). An absorbed oblique wave hands
+    /// the layer its along-layer momentum, which the split layer (damping only the normal
+    /// velocity) kept as a mean current growing with a^2 over long runs. Each particle's
+    /// along-layer deviation from the target is low-passed over `drift_time` (the state's
+    /// `drift` column) and the sink acts on that: the mean current decays, a wave of period
+    /// T feels beta sigma T / (2 pi drift_time) of it, out of phase.
+    pub drift: R,
+    /// The low-pass time of the drift sink [s] (used when `drift` > 0).
+    pub drift_time: R,
     /// Over a bed, the still-water level [m]: each particle's sink then relaxes to its own
     /// still depth, level - z_b, and its sigma scales with its wave speed there,
     /// sigma sqrt((level - z_b) / depth_out) (the profile is resolved for depth_out, the
@@ -256,6 +266,24 @@ impl<R: Real, const D: usize> Layers<R, D> {
                 format!(
                     "must be finite and >= 0 (a share of sigma), got {}",
                     self.filter
+                ),
+            ));
+        }
+        if !(self.drift.is_finite() && self.drift >= R::zero()) {
+            return Err(Error::invalid(
+                "drift",
+                format!(
+                    "must be finite and >= 0 (a share of sigma), got {}",
+                    self.drift
+                ),
+            ));
+        }
+        if self.drift > R::zero() && !(self.drift_time.is_finite() && self.drift_time > R::zero()) {
+            return Err(Error::invalid(
+                "drift_time",
+                format!(
+                    "must be a finite time > 0 [s] for the drift sink, got {}",
+                    self.drift_time
                 ),
             ));
         }
@@ -459,14 +487,23 @@ impl<R: Real, const D: usize> Layers<R, D> {
         Vector::from_element(still * share) + along * (depth - still)
     }
 
+    /// Whether the particles carry a `drift` column: split layers in 2D with a drift sink.
+    pub fn tracks_drift(&self) -> bool {
+        self.split && D > 1 && self.drift > R::zero()
+    }
+
     /// The velocity sink over `dt` on one particle, integrated exactly: the split form damps
     /// each component with its own axis' sigma, the unsplit form the whole vector. A
     /// generating layer relaxes to its outer current plus its wave's velocity at `time` [s].
+    /// With a drift sink, `drift` is the particle's low-passed deviation (see
+    /// [`Layers::drift`]), advanced here.
+    #[allow(clippy::too_many_arguments)]
     #[inline]
     pub fn apply_velocity(
         &self,
         x: &Vector<R, D>,
         v: &mut Vector<R, D>,
+        drift: Option<&mut Vector<R, D>>,
         dt: R,
         bed: Option<R>,
         target: &Target<'_, R, D>,
@@ -484,6 +521,9 @@ impl<R: Real, const D: usize> Layers<R, D> {
                     v[a] = out + (v[a] - out) * (-sigma[a] * scale * dt).exp();
                 }
             }
+            if let Some(w) = drift {
+                self.apply_drift(x, v, w, dt, bed, target, i, &mut last);
+            }
         } else if let Some(sink) = self.sink(x) {
             let l = &self.layers[sink.layer];
             if l.damp_velocity {
@@ -492,6 +532,56 @@ impl<R: Real, const D: usize> Layers<R, D> {
                 let out = l.velocity_out + wave.map_or(Vector::zeros(), |w| w.velocity);
                 *v = out + (*v - out) * (-sink.sigma * scale * dt).exp();
             }
+        }
+    }
+
+    /// The drift sink over `dt`: on the axes no layer here is normal to, the deviation of the
+    /// velocity from the strongest layer's target is low-passed into `w`, w' = u + (w - u)
+    /// exp(-dt / drift_time), and `w` is taken off the velocity at drift x (the own sigmas'
+    /// sum), v -= w (1 - exp(-drift sigma dt)). On the normal axes (and outside every
+    /// layer) `w` is 0: the split sink damps them.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn apply_drift(
+        &self,
+        x: &Vector<R, D>,
+        v: &mut Vector<R, D>,
+        w: &mut Vector<R, D>,
+        dt: R,
+        bed: Option<R>,
+        target: &Target<'_, R, D>,
+        i: usize,
+        last: &mut (usize, Option<WaveState<R, D>>),
+    ) {
+        let (own, layer) = self.sigma_axes_with(x, R::zero());
+        let (mut total, mut strongest, mut k) = (R::zero(), R::zero(), usize::MAX);
+        for a in 0..D {
+            if layer[a] != usize::MAX {
+                total += own[a];
+                if k == usize::MAX || own[a] > strongest {
+                    strongest = own[a];
+                    k = layer[a];
+                }
+            }
+        }
+        if k == usize::MAX || !self.layers[k].damp_velocity {
+            *w = Vector::zeros();
+            return;
+        }
+        let l = &self.layers[k];
+        let (still, scale) = self.local(l, bed);
+        let wave = self.wave_cached(last, k, x, target, i, still);
+        let keep = (-dt / self.drift_time).exp();
+        let take = R::one() - (-self.drift * total * scale * dt).exp();
+        for b in 0..D {
+            if layer[b] != usize::MAX {
+                w[b] = R::zero();
+                continue;
+            }
+            let out = l.velocity_out[b] + wave.map_or(R::zero(), |s| s.velocity[b]);
+            let u = v[b] - out;
+            w[b] = u + (w[b] - u) * keep;
+            v[b] -= w[b] * take;
         }
     }
 
@@ -592,6 +682,8 @@ mod tests {
             split,
             tangential: 0.0,
             filter: 0.0,
+            drift: 0.0,
+            drift_time: 0.0,
             level: None,
             incident: Vec::new(),
             fields: Vec::new(),
@@ -634,7 +726,7 @@ mod tests {
             &Target::at_time(0.0),
             0,
         );
-        layers.apply_velocity(&x, &mut v, 0.01, None, &Target::at_time(0.0), 0);
+        layers.apply_velocity(&x, &mut v, None, 0.01, None, &Target::at_time(0.0), 0);
         assert_eq!(depth, 1.0);
         assert_eq!(v, Vector::<f64, 2>::zeros());
         assert!((m - 0.1).abs() < 1e-15);
@@ -691,7 +783,7 @@ mod tests {
             &Target::at_time(0.0),
             0,
         );
-        layers.apply_velocity(&x, &mut v, 0.1, None, &Target::at_time(0.0), 0);
+        layers.apply_velocity(&x, &mut v, None, 0.1, None, &Target::at_time(0.0), 0);
         assert!((depth.sqrt() - 1.0 - (2.0_f64.sqrt() - 1.0) * decay).abs() < 1e-15);
         assert!((v - Vector::<f64, 2>::new(0.5, 0.2) * decay).norm() < 1e-15);
         assert!((m - 0.1 * depth).abs() < 1e-15);
@@ -715,6 +807,8 @@ mod tests {
             split: true,
             tangential: 0.0,
             filter: 0.0,
+            drift: 0.0,
+            drift_time: 0.0,
             level: None,
             incident: Vec::new(),
             fields: Vec::new(),
@@ -756,7 +850,7 @@ mod tests {
             &Target::at_time(0.0),
             0,
         );
-        layers.apply_velocity(&x, &mut v, 0.01, None, &Target::at_time(0.0), 0);
+        layers.apply_velocity(&x, &mut v, None, 0.01, None, &Target::at_time(0.0), 0);
         // The x-layer removes the x part of the disturbance and the normal velocity only.
         assert_eq!(v, Vector::<f64, 2>::new(0.0, -0.2));
         assert_eq!(parts, Vector::<f64, 2>::new(0.5, 0.6));
@@ -779,6 +873,77 @@ mod tests {
             0.13
         );
         assert_eq!(parts, Vector::<f64, 2>::new(0.65, 0.65));
+    }
+
+    #[test]
+    fn the_drift_sink_takes_a_mean_current_out_and_hardly_touches_a_wave() {
+        // One particle in an x-layer, sigma constant: dv/dt = -r w, dw/dt = (v - w) / tau on
+        // the along-layer component, r = drift sigma. A mean current decays (an underdamped
+        // pair for r tau > 1/4, at the rate 1 / (2 tau)); a wave of frequency omega
+        // prescribed on the velocity loses r |w| ~ r / (omega tau) of it per unit time, where
+        // a sink on the velocity itself would take r.
+        let (sigma, drift, tau, dt) = (4.0, 0.5, 20.0, 1e-3);
+        let mut layers = in_box(vec![layer(Profile::Constant { sigma_max: sigma })], true);
+        (layers.drift, layers.drift_time) = (drift, tau);
+        assert!(layers.validate().is_ok() && layers.tracks_drift());
+        let x = Vector::<f64, 2>::new(11.0, 5.0);
+        let step = |v: &mut Vector<f64, 2>, w: &mut Vector<f64, 2>| {
+            layers.apply_velocity(&x, v, Some(w), dt, None, &Target::at_time(0.0), 0)
+        };
+        let (mut v, mut w) = (Vector::<f64, 2>::new(0.0, 0.01), Vector::zeros());
+        let until = 10.0 * tau;
+        for _ in 0..(until / dt) as usize {
+            step(&mut v, &mut w);
+        }
+        // |v| <= (1 + 1 / (2 Omega tau)) exp(-t / (2 tau)) of its start (Omega^2 = r / tau - 1 / (4 tau^2)).
+        let r = drift * sigma;
+        let omega = (r / tau - 0.25 / (tau * tau)).sqrt();
+        let bound = (1.0 + 0.5 / (omega * tau)) * (-until / (2.0 * tau)).exp() * 0.01;
+        assert!(v[1].abs() <= bound, "{} > {bound}", v[1]);
+        // A wave: the sink's mean rate on a prescribed v = cos(omega t), over its 10th period
+        // (w settled), against the bound r / (omega tau) (1 + 1 / (omega tau)).
+        let omega = 2.0 * std::f64::consts::PI;
+        let (mut w, mut taken, mut t) = (Vector::<f64, 2>::zeros(), 0.0, 0.0);
+        let n = (1.0 / dt) as usize;
+        for k in 0..10 * n {
+            let mut v = Vector::<f64, 2>::new(0.0, (omega * t).cos());
+            let before = v[1];
+            step(&mut v, &mut w);
+            if k >= 9 * n {
+                taken += (before - v[1]).abs() / dt / n as f64;
+            }
+            t += dt;
+        }
+        let bound = r / (omega * tau) * (1.0 + 1.0 / (omega * tau));
+        assert!(taken <= bound && taken < 0.02 * r, "{taken} > {bound}");
+        // The normal component is the split sink's alone, and outside every layer the memory
+        // is cleared.
+        let mut v = Vector::<f64, 2>::new(0.3, 0.0);
+        let mut w = Vector::<f64, 2>::new(0.1, 0.0);
+        step(&mut v, &mut w);
+        assert_eq!(w[0], 0.0);
+        assert!((v[0] - 0.3 * (-sigma * dt).exp()).abs() < 1e-15);
+        let mut w = Vector::<f64, 2>::new(0.0, 0.2);
+        let mut v = Vector::<f64, 2>::new(0.0, 0.3);
+        let inside = Vector::<f64, 2>::new(5.0, 5.0);
+        layers.apply_velocity(
+            &inside,
+            &mut v,
+            Some(&mut w),
+            dt,
+            None,
+            &Target::at_time(0.0),
+            0,
+        );
+        assert_eq!((v, w), (Vector::<f64, 2>::new(0.0, 0.3), Vector::zeros()));
+        layers.drift_time = 0.0;
+        assert!(layers
+            .validate()
+            .unwrap_err()
+            .to_string()
+            .contains("drift_time"));
+        layers.drift = -1.0;
+        assert!(layers.validate().unwrap_err().to_string().contains("drift"));
     }
 
     #[test]

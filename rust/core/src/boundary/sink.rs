@@ -147,12 +147,18 @@ impl<R: Real, const D: usize> Absorber<R, D> {
             sampled: &self.sampled,
         };
         let (layers, bed, target) = (&self.layers, &st.bed, &target);
-        st.x.par_iter()
-            .zip(st.v.par_iter_mut())
-            .enumerate()
-            .for_each(|(i, (x, v))| {
-                layers.apply_velocity(x, v, dt, bed.get(i).copied(), target, i)
+        let fields = st.x.par_iter().zip(st.v.par_iter_mut()).enumerate();
+        if st.drift.is_empty() {
+            fields.for_each(|(i, (x, v))| {
+                layers.apply_velocity(x, v, None, dt, bed.get(i).copied(), target, i)
             });
+        } else {
+            fields
+                .zip(st.drift.par_iter_mut())
+                .for_each(|((i, (x, v)), w)| {
+                    layers.apply_velocity(x, v, Some(w), dt, bed.get(i).copied(), target, i)
+                });
+        }
         Ok(())
     }
 
