@@ -78,17 +78,25 @@ def separate_plane_waves(z: np.ndarray, xs: np.ndarray, ys: np.ndarray, ly: floa
                 others=others, residual=residual, kx=float(kx))
 
 
+#: What rows written before a key existed measured.
+DEFAULTS = {"width": 1.0, "drift": 0.0, "drift_time": 10.0}
+
+
 def measure(theta_deg: float, dx: float, scale, tangential=None, split=True, order=1.0,
             length: float = 3.0, per_period: int = 20, periods: int = 6,
-            width: float = 1.0) -> dict:
+            width: float = 1.0, drift=None, drift_time=None) -> dict:
     """R at ``theta_deg`` for the x+ layer ``width`` wavelengths wide with sigma_max =
     ``scale`` c / L (None: default), the layers' ``tangential`` share (None: default) and
-    ``split`` form."""
+    ``split`` form, and their ``drift`` sink (None: default)."""
     theta = math.radians(theta_deg)
     ly = LAM if theta_deg == 0 else LAM / math.sin(theta)
     wave = ss.RegularWave(amplitude=A, period=PERIOD, direction=theta)
     sigma = None if scale is None else scale * C / (width * LAM)
     form = dict(split=split) if tangential is None else dict(split=split, tangential=tangential)
+    if drift is not None:
+        form["drift"] = drift
+    if drift_time is not None:
+        form["drift_time"] = drift_time
     scene = ss.Scene(lo=(0.0, 0.0), hi=(length * LAM, ly), dx=dx, depth=H,
                      boundaries={"x-": ss.AbsorbingLayer(width=LAM, incident=wave, **form),
                                  "x+": ss.AbsorbingLayer(width=width * LAM, sigma_max=sigma,
@@ -115,7 +123,8 @@ def measure(theta_deg: float, dx: float, scale, tangential=None, split=True, ord
     layer = scene.layers["x+"]
     continuum = layer.continuum_reflection(G, H, dim=2) ** math.cos(theta)
     return dict(theta=theta_deg, dx=dx, scale=scale, tangential=layer.tangential,
-                filter=layer.filter, width=width,
+                filter=layer.filter, drift=layer.drift,
+                drift_time=layer.drift_time, width=width,
                 layer_share=scene.layer_counts[0][1] / scene.box_counts[0],
                 split=layer.split, order=order, length=length, reflection=fit["reflection"],
                 incident=fit["incident"] / A, others=fit["others"], residual=fit["residual"],
@@ -139,27 +148,34 @@ def main() -> None:
                              "reflection out of the record (a baseline of the maker and the fit)")
     parser.add_argument("--widths", type=float, nargs="+", default=[1.0],
                         help="the absorbing layer's width [wavelengths]")
+    parser.add_argument("--drift", type=float, nargs="+", default=[None],
+                        help="the layers' drift sink share (default: its default)")
+    parser.add_argument("--drift-time", type=float, nargs="+", default=[None],
+                        help="the drift sink's low-pass time [layer crossings] (default: its "
+                             "default)")
     parser.add_argument("--unsplit", action="store_true", help="unsplit layers (sponges)")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "data" /
                         "oblique_reflection.json")
     args = parser.parse_args()
     scales = args.scales or [None]
     rows = []
-    print(f"{'width':>5} {'share':>5} {'theta':>6} {'sigma c/L':>9} {'tang':>5} {'ord':>3} {'R %':>8} {'other %':>8} {'resid %':>8} "
+    print(f"{'width':>5} {'share':>5} {'theta':>6} {'sigma c/L':>9} {'tang':>5} {'drift':>5} {'tau':>4} {'ord':>3} {'R %':>8} {'other %':>8} {'resid %':>8} "
           f"{'continuum %':>11} {'kx err %':>8} {'a_I/a':>7} {'N':>7} {'wall s':>7}")
-    for width, scale, tangential, order, theta in itertools.product(
-            args.widths, scales, args.tangential, args.orders, args.angles):
+    for width, scale, tangential, drift, drift_time, order, theta in itertools.product(
+            args.widths, scales, args.tangential, args.drift, args.drift_time, args.orders,
+            args.angles):
         r = measure(theta, args.dx, scale, tangential, not args.unsplit, order, args.length,
-                    width=width)
+                    width=width, drift=drift, drift_time=drift_time)
         rows.append(r)
         print(f"{width:5g} {r['layer_share']:5.2f} {theta:6.0f} {('default' if scale is None else f'{scale:g}'):>9} "
-              f"{r['tangential']:5.2f} {order:3g} {100 * r['reflection']:8.3f} {100 * r['others']:8.3f} {100 * r['residual']:8.3f} "
+              f"{r['tangential']:5.2f} {r['drift']:5.2f} {r['drift_time']:4g} {order:3g} {100 * r['reflection']:8.3f} {100 * r['others']:8.3f} {100 * r['residual']:8.3f} "
               f"{100 * r['continuum']:11.4f} {100 * r['kx_error']:8.3f} {r['incident']:7.4f} {r['particles']:7d} "
               f"{r['wall']:7.1f}", flush=True)
     old = json.loads(args.out.read_text()) if args.out.exists() else {"rows": []}
     keep = [r for r in old["rows"]
-            if not any(all(r.get(key, 1.0 if key == "width" else None) == n[key] for key in ("dx", "scale", "theta", "order", "length",
-                                                              "tangential", "split", "filter", "width"))
+            if not any(all(r.get(key, DEFAULTS.get(key)) == n[key]
+                           for key in ("dx", "scale", "theta", "order", "length", "tangential",
+                                       "split", "filter", "width", "drift", "drift_time"))
                        for n in rows)]
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"command": "python bench/oblique_reflection.py",

@@ -33,14 +33,18 @@ def main() -> None:
     parser.add_argument("--dx", type=float, default=0.5, help="particle spacing [m] (L / 25)")
     parser.add_argument("--periods", type=int, default=1000, help="run length [periods]")
     parser.add_argument("--every", type=int, default=50, help="fit interval [periods]")
+    parser.add_argument("--amplitude", type=float, default=A, help="wave amplitude [m]")
+    parser.add_argument("--drift", type=float, default=None,
+                        help="the layers' drift sink share (default: its default; 0: none)")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "data" / "tank_long_run.json")
     args = parser.parse_args()
+    form = {} if args.drift is None else dict(drift=args.drift)
     theta = math.radians(args.theta)
     ly = LAM / math.sin(theta) if args.theta else LAM
-    wave = ss.RegularWave(amplitude=A, period=PERIOD, direction=theta)
+    wave = ss.RegularWave(amplitude=args.amplitude, period=PERIOD, direction=theta)
     scene = ss.Scene(lo=(0.0, 0.0), hi=(3 * LAM, ly), dx=args.dx, depth=H,
-                     boundaries={"x-": ss.AbsorbingLayer(width=LAM, incident=wave),
-                                 "x+": ss.AbsorbingLayer(width=LAM),
+                     boundaries={"x-": ss.AbsorbingLayer(width=LAM, incident=wave, **form),
+                                 "x+": ss.AbsorbingLayer(width=LAM, **form),
                                  "y-": "periodic", "y+": "periodic"})
     sim = ss.Simulation(scene)
     xs = np.linspace(0.5, 2.5, 21) * LAM
@@ -69,7 +73,7 @@ def main() -> None:
                         axis=0).reshape(len(ys), len(xs))
         fit = separate_plane_waves(z, xs, ys, ly)
         d = sim.diagnostics()
-        row = dict(period=n, incident=fit["incident"] / A, reflection=fit["reflection"],
+        row = dict(period=n, incident=fit["incident"] / args.amplitude, reflection=fit["reflection"],
                    others=fit["others"], residual=fit["residual"],
                    wave_energy=d["wave_energy"], volume=d["volume"],
                    current_maker=current[0], current_domain=current[1],
@@ -83,6 +87,8 @@ def main() -> None:
     args.out.parent.mkdir(parents=True, exist_ok=True)
     args.out.write_text(json.dumps({"command": "python bench/tank_long_run.py",
                                     "theta": args.theta, "dx": args.dx,
+                                    "amplitude": args.amplitude,
+                                    "drift": scene.layers["x+"].drift,
                                     "particles": scene.n_particles, "rows": rows},
                                    indent=1) + "\n")
 
