@@ -6,6 +6,7 @@
     python bench/oblique_reflection.py --scales 20             # sigma_max = 20 c / L
     python bench/oblique_reflection.py --length 6              # the baseline (no reflection)
     python bench/oblique_reflection.py --dx 0.25 --angles 45 60   # resolution
+    python bench/oblique_reflection.py --reference              # also R against a reference run
 
 A channel periodic in y, its period Ly = lambda / sin(theta) (one crest across, lambda for
 normal incidence), 3 wavelengths of still water 1 m deep between a generating layer at x-
