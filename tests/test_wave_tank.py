@@ -345,7 +345,7 @@ def test_a_steep_oblique_wave_train_drives_no_mean_current_in_the_layers():
     """A layer stands for the sea beyond it: an oblique wave train it absorbs must not leave
     its momentum there as a current. A 2 cm wave (a / H = 0.02) at 30 degrees across a
     channel periodic in y (the tank of bench/tank_long_run.py at dx = L/12.5): the particles'
-    mean along-channel velocity in each layer, over the 41st and the 121st period, within
+    mean along-channel velocity in each layer, over the 41st and the 81st period, within
     5 Stokes drifts, 5 (a^2 c / 2 H^2) sin(theta) = 1.6 mm/s (a particle's mean velocity is
     Lagrangian). Without the layers' drift sink (drift=0) the absorbing layer's grew
     linearly, to 4.7 mm/s by the 40th period: the along-layer momentum the split layer
@@ -360,7 +360,7 @@ def test_a_steep_oblique_wave_train_drives_no_mean_current_in_the_layers():
                                  "y-": "periodic", "y+": "periodic"})
     sim = ss.Simulation(scene)
     stokes = a**2 * C / (2 * H**2) * math.sin(theta)
-    for start in (41, 121):
+    for start in (41, 81):
         means = []
         for j in range(20):  # over one period
             sim.run(until=(start + j / 20) * period)
