@@ -103,14 +103,14 @@ def test_divergence_is_caught_and_the_last_good_state_kept():
 
 def test_the_riemann_schemes_divergence_advice_names_only_its_own_knobs():
     """The default scheme has no artificial viscosity: its divergence (or stall) message must
-    not send the user to one. A periodic channel that a dam break through layers stretches
-    until the kernel outgrows it is refused mid-run as a divergence that says why and what to
-    lengthen (it was an `invalid lo, hi`, blaming the scene the run had accepted)."""
+    not send the user to one. A periodic channel that a dam break onto a thin film stretches
+    at its front until the kernel outgrows it is refused mid-run as a divergence that says
+    why and what to lengthen (it was an `invalid lo, hi`, blaming the scene the run had
+    accepted). (Through absorbing layers the same channel now stops earlier, with
+    LayerEmptied: tests/test_splitting.py.)"""
     scene = ss.Scene(lo=(-5.0, 0.0), hi=(5.0, 1.2), dx=0.1,
-                     depth=lambda p: np.where(p[:, 0] < 0.0, 1.0, 0.5),
-                     boundaries={"x-": ss.AbsorbingLayer(width=1.0),
-                                 "x+": ss.AbsorbingLayer(width=1.0),
-                                 "y-": "periodic", "y+": "periodic"})
+                     depth=lambda p: np.where(p[:, 0] < 0.0, 1.0, 0.01),
+                     boundaries={"y-": "periodic", "y+": "periodic"})
     sim = ss.Simulation(scene)
     with pytest.raises(ss.SimulationDiverged, match="periodic axis 1") as info:
         sim.run(until=30.0)

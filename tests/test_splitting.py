@@ -59,17 +59,19 @@ def test_a_planar_bore_leaves_through_split_layers_with_splitting_2d():
     assert np.max(np.abs(sim.particles()["velocity"][:, 1])) <= 1e-10
 
 
-def test_a_long_run_that_reaches_the_particle_cap_goes_on_and_keeps_its_budget():
+def test_a_long_run_that_reaches_the_particle_cap_stops_cleanly_and_keeps_its_budget():
     """24 s of the 1D bore (three times its waves' exit time, the mean current drawing water
     through both layers all the while) with a cap of 1.2 times the initial count: splitting
-    stops at the cap, the run goes on, the state stays finite and the water budget closes
-    to round-off."""
+    stops at the cap, the left layer empties again, and the run stops with LayerEmptied,
+    which names the cap, rather than going on wrong; the state is finite and the water
+    budget closes to round-off."""
     sim = ss.Simulation(_bore(1, 0.05), split_spacing=1.5)
     cap = int(1.2 * len(sim))
     sim = ss.Simulation(_bore(1, 0.05), split_spacing=1.5, max_particles=cap)
     start = sim.diagnostics()
-    sim.run(until=24.0)
-    assert len(sim) == cap
+    with pytest.raises(ss.LayerEmptied, match=r"x-.*max_particles=%d" % cap):
+        sim.run(until=24.0)
+    assert len(sim) == cap and sim.time < 24.0
     p = sim.particles()
     assert np.all(np.isfinite(p["velocity"])) and np.all(p["depth"] > 0)
     d = sim.diagnostics()
@@ -77,6 +79,33 @@ def test_a_long_run_that_reaches_the_particle_cap_goes_on_and_keeps_its_budget()
     expected = start["volume"] + start["volume_layers"] + d["volume_sink"]
     assert abs(total - expected) <= 1e-12 * expected
     assert abs(d["volume"] - start["volume"] - d["volume_exchanged"]) <= 1e-12 * expected
+
+
+@pytest.mark.parametrize("dim", [1, 2])
+def test_a_layer_a_current_empties_stops_the_run_and_names_the_fix(dim):
+    """The same bore without splitting: the current behind its waves carries the left
+    layer's particles into the domain, and the run stops with LayerEmptied (naming the
+    layer and split_spacing) as the domain beside the layer passes about 1 % (in 1D 0.4 % in
+    depth and 1.1 % in velocity when it fires; asserted against issue 11's 2 % for bores
+    through layers, so that a guard that lets the run into the wrong regime fails); unguarded, u* was off by 2.2 % at 8 s and 5.5 % at 12 s in 1D, and
+    all the particles were in the right layer by 40 s. In 2D (a channel 2 m wide, periodic
+    in y, dx = 0.1) the guard fires first, as the domain's waves leave, and the run without
+    it diverged at 7 s once the stretched kernels outgrew the channel. With splitting the
+    same runs go on past the time the guard stopped them."""
+    dx, width = (0.02, 0.6) if dim == 1 else (0.1, 2.0)
+    sim = ss.Simulation(_bore(dim, dx, width=width))
+    with pytest.raises(ss.LayerEmptied, match=r"layer x- emptied.*split_spacing=1\.5"):
+        sim.run(until=12.0)
+    stopped = sim.time
+    assert 0.0 < stopped < 12.0
+    p = sim.particles()
+    assert np.all(np.isfinite(p["velocity"])) and np.all(p["depth"] > 0)
+    if dim == 1:
+        depth_error, velocity_error = _star_errors(sim)
+        assert depth_error <= 0.02 and velocity_error <= 0.02, (depth_error, velocity_error)
+    refilled = ss.Simulation(_bore(dim, dx, width=width), split_spacing=1.5)
+    refilled.run(until=stopped + 2.0)
+    assert len(refilled) > len(sim)
 
 
 @pytest.mark.parametrize("dim", [1, 2])

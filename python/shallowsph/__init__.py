@@ -14,7 +14,7 @@ The main objects:
 
 from ._core import __version__
 from .errors import (CheckpointError, OutputError, SceneFileError, ShallowSphError,
-                     SimulationBusy, SimulationDiverged)
+                     LayerEmptied, SimulationBusy, SimulationDiverged)
 from .layers import AbsorbingLayer
 from .scene import Scene
 from .terrain import Bathymetry, Manning
@@ -45,6 +45,7 @@ __all__ = [
     "CheckpointError",
     "OutputError",
     "SimulationDiverged",
+    "LayerEmptied",
     "SimulationBusy",
     "analysis",
     "documentation",

@@ -17,6 +17,11 @@ class ShallowSphError(Exception):
 class SimulationDiverged(ShallowSphError):
     """The state became non-finite or a depth non-positive during a run."""
 
+class LayerEmptied(ShallowSphError):
+    """An absorbing layer ran out of particles: a mean current carried its water into the
+    domain, and the run would go on finite and wrong. The state is the one after the step
+    that emptied it."""
+
 # The option and layer tables are declared once per language: python/shallowsph/options.py
 # (OPTIONS, core_options, core_arguments) and Scene.layer_specs (scene.py) write them;
 # rust/core/src/config.rs (Config::from_options, Layer::from_options, Layers::from_options)
@@ -87,7 +92,7 @@ class CoreSimulation:
         """Advances to exactly ``until`` [s], with the GIL released; checks for Ctrl-C
         (KeyboardInterrupt) about every 0.1 s. With ``seconds`` (wall time) or ``steps``,
         stops early at a step boundary without changing the steps; returns whether ``until``
-        was reached. Raises SimulationDiverged."""
+        was reached. Raises SimulationDiverged or LayerEmptied."""
     @property
     def time(self) -> float:
         """Simulated time [s]."""

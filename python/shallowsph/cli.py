@@ -16,7 +16,7 @@ import time
 
 from . import documentation
 from ._core import __version__
-from .errors import CheckpointError, OutputError, SceneFileError, SimulationDiverged
+from .errors import CheckpointError, LayerEmptied, OutputError, SceneFileError, SimulationDiverged
 
 DEFAULT_UNTIL = 37.0  # five of the paper's 7.4 s frames
 DEFAULT_EVERY = 7.4
@@ -233,7 +233,7 @@ def _run_scene(args) -> int:
     except (ValueError, TypeError) as exc:  # refused before the first step (an end time
         # the time step cannot reach, ...): the file's [run] table or the flags
         raise SceneFileError(f"{args.scene}: `run`: {exc}") from None
-    except (SimulationDiverged, KeyboardInterrupt) as exc:
+    except (SimulationDiverged, LayerEmptied, KeyboardInterrupt) as exc:
         if out and pathlib.Path(out).is_file():
             print(f"  output (up to t = {sim.time:g} s): {out}")
         if args.checkpoint and isinstance(exc, KeyboardInterrupt):
@@ -435,6 +435,9 @@ def main(argv=None) -> int:
         return 2
     except SimulationDiverged as exc:
         print(f"shallowsph: the simulation diverged: {exc}", file=sys.stderr)
+        return 1
+    except LayerEmptied as exc:
+        print(f"shallowsph: the run stopped: {exc}", file=sys.stderr)
         return 1
     except OutputError as exc:
         print(f"shallowsph: error: {exc}", file=sys.stderr)

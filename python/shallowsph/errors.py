@@ -1,15 +1,15 @@
 """Every exception shallowsph raises of its own, rooted in :class:`ShallowSphError`.
 
-The first two come from the compiled core (``shallowsph._core``), which raises them; the others
+The first three come from the compiled core (``shallowsph._core``), which raises them; the others
 are raised in Python. Each stays importable from the module that used to define it
 (``shallowsph.checkpoint.CheckpointError``, ``shallowsph.scenefile.SceneFileError``).
 """
 
 from __future__ import annotations
 
-from ._core import ShallowSphError, SimulationDiverged
+from ._core import LayerEmptied, ShallowSphError, SimulationDiverged
 
-__all__ = ["ShallowSphError", "SimulationDiverged", "CheckpointError", "SceneFileError",
+__all__ = ["ShallowSphError", "SimulationDiverged", "LayerEmptied", "CheckpointError", "SceneFileError",
            "OutputError", "SimulationBusy"]
 
 

@@ -328,6 +328,12 @@ class Simulation:
             See :class:`~shallowsph.SimulationDiverged`; ``output`` keeps the run up to it.
             Also, before any step, when a run of this simulation made with
             ``rollback=False`` diverged: its state is the diverged one.
+        shallowsph.LayerEmptied
+            When a mean current has carried an absorbing layer's particles into the domain
+            (a dam break's flow behind its waves): the layer's outer edge is a wall, so its
+            particles leave with the water, and from then on the domain beside it would be
+            wrong. The message names the layer and the fix (``split_spacing`` lets it refill);
+            the state is the one after that step.
 
         Examples
         --------

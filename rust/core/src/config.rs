@@ -162,6 +162,9 @@ pub struct Config<R: Real> {
     /// Particle splitting where the flow stretches the particles ([`crate::refinement`]);
     /// `None`: never (the particle count stays).
     pub split: Option<crate::refinement::Splitting<R>>,
+    /// The scene's lattice spacing [m], for the checks that compare a particle's extent with
+    /// it (an emptied absorbing layer); 0: unknown, nothing checked.
+    pub dx: R,
 }
 
 impl<R: Real> Default for Config<R> {
@@ -184,6 +187,7 @@ impl<R: Real> Default for Config<R> {
             threads: None,
             rollback: true,
             split: None,
+            dx: R::zero(),
         }
     }
 }
@@ -257,6 +261,7 @@ impl<R: Real> Config<R> {
             background_depth: o.real("background_depth")?,
             threads: o.optional_count("threads")?,
             rollback: o.flag("rollback")?,
+            dx: o.optional_real("dx")?.unwrap_or(R::zero()),
             split: match o.optional_real("split_spacing")? {
                 None => None,
                 Some(ratio) => Some(crate::refinement::Splitting {

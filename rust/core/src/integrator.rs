@@ -11,6 +11,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
+use crate::config::Config;
 use crate::engine::{Checkpoint, Engine};
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
@@ -65,11 +66,34 @@ pub fn advance<R: Real, const D: usize>(
             e.time + R::of(dt).to_f64()
         };
         e.steps += 1;
+        if let Some(absorber) = &e.absorber {
+            let at = (e.steps, e.time);
+            absorber.check_supply(&e.state, e.config.dx, at, || emptied_advice(&e.config))?;
+        }
         if deadline.is_some_and(|d| Instant::now() >= d) || stop_at.is_some_and(|n| e.steps >= n) {
             return Ok(e.time >= until);
         }
     }
     Ok(true)
+}
+
+/// What lets an emptied layer go on: splitting its stretched particles, or more of them.
+fn emptied_advice<R: Real>(config: &Config<R>) -> String {
+    match config.split {
+        None => "let the layers refill by particle splitting (`split_spacing=1.5`), or end the \
+                 run before the current sets in"
+            .into(),
+        Some(s) if s.ratio.to_f64() >= crate::boundary::sink::EMPTIED_SPACING => format!(
+            "`split_spacing={}` lets a particle stretch beyond the limit before it splits: \
+             lower it (1.5)",
+            s.ratio
+        ),
+        Some(s) => format!(
+            "particle splitting stopped at its cap (`max_particles={}`): raise it, or end the \
+             run before the current sets in",
+            s.max_particles
+        ),
+    }
 }
 
 /// One leapfrog step that leaves the state as it was if the step diverges (when `rollback`

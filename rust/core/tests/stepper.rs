@@ -668,3 +668,89 @@ fn splitting_stops_at_the_particle_cap() {
     sim.advance(1.5, None).unwrap();
     assert_eq!(sim.len(), n + 3);
 }
+
+/// Layers 1 m wide at both ends of x over a box 8 m long (periodic across y in 2D), sigma
+/// 10 (x/L)^2 /s, relaxing to still water 1 m deep.
+fn x_layers<const D: usize>() -> (Domain<f64, D>, Layers<f64, D>) {
+    let layer = |high: bool| Layer {
+        axis: 0,
+        high,
+        inner: if high { 7.0 } else { 1.0 },
+        width: 1.0,
+        profile: Profile::Polynomial {
+            order: 2.0,
+            sigma_max: 10.0,
+        },
+        depth_out: 1.0,
+        velocity_out: Vector::zeros(),
+        damp_depth: true,
+        damp_velocity: true,
+    };
+    let mut d = domain::<D>(8.0, Side::Periodic);
+    d.sides[0] = [Side::Wall, Side::Wall];
+    let layers = Layers {
+        layers: vec![layer(false), layer(true)],
+        corners: shallowsph_core::CornerRule::Sum,
+        lo: Vector::from_fn(|a, _| if a == 0 { 1.0 } else { 0.0 }),
+        hi: Vector::from_fn(|a, _| if a == 0 { 7.0 } else { 8.0 }),
+        split: false,
+        tangential: 1.0,
+        filter: 0.0,
+        drift: 0.0,
+        drift_time: 0.0,
+        level: None,
+        incident: Vec::new(),
+        fields: Vec::new(),
+    };
+    (d, layers)
+}
+
+fn an_emptied_layer_stops_the_run<const D: usize>() {
+    // A current of 0.5 m/s along x everywhere: the x- layer's particles leave with it and the
+    // sink refills those left behind, until one carries three lattice particles' water.
+    let dx = 0.1;
+    let config = Config {
+        dx,
+        ..default_scheme(2)
+    };
+    let current =
+        |_: &Vector<f64, D>| Vector::<f64, D>::from_fn(|a, _| 0.5 * (a == 0) as u8 as f64);
+    let (d, layers) = x_layers::<D>();
+    let initial = lattice::<D>(8.0, dx, |_| 1.0, current);
+    let mut sim = Simulation::with_layers(d, initial, config.clone(), Some(layers)).unwrap();
+    match sim.advance(30.0, None) {
+        Err(Error::LayerEmptied {
+            side,
+            time,
+            spacing,
+            current,
+            advice,
+            ..
+        }) => {
+            assert_eq!(side, "x-");
+            assert!(
+                time < 30.0 && time == sim.time(),
+                "stopped at {time} s, the state is there"
+            );
+            assert!(spacing > 3.0 && current > 0.0, "{spacing}, {current}");
+            assert!(advice.contains("split_spacing"), "{advice}");
+            assert!(sim.state().first_bad().is_none());
+        }
+        other => panic!("expected LayerEmptied, got {other:?}"),
+    }
+    // Still water in the same layers with a wave through them, for as long: no layer empties.
+    let (d, layers) = x_layers::<D>();
+    let initial = lattice::<D>(8.0, dx, hump::<D>(8.0, 0.05), still);
+    let mut sim = Simulation::with_layers(d, initial, config, Some(layers)).unwrap();
+    sim.advance(30.0, None).unwrap();
+}
+
+#[test]
+fn an_emptied_layer_stops_the_run_1d() {
+    an_emptied_layer_stops_the_run::<1>();
+}
+
+#[test]
+fn an_emptied_layer_stops_the_run_2d() {
+    an_emptied_layer_stops_the_run::<2>();
+}

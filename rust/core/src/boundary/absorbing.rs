@@ -352,6 +352,13 @@ impl<R: Real, const D: usize> Layers<R, D> {
         out
     }
 
+    /// The layer whose sink is strongest at `x` (on the bed `bed`) and the still depth it
+    /// relaxes to there, or `None` outside every layer.
+    pub fn still_depth(&self, x: &Vector<R, D>, bed: Option<R>) -> Option<(usize, R)> {
+        let sink = self.sink(x)?;
+        Some((sink.layer, self.local(&self.layers[sink.layer], bed).0))
+    }
+
     /// Per-axis sigma at `x` for the split form (with the `tangential` share of the other
     /// axes' sigma), and which layer sets each axis' outer state.
     #[inline]

@@ -6,11 +6,25 @@ use rayon::prelude::*;
 
 use super::absorbing::{Layers, Target};
 use super::incident::WaveState;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::kernels::Kernel;
 use crate::math::{Real, Vector};
 use crate::neighbours::Neighbours;
 use crate::particles::State;
+
+/// How far, in lattice spacings, a layer particle's water at the still depth may stretch
+/// before its layer counts as emptied ([`Absorber::check_supply`]): the stretch is
+/// m / (H dx^D), the particle's water over a lattice particle's, read as one axis' stretch
+/// (a current out of a layer stretches the particles along it, as in
+/// [`crate::refinement`]). A layer's particles leave with a mean current towards the domain,
+/// and the depth sink refills those left behind: each then stands for more still water, and
+/// its smoothing length follows its spacing. At a stretch of three its kernel spans three
+/// times the scene's, the layer no longer absorbs at the resolution its width was chosen
+/// for, and the domain beside it is already off by about 1 % (a 1.0 | 0.5 m dam break's bore
+/// through 2 m layers: 4 dx and 1.2 % at 6 s, 9 dx and 2.2 % at 8 s, 21 dx and 5.5 % at
+/// 12 s; all its particles in the right layer by 40 s, the domain's velocity 73 % off;
+/// docs/absorbing-layers.md).
+pub const EMPTIED_SPACING: f64 = 3.0;
 
 /// Layers with their budget; a scene without layers has none and pays nothing.
 #[derive(Clone, Debug)]
@@ -177,6 +191,64 @@ impl<R: Real, const D: usize> Absorber<R, D> {
             return;
         }
         self.volume_sink += super::filter::apply(&self.layers, st, nb, kernel, dt);
+    }
+
+    /// Refuses to go on once a layer has emptied of particles: some particle of a layer
+    /// carries the water of more than [`EMPTIED_SPACING`] lattice particles `dx^D` of its
+    /// still depth H, m / (H dx^D) > 3. Waves never do that (a particle's water changes by
+    /// the wave's share of the depth); a mean current out of a layer does, and from then on
+    /// the run would be finite and wrong. `at` is the step just taken and the time after it;
+    /// `advice` says what to change. Nothing is checked without a `dx` (0).
+    pub fn check_supply(
+        &self,
+        st: &State<R, D>,
+        dx: R,
+        at: (u64, f64),
+        advice: impl FnOnce() -> String,
+    ) -> Result<()> {
+        if dx <= R::zero() {
+            return Ok(());
+        }
+        let (layers, cell) = (&self.layers, dx.powi(D as i32));
+        let spacing = |i: usize| -> Option<(f64, usize, usize)> {
+            if self.inside[i] {
+                return None;
+            }
+            let (layer, still) = layers.still_depth(&st.x[i], st.bed.get(i).copied())?;
+            (still > R::zero()).then(|| ((st.mass[i] / (still * cell)).to_f64(), i, layer))
+        };
+        // The widest spacing, the lowest index among equals: the same particle on any
+        // number of threads.
+        let widest = (0..st.len())
+            .into_par_iter()
+            .filter_map(spacing)
+            .reduce_with(|a, b| {
+                if b.0 > a.0 || (b.0 == a.0 && b.1 < a.1) {
+                    b
+                } else {
+                    a
+                }
+            });
+        let Some((spacing, particle, k)) = widest.filter(|w| w.0 > EMPTIED_SPACING) else {
+            return Ok(());
+        };
+        let l = &layers.layers[k];
+        let towards = if l.high { -R::one() } else { R::one() };
+        let (sum, count) = (0..st.len())
+            .filter(|&i| !self.inside[i] && l.depth_into(&st.x[i]) > R::zero())
+            .fold((0.0, 0usize), |(s, n), i| {
+                (s + (st.v[i][l.axis] * towards).to_f64(), n + 1)
+            });
+        Err(Error::LayerEmptied {
+            side: super::SIDE_NAMES[l.axis][l.high as usize].to_string(),
+            step: at.0,
+            time: at.1,
+            particle,
+            spacing,
+            limit: EMPTIED_SPACING,
+            current: sum / count.max(1) as f64,
+            advice: advice(),
+        })
     }
 
     /// Ends the step's samples of the wave fields.
