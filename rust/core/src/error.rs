@@ -35,33 +35,9 @@ pub enum Error {
     /// An absorbing layer ran out of particles: a mean current carried its water into the
     /// domain, and the sink refilled the particles left behind until each stands for several
     /// lattice particles' water (see [`crate::boundary::sink::Absorber::check_supply`]).
-    #[error(
-        "the absorbing layer {side} emptied of particles at step {step} (t = {time} s): its \
-         particle {particle} carries the water of {spacing:.1} lattice particles of still water \
-         (the limit is {limit}), as the water in it moves into the domain at {current:.3} m/s \
-         on average; from here the domain beside the layer is wrong. A layer's outer edge is \
-         a wall and its particles leave with the water, so a layer cannot feed a lasting \
-         current; {advice}"
-    )]
-    LayerEmptied {
-        /// The layer's side, e.g. `"x-"`.
-        side: String,
-        /// The step that emptied it.
-        step: u64,
-        /// The time after that step [s] (the state is there, consistent).
-        time: f64,
-        /// The particle, in the order the particles were given.
-        particle: usize,
-        /// Its water over a lattice particle's at the still depth, m / (H dx^D): the stretch
-        /// of its spacing along one axis.
-        spacing: f64,
-        /// The stretch beyond which a layer counts as emptied.
-        limit: f64,
-        /// The mean velocity of the layer's particles towards the domain [m/s].
-        current: f64,
-        /// What to change.
-        advice: String,
-    },
+    /// Boxed, so that every `Result` of the crate stays as small as before it.
+    #[error("{0}")]
+    LayerEmptied(Box<Emptied>),
     /// A function the caller gave failed (a generating layer's wave field); the step it was
     /// called in is undone.
     #[error("{what} failed at t = {time} s: {message}")]
@@ -73,6 +49,34 @@ pub enum Error {
         /// What went wrong.
         message: String,
     },
+}
+
+/// What [`Error::LayerEmptied`] reports.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error(
+    "the absorbing layer {side} emptied of particles at step {step} (t = {time} s): its \
+     particle {particle} carries the water of {spacing:.1} lattice particles of still water \
+     (the limit is {limit}): a mean current carries the layer's water, and its particles \
+     with it, into the domain; from here the domain beside the layer is wrong. A layer's outer edge is \
+     a wall and its particles leave with the water, so a layer cannot feed a lasting \
+     current; {advice}"
+)]
+pub struct Emptied {
+    /// The layer's side, e.g. `"x-"`.
+    pub side: String,
+    /// The step that emptied it.
+    pub step: u64,
+    /// The time after that step [s] (the state is there, consistent).
+    pub time: f64,
+    /// The particle, in the order the particles were given.
+    pub particle: usize,
+    /// Its water over a lattice particle's at the still depth, m / (H dx^D): the stretch
+    /// of its spacing along one axis.
+    pub spacing: f64,
+    /// The stretch beyond which a layer counts as emptied.
+    pub limit: f64,
+    /// What to change.
+    pub advice: String,
 }
 
 impl Error {

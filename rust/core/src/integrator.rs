@@ -66,7 +66,9 @@ pub fn advance<R: Real, const D: usize>(
             e.time + R::of(dt).to_f64()
         };
         e.steps += 1;
-        if let Some(absorber) = &e.absorber {
+        // A layer empties over hundreds of steps: every 16th step's look costs nothing
+        // measurable (every step's cost 1 % of a layered 2D step).
+        if let Some(absorber) = e.absorber.as_ref().filter(|_| e.steps % 16 == 0) {
             let at = (e.steps, e.time);
             absorber.check_supply(&e.state, e.config.dx, at, || emptied_advice(&e.config))?;
         }

@@ -719,20 +719,20 @@ fn an_emptied_layer_stops_the_run<const D: usize>() {
     let initial = lattice::<D>(8.0, dx, |_| 1.0, current);
     let mut sim = Simulation::with_layers(d, initial, config.clone(), Some(layers)).unwrap();
     match sim.advance(30.0, None) {
-        Err(Error::LayerEmptied {
-            side,
-            time,
-            spacing,
-            current,
-            advice,
-            ..
-        }) => {
+        Err(Error::LayerEmptied(emptied)) => {
+            let shallowsph_core::error::Emptied {
+                side,
+                time,
+                spacing,
+                advice,
+                ..
+            } = *emptied;
             assert_eq!(side, "x-");
             assert!(
                 time < 30.0 && time == sim.time(),
                 "stopped at {time} s, the state is there"
             );
-            assert!(spacing > 3.0 && current > 0.0, "{spacing}, {current}");
+            assert!(spacing > 3.0, "{spacing}");
             assert!(advice.contains("split_spacing"), "{advice}");
             assert!(sim.state().first_bad().is_none());
         }

@@ -39,7 +39,7 @@ pub fn to_py(error: Error) -> PyErr {
     match &error {
         Error::InvalidArgument { .. } => PyValueError::new_err(error.to_string()),
         Error::Diverged { .. } => SimulationDiverged::new_err(error.to_string()),
-        Error::LayerEmptied { .. } => LayerEmptied::new_err(error.to_string()),
+        Error::LayerEmptied(_) => LayerEmptied::new_err(error.to_string()),
         _ => ShallowSphError::new_err(error.to_string()),
     }
 }

@@ -210,11 +210,23 @@ impl<R: Real, const D: usize> Absorber<R, D> {
             return Ok(());
         }
         let (layers, cell) = (&self.layers, dx.powi(D as i32));
+        // A bound on the still depth that skips the layers' lookup for nearly every particle:
+        // the deepest outer depth over a flat bed, level - z_b over a bed.
+        let deepest = layers
+            .layers
+            .iter()
+            .fold(R::zero(), |d, l| d.max(l.depth_out));
+        let limit = R::of(EMPTIED_SPACING) * cell;
         let spacing = |i: usize| -> Option<(f64, usize, usize)> {
-            if self.inside[i] {
+            let bed = st.bed.get(i).copied();
+            let bound = match (layers.level, bed) {
+                (Some(level), Some(z)) => (level - z).max(R::zero()),
+                _ => deepest,
+            };
+            if self.inside[i] || st.mass[i] <= limit * bound {
                 return None;
             }
-            let (layer, still) = layers.still_depth(&st.x[i], st.bed.get(i).copied())?;
+            let (layer, still) = layers.still_depth(&st.x[i], bed)?;
             (still > R::zero()).then(|| ((st.mass[i] / (still * cell)).to_f64(), i, layer))
         };
         // The widest spacing, the lowest index among equals: the same particle on any
@@ -233,22 +245,15 @@ impl<R: Real, const D: usize> Absorber<R, D> {
             return Ok(());
         };
         let l = &layers.layers[k];
-        let towards = if l.high { -R::one() } else { R::one() };
-        let (sum, count) = (0..st.len())
-            .filter(|&i| !self.inside[i] && l.depth_into(&st.x[i]) > R::zero())
-            .fold((0.0, 0usize), |(s, n), i| {
-                (s + (st.v[i][l.axis] * towards).to_f64(), n + 1)
-            });
-        Err(Error::LayerEmptied {
+        Err(Error::LayerEmptied(Box::new(crate::error::Emptied {
             side: super::SIDE_NAMES[l.axis][l.high as usize].to_string(),
             step: at.0,
             time: at.1,
             particle,
             spacing,
             limit: EMPTIED_SPACING,
-            current: sum / count.max(1) as f64,
             advice: advice(),
-        })
+        })))
     }
 
     /// Ends the step's samples of the wave fields.
