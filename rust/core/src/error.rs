@@ -56,10 +56,12 @@ pub enum Error {
 #[error(
     "the absorbing layer {side} emptied of particles at step {step} (t = {time} s): its \
      particle {particle} carries the water of {spacing:.1} lattice particles of still water \
-     (the limit is {limit}): a mean current carries the layer's water, and its particles \
-     with it, into the domain; from here the domain beside the layer is wrong. A layer's outer edge is \
-     a wall and its particles leave with the water, so a layer cannot feed a lasting \
-     current; {advice}"
+     (the limit is {limit}): the layer's sink refilled particles that the flow drew apart, \
+     and they no longer stand for the water around them; from here the domain beside the \
+     layer is wrong. A mean current out of the layer does this (its outer edge is a wall, \
+     and its particles leave with the water, so a layer cannot feed a lasting current), \
+     and so does a wave's rundown where a layer crosses a shoreline (end such a layer \
+     before the beach); {advice}"
 )]
 pub struct Emptied {
     /// The layer's side, e.g. `"x-"`.

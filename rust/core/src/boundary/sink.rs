@@ -195,8 +195,10 @@ impl<R: Real, const D: usize> Absorber<R, D> {
 
     /// Refuses to go on once a layer has emptied of particles: some particle of a layer
     /// carries the water of more than [`EMPTIED_SPACING`] lattice particles `dx^D` of its
-    /// still depth H, m / (H dx^D) > 3. Waves never do that (a particle's water changes by
-    /// the wave's share of the depth); a mean current out of a layer does, and from then on
+    /// still depth H, m / (H dx^D) > 3, where H is at least half the layer's outer depth
+    /// (over a bed; the shallower parts of a layer are not read). Waves never do that (a
+    /// particle's water changes by the wave's share of the depth); a mean current out of a
+    /// layer does, and from then on
     /// the run would be finite and wrong. `at` is the step just taken and the time after it;
     /// `advice` says what to change. Nothing is checked without a `dx` (0).
     pub fn check_supply(
@@ -226,8 +228,15 @@ impl<R: Real, const D: usize> Absorber<R, D> {
             if self.inside[i] || st.mass[i] <= limit * bound {
                 return None;
             }
+            // Over a bed, only where the still water is at least half the layer's outer
+            // depth: nearer a shoreline the ratio to a still depth going to zero says
+            // nothing (a particle a wave carries up a beach keeps the water of deeper
+            // ground). Particles the sink inflated in a layer's swash are caught as the
+            // rundown carries them offshore (docs/absorbing-layers.md).
             let (layer, still) = layers.still_depth(&st.x[i], bed)?;
-            (still > R::zero()).then(|| ((st.mass[i] / (still * cell)).to_f64(), i, layer))
+            let shallow = R::of(0.5) * layers.layers[layer].depth_out;
+            (still >= shallow && still > R::zero())
+                .then(|| ((st.mass[i] / (still * cell)).to_f64(), i, layer))
         };
         // The widest spacing, the lowest index among equals: the same particle on any
         // number of threads.
