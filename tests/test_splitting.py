@@ -87,8 +87,9 @@ def test_a_layer_a_current_empties_stops_the_run_and_names_the_fix(dim):
     layer's particles into the domain, and the run stops with LayerEmptied (naming the
     layer and split_spacing) as the domain beside the layer passes about 1 % (in 1D 0.4 % in
     depth and 1.1 % in velocity when it fires; asserted against issue 11's 2 % for bores
-    through layers, so that a guard that lets the run into the wrong regime fails); unguarded, u* was off by 2.2 % at 8 s and 5.5 % at 12 s in 1D, and
-    all the particles were in the right layer by 40 s. In 2D (a channel 2 m wide, periodic
+    through layers, so that a guard that lets the run into the wrong regime fails);
+    unguarded, u* was off by 2.2 % at 8 s and 5.5 % at 12 s in 1D, and all the particles
+    were in the right layer by 40 s. In 2D (a channel 2 m wide, periodic
     in y, dx = 0.1) the guard fires first, as the domain's waves leave, and the run without
     it diverged at 7 s once the stretched kernels outgrew the channel. With splitting the
     same runs go on past the time the guard stopped them."""

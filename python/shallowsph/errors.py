@@ -9,8 +9,8 @@ from __future__ import annotations
 
 from ._core import LayerEmptied, ShallowSphError, SimulationDiverged
 
-__all__ = ["ShallowSphError", "SimulationDiverged", "LayerEmptied", "CheckpointError", "SceneFileError",
-           "OutputError", "SimulationBusy"]
+__all__ = ["ShallowSphError", "SimulationDiverged", "LayerEmptied", "CheckpointError",
+           "SceneFileError", "OutputError", "SimulationBusy"]
 
 
 class CheckpointError(ShallowSphError):

@@ -237,8 +237,10 @@ fn results_are_bitwise_the_same_for_any_thread_count() {
     }
 }
 
-/// Unsplit sponge layers 1 m wide on every side of a 6 m physical domain.
-fn layered_2d() -> (Domain<f64, 2>, Layers<f64, 2>) {
+/// Unsplit sponge layers 1 m wide at both ends of each axis in `axes` of an 8 m box, its
+/// physical domain [1, 7] along those axes (the whole box along the others), sigma
+/// 10 (x/L)^2 /s, relaxing to still water 1 m deep.
+fn sponges<const D: usize>(axes: &[usize]) -> Layers<f64, D> {
     let layer = |axis: usize, high: bool| Layer {
         axis,
         high,
@@ -253,16 +255,15 @@ fn layered_2d() -> (Domain<f64, 2>, Layers<f64, 2>) {
         damp_depth: true,
         damp_velocity: true,
     };
-    let layers = Layers {
-        layers: vec![
-            layer(0, false),
-            layer(0, true),
-            layer(1, false),
-            layer(1, true),
-        ],
+    let bounded = |a: usize| axes.contains(&a);
+    Layers {
+        layers: axes
+            .iter()
+            .flat_map(|&a| [layer(a, false), layer(a, true)])
+            .collect(),
         corners: shallowsph_core::CornerRule::Sum,
-        lo: Vector::from_element(1.0),
-        hi: Vector::from_element(7.0),
+        lo: Vector::from_fn(|a, _| if bounded(a) { 1.0 } else { 0.0 }),
+        hi: Vector::from_fn(|a, _| if bounded(a) { 7.0 } else { 8.0 }),
         split: false,
         tangential: 1.0,
         filter: 0.0,
@@ -271,8 +272,12 @@ fn layered_2d() -> (Domain<f64, 2>, Layers<f64, 2>) {
         level: None,
         incident: Vec::new(),
         fields: Vec::new(),
-    };
-    (domain(8.0, Side::Wall), layers)
+    }
+}
+
+/// Unsplit sponge layers 1 m wide on every side of a 6 m physical domain.
+fn layered_2d() -> (Domain<f64, 2>, Layers<f64, 2>) {
+    (domain(8.0, Side::Wall), sponges(&[0, 1]))
 }
 
 /// Berenger's split layers (no tangential share) 1 m wide on every side of a 6 m physical
@@ -669,40 +674,11 @@ fn splitting_stops_at_the_particle_cap() {
     assert_eq!(sim.len(), n + 3);
 }
 
-/// Layers 1 m wide at both ends of x over a box 8 m long (periodic across y in 2D), sigma
-/// 10 (x/L)^2 /s, relaxing to still water 1 m deep.
+/// Sponge layers at both ends of x over a box 8 m long, periodic across y in 2D.
 fn x_layers<const D: usize>() -> (Domain<f64, D>, Layers<f64, D>) {
-    let layer = |high: bool| Layer {
-        axis: 0,
-        high,
-        inner: if high { 7.0 } else { 1.0 },
-        width: 1.0,
-        profile: Profile::Polynomial {
-            order: 2.0,
-            sigma_max: 10.0,
-        },
-        depth_out: 1.0,
-        velocity_out: Vector::zeros(),
-        damp_depth: true,
-        damp_velocity: true,
-    };
     let mut d = domain::<D>(8.0, Side::Periodic);
     d.sides[0] = [Side::Wall, Side::Wall];
-    let layers = Layers {
-        layers: vec![layer(false), layer(true)],
-        corners: shallowsph_core::CornerRule::Sum,
-        lo: Vector::from_fn(|a, _| if a == 0 { 1.0 } else { 0.0 }),
-        hi: Vector::from_fn(|a, _| if a == 0 { 7.0 } else { 8.0 }),
-        split: false,
-        tangential: 1.0,
-        filter: 0.0,
-        drift: 0.0,
-        drift_time: 0.0,
-        level: None,
-        incident: Vec::new(),
-        fields: Vec::new(),
-    };
-    (d, layers)
+    (d, sponges(&[0]))
 }
 
 fn an_emptied_layer_stops_the_run<const D: usize>() {

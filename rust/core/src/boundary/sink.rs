@@ -198,9 +198,9 @@ impl<R: Real, const D: usize> Absorber<R, D> {
     /// still depth H, m / (H dx^D) > 3, where H is at least half the layer's outer depth
     /// (over a bed; the shallower parts of a layer are not read). Waves never do that (a
     /// particle's water changes by the wave's share of the depth); a mean current out of a
-    /// layer does, and from then on
-    /// the run would be finite and wrong. `at` is the step just taken and the time after it;
-    /// `advice` says what to change. Nothing is checked without a `dx` (0).
+    /// layer does, and from then on the run would be finite and wrong. `at` is the step just
+    /// taken and the time after it; `advice` says what to change. Nothing is checked without
+    /// a `dx` (0).
     pub fn check_supply(
         &self,
         st: &State<R, D>,
@@ -235,8 +235,7 @@ impl<R: Real, const D: usize> Absorber<R, D> {
             // rundown carries them offshore (docs/absorbing-layers.md).
             let (layer, still) = layers.still_depth(&st.x[i], bed)?;
             let shallow = R::of(0.5) * layers.layers[layer].depth_out;
-            (still >= shallow && still > R::zero())
-                .then(|| ((st.mass[i] / (still * cell)).to_f64(), i, layer))
+            (still >= shallow).then(|| ((st.mass[i] / (still * cell)).to_f64(), i, layer))
         };
         // The widest spacing, the lowest index among equals: the same particle on any
         // number of threads.
