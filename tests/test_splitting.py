@@ -40,7 +40,10 @@ def test_a_bore_leaves_through_absorbing_layers_with_splitting_1d():
     sim = ss.Simulation(_bore(1, 0.02), split_spacing=1.5)
     n = len(sim)
     sim.run(until=8.0)
-    assert len(sim) > n
+    ids = sim.particles()["id"]
+    # Daughters were made (new ids) in the left layer, and the right layer merged some.
+    assert ids.max() >= n and len(sim) < ids.max() + 1
+    assert len(np.unique(ids)) == len(ids)
     depth_error, velocity_error = _star_errors(sim)
     assert depth_error <= 0.01 and velocity_error <= 0.01, (depth_error, velocity_error)
 
@@ -60,14 +63,19 @@ def test_a_planar_bore_leaves_through_split_layers_with_splitting_2d():
 
 
 def test_a_long_run_that_reaches_the_particle_cap_stops_cleanly_and_keeps_its_budget():
-    """24 s of the 1D bore (three times its waves' exit time, the mean current drawing water
-    through both layers all the while) with a cap of 1.2 times the initial count: splitting
-    stops at the cap, the left layer empties again, and the run stops with LayerEmptied,
-    which names the cap, rather than going on wrong; the state is finite and the water
-    budget closes to round-off."""
-    sim = ss.Simulation(_bore(1, 0.05), split_spacing=1.5)
-    cap = int(1.2 * len(sim))
-    sim = ss.Simulation(_bore(1, 0.05), split_spacing=1.5, max_particles=cap)
+    """The 1D bore with a layer on the left only and a wall 30 m to the right, so that no
+    layer takes the current in and merges its particles: the current draws the left layer's
+    water into the domain until the reflected bore comes back. With a cap of 1.2 times the
+    initial count splitting stops at the cap, the left layer empties again, and the run
+    stops with LayerEmptied, which names the cap, rather than going on wrong; the state is
+    finite and the water budget closes to round-off. (With a layer on both ends the right
+    one's merges free room as fast as the left one splits: a cap one above the start ran
+    24 s of the bore of the tests above.)"""
+    scene = ss.Scene(lo=(-10.0,), hi=(30.0,), dx=0.05,
+                     depth=lambda p: np.where(p[:, 0] < 0.0, 1.0, 0.5),
+                     boundaries={"x-": ss.AbsorbingLayer(width=2.0), "x+": "wall"})
+    cap = int(1.2 * scene.n_particles)
+    sim = ss.Simulation(scene, split_spacing=1.5, max_particles=cap)
     start = sim.diagnostics()
     with pytest.raises(ss.LayerEmptied, match=r"x-.*max_particles=%d" % cap):
         sim.run(until=24.0)
@@ -106,7 +114,7 @@ def test_a_layer_a_current_empties_stops_the_run_and_names_the_fix(dim):
         assert depth_error <= 0.02 and velocity_error <= 0.02, (depth_error, velocity_error)
     refilled = ss.Simulation(_bore(dim, dx, width=width), split_spacing=1.5)
     refilled.run(until=stopped + 2.0)
-    assert len(refilled) > len(sim)
+    assert refilled.particles()["id"].max() >= len(sim)
 
 
 @pytest.mark.parametrize("dim", [1, 2])
@@ -143,20 +151,26 @@ def test_a_restart_with_splitting_is_bitwise_and_its_run_file_holds_the_cap(tmp_
     sim = ss.Simulation(_bore(1, 0.05), split_spacing=1.5)
     n = len(sim)
     sim.run(until=5.0, every=1.0, output=tmp_path / "run.nc")
-    assert len(sim) > n
+    at_five = sim.particles()
+    assert at_five["id"].max() >= n  # split, and merged in the right layer
     sim.save(tmp_path / "run.ckpt")
     again = ss.Simulation.load(tmp_path / "run.ckpt", sim.scene)
     sim.run(until=7.0)
     again.run(until=7.0)
-    for key in ("position", "velocity", "depth", "volume"):
+    for key in ("position", "velocity", "depth", "volume", "id"):
         np.testing.assert_array_equal(sim.particles()[key], again.particles()[key])
     assert sim.diagnostics()["wave_energy"] == again.diagnostics()["wave_energy"]
     with xr.open_dataset(tmp_path / "run.nc") as ds:
         assert ds.sizes["particle"] == sim.user_options["max_particles"] == 4 * n
         first, last = ds.depth.isel(time=0), ds.depth.isel(time=-1)
         assert int(np.isfinite(first).sum()) == n
-        assert int(np.isfinite(last).sum()) > n
+        assert int(np.isfinite(last).sum()) == len(at_five["id"])
         assert set(np.unique(ds.in_layer.isel(time=0).values[n:])) == {-1}
+        np.testing.assert_array_equal(ds.particle_id.isel(time=0).values[:n], np.arange(n))
+        ids = ds.particle_id.isel(time=-1).values
+        np.testing.assert_array_equal(ids[: len(at_five["id"])], at_five["id"])
+        assert set(np.unique(ids[len(at_five["id"]):])) == {-1}
+        np.testing.assert_array_equal(last.values[: len(at_five["id"])], at_five["depth"])
 
 
 def test_splitting_is_refused_where_it_cannot_work():

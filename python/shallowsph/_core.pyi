@@ -41,6 +41,7 @@ class _Particles(TypedDict):
     smoothing_length: npt.NDArray[np.floating]  # (N,) [m]
     alpha: npt.NDArray[np.floating]  # (N,) viscosity coefficient
     in_layer: npt.NDArray[np.bool_]  # (N,)
+    id: npt.NDArray[np.int64]  # (N,) unique over the run
 
 class _Diagnostics(TypedDict):
     volume: float
@@ -112,6 +113,10 @@ class CoreSimulation:
         """Number of particles."""
     def particles(self) -> _Particles:
         """Particle arrays (new arrays, in the order the particles were given)."""
+    def ids(self) -> npt.NDArray[np.int64]:
+        """Each particle's id, unique over the run."""
+    def origins(self) -> npt.NDArray[np.int64]:
+        """Each particle's ancestor among those of the start or the last restore."""
     def interpolate(
         self, points: npt.NDArray[np.float64]
     ) -> tuple[npt.NDArray[np.floating], npt.NDArray[np.floating]]:

@@ -135,11 +135,14 @@ def _snapshot_fields(sim) -> dict:
         eta = (p["depth"] - still).astype(p["depth"].dtype)
     per = ("particle",)
     width = particle_capacity(sim)
+    ids = p.pop("id")
     if width > len(p["depth"]):
-        # Particle splitting adds particles as the run goes: every snapshot has the run's
-        # capacity of them, those not born yet missing (NaN; in_layer -1).
+        # Particle splitting adds particles as the run goes, and merging in the layers
+        # removes some: every snapshot has the run's capacity of rows, the unused ones
+        # missing (NaN; in_layer -1, particle_id -1).
         p = {key: _padded(value, width) for key, value in p.items()}
         eta = _padded(eta, width)
+        ids = np.pad(ids, (0, width - len(ids)), constant_values=-1)
     out = {}
     for a in range(dim):
         out[AXES[a]] = (per, p["position"][:, a], {
@@ -179,6 +182,11 @@ def _snapshot_fields(sim) -> dict:
                  "flag_meanings": "not_yet_made physical_domain absorbing_layer"}
     out["in_layer"] = (per, in_layer, {"long_name": "particle is in an absorbing layer",
                                        **flags})
+    if _splits(sim):
+        out["particle_id"] = (per, ids.astype(np.int64), {
+            "long_name": "particle identity over the run (rows move as particles are split "
+                         "and merged; -1 for an unused row)",
+        })
     for key, (name, long_name, power) in DIAGNOSTICS.items():
         units = _units_power(dim + power) + (" s-2" if "energy" in name else "")
         out[name] = ((), np.float64(d[key]), {"long_name": long_name, "units": units})
@@ -192,13 +200,14 @@ def _snapshot_fields(sim) -> dict:
 
 
 def _splits(sim) -> bool:
-    """Whether ``sim`` splits particles (``split_spacing``), so that its count may grow."""
+    """Whether ``sim`` splits and merges particles (``split_spacing``), so that its count
+    and its rows may change."""
     return sim.user_options.get("split_spacing") is not None
 
 
 def particle_capacity(sim) -> int:
     """How many particles a run file holds per snapshot: the count, or with particle
-    splitting (``split_spacing``) the most the run may make (``max_particles``)."""
+    splitting and merging (``split_spacing``) the most the run may hold (``max_particles``)."""
     if _splits(sim):
         return max(len(sim), int(sim.user_options["max_particles"]))
     return len(sim)

@@ -240,15 +240,11 @@ class Simulation:
 
     @property
     def _still_depth(self) -> np.ndarray:
-        """Each particle's still-water depth at its starting point [m]; a particle that
-        splitting added (``split_spacing``) takes its parent's."""
-        known = len(self._still)
-        if len(self._sim) > known:
-            still = np.empty(len(self._sim))
-            still[:known] = self._still
-            for k, parent in enumerate(self._sim.split_parents(known), start=known):
-                still[k] = still[parent]
-            self._still = still
+        """Each particle's still-water depth at its starting point [m]: where splitting and
+        merging change the count (``split_spacing``), its ancestor's (a particle of the
+        start or of the restored checkpoint)."""
+        if _changes_count(self):
+            return self._still[self._sim.origins()]
         return self._still
 
     @classmethod
@@ -463,9 +459,14 @@ class Simulation:
             ``"position"`` (N, dim) [m], ``"velocity"`` (N, dim) [m/s], ``"depth"`` (N,) [m],
             ``"volume"`` (N,) water volume per particle [m^(dim+1)], ``"smoothing_length"``
             (N,) [m], ``"alpha"`` (N,) artificial viscosity coefficient (0 under the Riemann
-            scheme, which has none), ``"in_layer"`` (N,) bool, and over a bed ``"bed"``
-            (N,), the bed elevation under each particle [m]. New arrays in the simulation's
-            precision.
+            scheme, which has none), ``"in_layer"`` (N,) bool, ``"id"`` (N,) int64, and
+            over a bed ``"bed"`` (N,), the bed elevation under each particle [m]. New
+            arrays in the simulation's precision.
+
+            ``"id"`` names each particle for the whole run: its index here, unless particle
+            splitting and merging (``split_spacing``) change the count. Then a daughter is
+            appended with a new id, and of two particles merged in a layer the lower index
+            keeps its id and place while the other is removed (the rows after it move up).
         """
         return self._sim.particles()
 
@@ -673,3 +674,9 @@ def _check_splitting(resolved: dict, n: int) -> None:
             f"max_particles={cap} leaves no room to split: the scene places {n} particles "
             f"already; give more than {n} (the default is four times as many, {4 * n})"
         )
+
+
+def _changes_count(sim: Simulation) -> bool:
+    """Whether ``sim`` splits and merges particles (``split_spacing``), so that its count
+    and its particles' order may change."""
+    return sim.user_options.get("split_spacing") is not None

@@ -48,11 +48,9 @@ pub struct Engine<R: Real, const D: usize> {
     pub absorber: Option<Absorber<R, D>>,
     /// The bed and its roughness (each absent: no cost).
     pub terrain: Terrain<R, D>,
-    /// The particles splitting added ([`crate::refinement`]): particle `split_base + j` is a
-    /// daughter of particle `split_parents[j]` (empty, no cost, without splitting).
-    pub split_parents: Vec<u32>,
-    /// The particle count when this engine was built (at the start or a restore).
-    pub split_base: usize,
+    /// Each particle's id and ancestor where splitting and merging change the count
+    /// ([`crate::refinement`]; absent, no cost, without them).
+    pub lineage: Option<crate::refinement::Lineage>,
 }
 
 impl<R: Real, const D: usize> Engine<R, D> {
@@ -71,7 +69,10 @@ impl<R: Real, const D: usize> Engine<R, D> {
             + heap_bytes(&self.grad_v)
             + self.nb.memory_bytes()
             + self.absorber.as_ref().map_or(0, |a| heap_bytes(&a.inside))
-            + heap_bytes(&self.split_parents)
+            + self
+                .lineage
+                .as_ref()
+                .map_or(0, |l| heap_bytes(&l.id) + heap_bytes(&l.origin))
     }
 
     /// Builds the neighbour cloud at the current positions with `v_eval` (the state's
@@ -254,12 +255,17 @@ pub struct Checkpoint<R: Real, const D: usize> {
     pub volume_sink: f64,
     /// Volume that entered the physical domain from the layers [m^(D+1)].
     pub volume_exchanged: f64,
+    /// The particles' ids and the next one to give, where splitting and merging change the
+    /// count (empty and 0 otherwise; a restore without them numbers the particles afresh).
+    pub ids: Vec<u64>,
+    /// The id the next daughter gets.
+    pub next_id: u64,
 }
 
 impl<R: Real, const D: usize> Checkpoint<R, D> {
     /// Heap bytes held.
     pub fn memory_bytes(&self) -> usize {
-        self.state.memory_bytes() + heap_bytes(&self.inside)
+        self.state.memory_bytes() + heap_bytes(&self.inside) + heap_bytes(&self.ids)
     }
 }
 
@@ -278,10 +284,13 @@ impl<R: Real, const D: usize> Engine<R, D> {
             inside,
             volume_sink: sink,
             volume_exchanged: exchanged,
+            ids: self.lineage.as_ref().map_or(Vec::new(), |l| l.id.clone()),
+            next_id: self.lineage.as_ref().map_or(0, |l| l.next_id),
         }
     }
 
-    /// Overwrites `saved` with the current state, reusing its allocations.
+    /// Overwrites `saved` with the current state, reusing its allocations (the rollback
+    /// copy: without the ids, which a step does not change).
     pub fn save_into(&self, saved: &mut Checkpoint<R, D>) {
         saved.state.clone_from(&self.state);
         saved.time = self.time;
@@ -295,7 +304,8 @@ impl<R: Real, const D: usize> Engine<R, D> {
     }
 
     /// Puts the state, clock and budget of `checkpoint` in place (the cloud is the scheme's
-    /// to rebuild).
+    /// to rebuild). The lineage is left alone: a step, which a rollback resumes from, never
+    /// changes the count ([`crate::Simulation::restore`] sets it from a checkpoint).
     pub fn resume(&mut self, checkpoint: Checkpoint<R, D>) {
         self.state = checkpoint.state;
         self.time = checkpoint.time;

@@ -52,8 +52,9 @@ pub fn advance<R: Real, const D: usize>(
             return Err(stalled(e, dt));
         }
         if let Some(split) = e.config.split {
-            // The daughters' rates and the step they allow, before the step takes them.
-            if crate::refinement::split_engine(e, &split) {
+            // The new particles' rates and the step they allow, before the step takes them.
+            let merged = crate::refinement::merge_engine(e, &split);
+            if crate::refinement::split_engine(e, &split) || merged {
                 scheme.start(e)?;
                 continue;
             }

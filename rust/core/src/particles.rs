@@ -87,6 +87,15 @@ macro_rules! columns {
                 } )*
             }
 
+            /// Keeps the particles whose entry of `keep` is true, in their order (every column
+            /// that has entries).
+            pub fn retain(&mut self, keep: &[bool]) {
+                $( if !self.$field.is_empty() {
+                    let mut k = keep.iter();
+                    self.$field.retain(|_| *k.next().expect("one flag per particle"));
+                } )*
+            }
+
             /// Refuses columns whose lengths disagree with the positions' (a column marked
             /// optional may also be empty).
             pub fn check_lengths(&self) -> Result<()> {

@@ -17,6 +17,7 @@ use crate::kernels::{Kernel, SUPPORT};
 use crate::math::{root_dim, Real, Vector};
 use crate::neighbours::Neighbours;
 use crate::particles::{InitialState, State};
+use crate::refinement::Lineage;
 use crate::scheme::{AnyScheme, Scheme};
 use crate::terrain::Terrain;
 
@@ -129,7 +130,15 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                  scheme, which has none); resume it with formulation='riemann'",
             ));
         }
+        let lineage = if checkpoint.ids.len() == n {
+            Lineage::new(checkpoint.ids.clone(), checkpoint.next_id)
+        } else {
+            Lineage::new((0..n as u64).collect(), n as u64)
+        };
         let mut sim = Self::unevaluated(domain, initial, config, layers, terrain)?;
+        if let Some(l) = &mut sim.engine.lineage {
+            *l = lineage;
+        }
         sim.engine.resume(checkpoint);
         if !viscous {
             // Older checkpoints of the Riemann scheme carry an alpha and a div v it never reads.
@@ -255,6 +264,9 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 state.drift = vec![Vector::zeros(); n];
             }
         }
+        let lineage = config
+            .split
+            .map(|_| Lineage::new((0..n as u64).collect(), n as u64));
         let engine = Engine {
             kernel: Kernel::new(config.kernel),
             // The evolved-depth schemes evaluate with the state's velocity (and the force
@@ -278,8 +290,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             time: 0.0,
             steps: 0,
             dt_next: R::zero(),
-            split_parents: Vec::new(),
-            split_base: n,
+            lineage,
         };
         Ok(Self {
             scheme: AnyScheme::new(engine.config.formulation),
@@ -314,22 +325,22 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         &self.engine.config
     }
 
-    /// The parent of every particle from index `since` on that splitting added since this
-    /// simulation was built or restored (the particles before `since` are known to the
-    /// caller; `since` at least the count at that time).
-    pub fn split_parents_since(&self, since: usize) -> Result<&[u32]> {
-        let e = &self.engine;
-        match since.checked_sub(e.split_base) {
-            Some(j) if j <= e.split_parents.len() => Ok(&e.split_parents[j..]),
-            _ => Err(Error::invalid(
-                "since",
-                format!(
-                    "must be between {} (the count when the simulation was built or \
-                     restored) and {}, got {since}",
-                    e.split_base,
-                    e.state.len()
-                ),
-            )),
+    /// Each particle's id, unique over the run: its index at the start where nothing changes
+    /// the count; where splitting and merging do ([`crate::refinement`]), a daughter gets a
+    /// new one and a merged particle keeps the survivor's.
+    pub fn ids(&self) -> Vec<u64> {
+        match &self.engine.lineage {
+            Some(l) => l.id.clone(),
+            None => (0..self.len() as u64).collect(),
+        }
+    }
+
+    /// Each particle's ancestor among the particles of the start or of the last restore (its
+    /// index there), whose still depth it keeps.
+    pub fn origins(&self) -> Vec<u32> {
+        match &self.engine.lineage {
+            Some(l) => l.origin.clone(),
+            None => (0..self.len() as u32).collect(),
         }
     }
 

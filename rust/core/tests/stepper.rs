@@ -730,3 +730,67 @@ fn an_emptied_layer_stops_the_run_1d() {
 fn an_emptied_layer_stops_the_run_2d() {
     an_emptied_layer_stops_the_run::<2>();
 }
+
+fn a_current_through_layers_keeps_its_particles<const D: usize>(
+    threads: usize,
+) -> Simulation<f64, D> {
+    // The current of `an_emptied_layer_stops_the_run` with splitting: the x- layer splits
+    // the particles the current draws apart (and the x+ layer would merge those it piled
+    // up; merging itself is tested in `refinement`), and the run goes on past the time the
+    // layer emptied, with the count bounded, each particle's id unique, the water budget
+    // closed to round-off, and the result bitwise the same on any thread count.
+    let dx = 0.1;
+    let config = Config {
+        dx,
+        split: Some(Splitting {
+            dx,
+            ratio: 1.5,
+            max_particles: usize::MAX,
+        }),
+        threads: Some(threads),
+        ..default_scheme(threads)
+    };
+    let current =
+        |_: &Vector<f64, D>| Vector::<f64, D>::from_fn(|a, _| 0.5 * (a == 0) as u8 as f64);
+    let (d, layers) = x_layers::<D>();
+    let initial = lattice::<D>(8.0, dx, |_| 1.0, current);
+    let mut sim = Simulation::with_layers(d, initial, config, Some(layers)).unwrap();
+    let n = sim.len();
+    let start = sim.diagnostics();
+    let mut made = 0;
+    for t in [10.0, 20.0, 30.0] {
+        sim.advance(t, None).unwrap();
+        let ids = sim.ids();
+        let mut sorted = ids.clone();
+        sorted.sort_unstable();
+        sorted.dedup();
+        assert_eq!(sorted.len(), ids.len(), "{D}D: ids unique");
+        made = ids.iter().max().map_or(0, |&m| m as usize + 1);
+        let count = sim.len() as f64 / n as f64;
+        assert!(
+            (0.8..=1.25).contains(&count),
+            "{D}D at {t} s: {count} x the start"
+        );
+    }
+    assert!(made > n, "{D}D: the x- layer split ({made} ids for {n})");
+    // Splits and merges move water between particles, never in or out: the total is the
+    // start's plus what the sinks added, to the round-off of the sums.
+    let d = sim.diagnostics();
+    let expected = start.volume + d.volume_sink;
+    let round_off = 1e-14 * sim.steps() as f64 * start.volume;
+    assert!(
+        (d.volume - expected).abs() <= round_off,
+        "{D}D volume {} vs {expected}",
+        d.volume
+    );
+    sim
+}
+
+#[test]
+fn a_current_through_layers_keeps_its_particles_with_splitting_and_merging() {
+    assert_same(
+        &a_current_through_layers_keeps_its_particles::<1>(1),
+        &a_current_through_layers_keeps_its_particles::<1>(2),
+    );
+    a_current_through_layers_keeps_its_particles::<2>(2);
+}

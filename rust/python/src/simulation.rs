@@ -195,6 +195,19 @@ fn restore<'py, R: Real + numpy::Element, const D: usize>(
         inside: inside.as_array().to_vec(),
         volume_sink: get(data, "volume_sink")?,
         volume_exchanged: get(data, "volume_exchanged")?,
+        ids: match data.get_item("particle_id")? {
+            Some(ids) => ids
+                .extract::<PyReadonlyArray1<'py, i64>>()?
+                .as_array()
+                .iter()
+                .map(|&i| i as u64)
+                .collect(),
+            None => Vec::new(),
+        },
+        next_id: match data.get_item("next_id")? {
+            Some(n) => n.extract()?,
+            None => 0,
+        },
     };
     let sim = Simulation::restore(domain, config, layers, terrain, checkpoint).map_err(to_py)?;
     Ok((sim, fields))
@@ -233,6 +246,11 @@ fn checkpoint_dict<'py, R: Real + numpy::Element, const D: usize>(
     out.set_item("dt_next", c.dt_next.to_f64())?;
     out.set_item("volume_sink", c.volume_sink)?;
     out.set_item("volume_exchanged", c.volume_exchanged)?;
+    if !c.ids.is_empty() {
+        let ids: Vec<i64> = c.ids.iter().map(|&i| i as i64).collect();
+        out.set_item("particle_id", numpy::PyArray1::from_vec(py, ids))?;
+        out.set_item("next_id", c.next_id)?;
+    }
     Ok(out)
 }
 
@@ -470,18 +488,21 @@ impl CoreSimulation {
         }
     }
 
-    /// The parent of each particle from index `since` on that splitting added (int64 array).
-    fn split_parents<'py>(
-        &self,
-        py: Python<'py>,
-        since: usize,
-    ) -> PyResult<Bound<'py, PyArray1<i64>>> {
-        let parents: Vec<i64> = dispatch!(&self.inner, sim, {
-            sim.split_parents_since(since)
-                .map(|p| p.iter().map(|&i| i as i64).collect())
-        })
-        .map_err(to_py)?;
-        Ok(PyArray1::from_vec(py, parents))
+    /// Each particle's id, unique over the run (int64 array; see the core's `ids`).
+    fn ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let ids: Vec<i64> = dispatch!(&self.inner, sim, {
+            sim.ids().into_iter().map(|i| i as i64).collect()
+        });
+        PyArray1::from_vec(py, ids)
+    }
+
+    /// Each particle's ancestor among the particles of the start or the last restore, its
+    /// index there (int64 array).
+    fn origins<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
+        let origins: Vec<i64> = dispatch!(&self.inner, sim, {
+            sim.origins().into_iter().map(i64::from).collect()
+        });
+        PyArray1::from_vec(py, origins)
     }
 
     /// Number of particles.
@@ -505,6 +526,8 @@ impl CoreSimulation {
             }
             let in_layer: Vec<bool> = sim.in_domain().iter().map(|inside| !inside).collect();
             out.set_item("in_layer", numpy::PyArray1::from_vec(py, in_layer))?;
+            let ids: Vec<i64> = sim.ids().into_iter().map(|i| i as i64).collect();
+            out.set_item("id", numpy::PyArray1::from_vec(py, ids))?;
         });
         Ok(out)
     }

@@ -57,6 +57,13 @@ impl<R: Real, const D: usize> Absorber<R, D> {
         }
     }
 
+    /// Keeps the particles flagged in `keep` (after a merge, [`crate::refinement`]); their
+    /// wave fields are sampled again.
+    pub fn retain(&mut self, keep: &[bool]) {
+        crate::refinement::retain(&mut self.inside, keep);
+        self.sampled_at = None;
+    }
+
     /// Samples the layers' wave fields at `time` [s] at the particles in their layers (zero
     /// elsewhere), once per time within a step; nothing without fields.
     fn sample(&mut self, x: &[Vector<R, D>], time: f64) -> Result<()> {
