@@ -158,15 +158,23 @@ class Simulation:
         stretches it, each with half its water and its velocity, depth and smoothing length
         (Riemann formulation only; the split keeps volume, momentum and energy exactly; a
         strongly stretching flow then gains up to 0.2 % of its wave energy, not falling with
-        dx: the daughters' uneven spacing). For flows that stretch the particles for good: a mean current that
-        draws water out of an absorbing layer (a bore leaving through layers keeps Stoker's
-        middle state within 1 % with 1.5, docs/absorbing-layers.md). Not for dry fronts:
-        there the daughters outrun the exact front (docs/coast.md). Default None: the
-        particle count never changes. Particles are added at the end, a parent keeps its
-        index; run files hold ``max_particles`` per snapshot, the unborn ones NaN.
+        dx: the daughters' uneven spacing). In the absorbing layers, and only there, two
+        neighbouring particles whose areas fell below ``(scene.dx / split_spacing)^dim``
+        (and a quarter of the split limit) are merged into one at their centre of mass,
+        with their water, momentum and area: a layer a current flows into would otherwise
+        fill with ever thinner particles. For flows that stretch the particles for good: a
+        mean current that draws water out of an absorbing layer (a bore leaving through
+        layers keeps Stoker's middle state within 1 % at 8 s with 1.5, and runs on at a
+        bounded count with 2-3.5 % noise in its current from the daughters' spacing,
+        docs/absorbing-layers.md). Not for dry fronts: there the daughters outrun the exact
+        front (docs/coast.md). Default None: the particle count never changes. Daughters
+        are appended with new ids (``particles()["id"]``); of a merged pair the lower index
+        keeps its id and the other is removed, so the rows after it move up. Run files hold
+        ``max_particles`` rows per snapshot, the unused ones NaN, and a ``particle_id``.
     max_particles : int, optional
-        The most particles splitting may make (default four times the initial count); once
-        reached, no more particles are split (``len(sim)`` is the count).
+        The most particles splitting may make (default four times the initial count); while
+        the count is there, no more particles are split (``len(sim)`` is the count; merging
+        makes room again).
 
     Notes
     -----
