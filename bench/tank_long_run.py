@@ -84,13 +84,14 @@ def main() -> None:
               f"{100 * row['others']:8.3f} {100 * row['residual']:8.3f} "
               f"{row['wave_energy']:19.4e} {row['volume']:15.6f} {current[0]:12.2e} "
               f"{current[1]:12.2e} {current[2]:12.2e} {row['wall']:7.0f}", flush=True)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps({"command": "python bench/tank_long_run.py",
-                                    "theta": args.theta, "dx": args.dx,
-                                    "amplitude": args.amplitude,
-                                    "drift": scene.layers["x+"].drift,
-                                    "particles": scene.n_particles, "rows": rows},
-                                   indent=1) + "\n")
+        # After every row, so that a run stopped early keeps what it measured.
+        args.out.parent.mkdir(parents=True, exist_ok=True)
+        args.out.write_text(json.dumps({"command": "python bench/tank_long_run.py",
+                                        "theta": args.theta, "dx": args.dx,
+                                        "amplitude": args.amplitude,
+                                        "drift": scene.layers["x+"].drift,
+                                        "particles": scene.n_particles, "rows": rows},
+                                       indent=1) + "\n")
 
 
 if __name__ == "__main__":

@@ -459,3 +459,41 @@ def test_a_layer_over_a_deepening_bed_absorbs_and_keeps_a_lake_at_rest():
                                               for s in ("x-", "x+", "y-", "y+")}))
     lake.run(steps=2000)
     assert _max_speed(lake) < 1e-10
+
+
+def _beach_basin(dim, dx, amplitude=0.01):
+    """A closed basin 16 m long, 0.5 m deep, with a 1:10 beach from x = 8 m (the still
+    shoreline at 13 m) and a Gaussian hump of `amplitude` at x = 3 m; in 2D a strip 0.4 m
+    wide, periodic across."""
+    hump = lambda p: amplitude * np.exp(-((p[:, 0] - 3.0) / 1.0) ** 2)  # noqa: E731
+    bed = lambda p: np.maximum(0.0, (p[:, 0] - 8.0) / 10.0)  # noqa: E731
+    sides = {"x-": "wall", "x+": "wall"}
+    lo, hi = (0.0,), (16.0,)
+    if dim == 2:
+        lo, hi = (0.0, 0.0), (16.0, 0.4)
+        sides.update({"y-": "periodic", "y+": "periodic"})
+    return ss.Scene(lo=lo, hi=hi, dx=dx, bed=bed, level=0.5, eta=hump, boundaries=sides)
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="issue 15: at a moving shoreline the default's "
+                   "consistent pressure sum (kept for the lake at rest's exact balance) is not "
+                   "conservative, and it feeds energy into the swash: a 1 cm hump's wave energy "
+                   "grows 2.6x by 60 s and 182x by 120 s at dx 0.02 (2.1x / 97x by 100 s at "
+                   "dx 0.04 / 0.01: it grows faster as dx falls; 1.46x by 40 s in 2D). pressure='symmetric' decays "
+                   "monotonically but does not keep a lake at rest (4.6e-4 m/s over a bump)")
+@pytest.mark.parametrize("dim", [1, 2])
+def test_a_wave_in_a_closed_basin_with_a_beach_never_gains_energy(dim):
+    """No layers, no forcing: the hump's waves run up and down the beach for 60 s in 1D
+    (about 10 crossings; 40 s in 2D), and the total energy may only fall, the wave energy
+    never rise above its start by more than 1 % (issue 11's bound for any run without
+    layers). A shelf that stops 0.2 m below the surface, the same waves without a shoreline,
+    keeps it (the energy falls by 6e-5 in 100 s). In 2D (dx 0.04) the wave energy is 1.46x
+    its start at 40 s, and at 41.4 s a thinned swash particle's kernel outgrows the strip."""
+    sim = ss.Simulation(_beach_basin(dim, 0.02 if dim == 1 else 0.04))
+    start = sim.diagnostics()
+    for t in (20.0, 40.0, 60.0)[: 3 if dim == 1 else 2]:
+        sim.run(until=t)
+        d = sim.diagnostics()
+        assert d["energy"] <= start["energy"], t
+        assert d["wave_energy"] <= 1.01 * start["wave_energy"], t
