@@ -59,9 +59,9 @@ pub enum Error {
      (the limit is {limit}): the layer's sink refilled particles that the flow drew apart, \
      and they no longer stand for the water around them; from here the domain beside the \
      layer is wrong. A mean current out of the layer does this (its outer edge is a wall, \
-     and its particles leave with the water, so a layer cannot feed a lasting current), \
-     and so does a wave's rundown where a layer crosses a shoreline (end such a layer \
-     before the beach); {advice}"
+     and its particles leave with the water, so a layer cannot feed a lasting current; a \
+     steep wave's Stokes drift out of a wave maker is one), and so does a wave's rundown \
+     where a layer crosses a shoreline (end such a layer before the beach); {advice}"
 )]
 pub struct Emptied {
     /// The layer's side, e.g. `"x-"`.
