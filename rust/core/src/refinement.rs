@@ -260,7 +260,8 @@ pub fn merge_thin<R: Real, const D: usize>(
         }
         taken[i] = true;
         taken[j] = true;
-        pairs.push((i, j));
+        // The lower index survives (j may be a candidate before i that found no partner).
+        pairs.push((i.min(j), i.max(j)));
     }
     if pairs.is_empty() {
         return None;
