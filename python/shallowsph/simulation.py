@@ -13,6 +13,7 @@ import numpy as np
 from . import checkpoint as _checkpoint
 from . import options as _options
 from . import run as _run
+from ._datasets import _splits
 from ._core import CoreSimulation
 from .errors import SimulationBusy, SimulationDiverged
 from .scene import Scene
@@ -251,7 +252,7 @@ class Simulation:
         """Each particle's still-water depth at its starting point [m]: where splitting and
         merging change the count (``split_spacing``), its ancestor's (a particle of the
         start or of the restored checkpoint)."""
-        if _changes_count(self):
+        if _splits(self):
             return self._still[self._sim.origins()]
         return self._still
 
@@ -682,9 +683,3 @@ def _check_splitting(resolved: dict, n: int) -> None:
             f"max_particles={cap} leaves no room to split: the scene places {n} particles "
             f"already; give more than {n} (the default is four times as many, {4 * n})"
         )
-
-
-def _changes_count(sim: Simulation) -> bool:
-    """Whether ``sim`` splits and merges particles (``split_spacing``), so that its count
-    and its particles' order may change."""
-    return sim.user_options.get("split_spacing") is not None

@@ -77,6 +77,15 @@ pub fn pow_dim<R: Real, const D: usize>(x: R) -> R {
     }
 }
 
+/// Keeps the entries of `v` flagged in `keep`, in their order (an empty `v`, an optional
+/// column left empty, stays empty).
+pub fn retain<T>(v: &mut Vec<T>, keep: &[bool]) {
+    if !v.is_empty() {
+        let mut k = keep.iter();
+        v.retain(|_| *k.next().expect("one flag per entry"));
+    }
+}
+
 /// Copies `source` into `target` in parallel chunks (a plain copy of a whole state runs on
 /// one core, which the other cores wait for); `target` takes the length of `source`.
 pub fn par_copy<T: Copy + Send + Sync>(target: &mut Vec<T>, source: &[T]) {

@@ -9,7 +9,7 @@
 use rayon::prelude::*;
 
 use crate::error::{Error, Result};
-use crate::math::{heap_bytes, par_copy, Real, Vector};
+use crate::math::{heap_bytes, par_copy, retain, Real, Vector};
 
 /// What one column holds per particle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -90,10 +90,7 @@ macro_rules! columns {
             /// Keeps the particles whose entry of `keep` is true, in their order (every column
             /// that has entries).
             pub fn retain(&mut self, keep: &[bool]) {
-                $( if !self.$field.is_empty() {
-                    let mut k = keep.iter();
-                    self.$field.retain(|_| *k.next().expect("one flag per particle"));
-                } )*
+                $( retain(&mut self.$field, keep); )*
             }
 
             /// Refuses columns whose lengths disagree with the positions' (a column marked

@@ -33,7 +33,7 @@ use rayon::prelude::*;
 use crate::boundary::Domain;
 use crate::engine::Engine;
 use crate::equations::riemann::Matrix;
-use crate::math::{Real, Vector};
+use crate::math::{retain, Real, Vector};
 use crate::particles::State;
 
 /// When to split: beyond a spacing of `ratio` times the lattice's `dx`.
@@ -98,6 +98,11 @@ impl Lineage {
         }
     }
 
+    /// The lineage of `n` particles numbered afresh, 0..n.
+    pub fn start(n: usize) -> Self {
+        Self::new((0..n as u64).collect(), n as u64)
+    }
+
     /// Records a daughter of particle `parent`, appended after the others.
     pub fn push_daughter(&mut self, parent: usize) {
         self.id.push(self.next_id);
@@ -109,14 +114,6 @@ impl Lineage {
     pub fn retain(&mut self, keep: &[bool]) {
         retain(&mut self.id, keep);
         retain(&mut self.origin, keep);
-    }
-}
-
-/// Keeps the entries of `v` flagged in `keep` (an empty `v` stays empty).
-pub fn retain<T>(v: &mut Vec<T>, keep: &[bool]) {
-    if !v.is_empty() {
-        let mut k = keep.iter();
-        v.retain(|_| *k.next().expect("one flag per entry"));
     }
 }
 

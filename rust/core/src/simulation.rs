@@ -133,7 +133,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
         let lineage = if checkpoint.ids.len() == n {
             Lineage::new(checkpoint.ids.clone(), checkpoint.next_id)
         } else {
-            Lineage::new((0..n as u64).collect(), n as u64)
+            Lineage::start(n)
         };
         let mut sim = Self::unevaluated(domain, initial, config, layers, terrain)?;
         if let Some(l) = &mut sim.engine.lineage {
@@ -264,9 +264,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 state.drift = vec![Vector::zeros(); n];
             }
         }
-        let lineage = config
-            .split
-            .map(|_| Lineage::new((0..n as u64).collect(), n as u64));
+        let lineage = config.split.map(|_| Lineage::start(n));
         let engine = Engine {
             kernel: Kernel::new(config.kernel),
             // The evolved-depth schemes evaluate with the state's velocity (and the force

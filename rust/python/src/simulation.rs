@@ -226,6 +226,15 @@ fn alpha_array<'py, R: Real + numpy::Element, const D: usize>(
     }
 }
 
+/// Each particle's id (int64 array; numpy has no unsigned default, and ids stay far below
+/// 2^63).
+fn id_array<'py, R: Real, const D: usize>(
+    py: Python<'py>,
+    sim: &Simulation<R, D>,
+) -> Bound<'py, PyArray1<i64>> {
+    PyArray1::from_vec(py, sim.ids().into_iter().map(|i| i as i64).collect())
+}
+
 fn checkpoint_dict<'py, R: Real + numpy::Element, const D: usize>(
     py: Python<'py>,
     sim: &Simulation<R, D>,
@@ -490,10 +499,7 @@ impl CoreSimulation {
 
     /// Each particle's id, unique over the run (int64 array; see the core's `ids`).
     fn ids<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<i64>> {
-        let ids: Vec<i64> = dispatch!(&self.inner, sim, {
-            sim.ids().into_iter().map(|i| i as i64).collect()
-        });
-        PyArray1::from_vec(py, ids)
+        dispatch!(&self.inner, sim, id_array(py, sim))
     }
 
     /// Each particle's ancestor among the particles of the start or the last restore, its
@@ -526,8 +532,7 @@ impl CoreSimulation {
             }
             let in_layer: Vec<bool> = sim.in_domain().iter().map(|inside| !inside).collect();
             out.set_item("in_layer", numpy::PyArray1::from_vec(py, in_layer))?;
-            let ids: Vec<i64> = sim.ids().into_iter().map(|i| i as i64).collect();
-            out.set_item("id", numpy::PyArray1::from_vec(py, ids))?;
+            out.set_item("id", id_array(py, sim))?;
         });
         Ok(out)
     }

@@ -60,7 +60,7 @@ impl<R: Real, const D: usize> Absorber<R, D> {
     /// Keeps the particles flagged in `keep` (after a merge, [`crate::refinement`]); their
     /// wave fields are sampled again.
     pub fn retain(&mut self, keep: &[bool]) {
-        crate::refinement::retain(&mut self.inside, keep);
+        crate::math::retain(&mut self.inside, keep);
         self.sampled_at = None;
     }
 
