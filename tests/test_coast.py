@@ -388,14 +388,19 @@ def test_a_solitary_wave_runs_up_a_plane_beach_as_synolakis_law(ratio):
     """NTHMP benchmark 1 (Synolakis 1987): a solitary wave of H/d = 0.019 and one lower (both
     below breaking, H/d < 0.818 cot(beta)^(-10/9) = 0.030) on a 1:19.85 beach. The runup,
     the bed's height at the farthest the water reaches, within 5 % of R/d = 2.831
-    sqrt(cot beta) (H/d)^(5/4) (measured at dx = 0.05: -0.0 % and +1.3 %)."""
+    sqrt(cot beta) (H/d)^(5/4), at dx = 0.025 (40 particles over the depth).
+
+    The runup converges with dx to the grid solution of the same equations (tests/fv1d.py,
+    0.0918 m for H/d = 0.019): -9.1, -3.4, -1.0 % at dx = 0.05, 0.025, 0.0125 (-6.2, -0.4,
+    +2.2 % of the law). The swash's thin tip is what the coarse spacing misses, since the free
+    edge pushes only where the ground beyond it lies below its surface (docs/coast.md)."""
     d, cot = 1.0, 19.85
     height = ratio * d
     gamma = math.sqrt(3 * height / (4 * d**3))
     centre = -math.acosh(math.sqrt(20.0)) / gamma
     c = math.sqrt(G * (d + height))
     eta = lambda p: height / np.cosh(gamma * (p[:, 0] - centre)) ** 2
-    scene = ss.Scene(lo=(centre - 25.0,), hi=(cot * (d + 0.25),), dx=0.05,
+    scene = ss.Scene(lo=(centre - 25.0,), hi=(cot * (d + 0.25),), dx=0.025,
                      bed=lambda p: -d + np.maximum(0.0, p[:, 0] / cot), level=0.0, eta=eta,
                      velocity=lambda p: (c * eta(p) / (d + eta(p)))[:, None])
     sim = ss.Simulation(scene)
@@ -408,12 +413,15 @@ def test_a_solitary_wave_runs_up_a_plane_beach_as_synolakis_law(ratio):
     assert abs(runup / law - 1.0) <= 0.05, (runup, law)
 
 
+@pytest.mark.slow
 def test_thackers_radial_oscillation_keeps_its_surface_and_shoreline_in_2d():
     """The curved-surface oscillation in a paraboloid over three periods (SWASHES: a = 1 m,
-    h0 = 0.1 m, r0 = 0.8 m): mean |surface error| along a ray <= 2 % of the amplitude
-    (measured 11.2, 3.2, 1.03 % at dx = 0.1, 0.05, 0.025), shoreline within 2 dx, volume
-    exact."""
-    a, h0, r0, dx = 1.0, 0.1, 0.8, 0.025
+    h0 = 0.1 m, r0 = 0.8 m): mean |surface error| along a ray <= 2 % of the amplitude at
+    dx = 0.0125, shoreline within 2 dx, volume exact. Measured 9.8, 2.7, 0.68 % at dx = 0.05,
+    0.025, 0.0125 (order 1.8 then 2.0), the shoreline within 1.79, 1.25, 1.00 dx. (With the
+    free edge pushed by the shock sensor as well, before 2026-12-24: 3.2 and 0.93 % at dx =
+    0.05 and 0.025, but a beach gained energy at every runup; docs/coast.md.)"""
+    a, h0, r0, dx = 1.0, 0.1, 0.8, 0.0125
     omega = math.sqrt(8 * G * h0) / a
     period = 2 * math.pi / omega
     radial = lambda r, t: ss.analysis.thacker_radial(r, t, a, h0, r0)
@@ -476,24 +484,23 @@ def _beach_basin(dim, dx, amplitude=0.01):
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="issue 15: at a moving shoreline the default's "
-                   "consistent pressure sum (kept for the lake at rest's exact balance) is not "
-                   "conservative, and it feeds energy into the swash: a 1 cm hump's wave energy "
-                   "grows 2.6x by 60 s and 182x by 120 s at dx 0.02 (2.1x / 97x by 100 s at "
-                   "dx 0.04 / 0.01: it grows faster as dx falls; 1.46x by 40 s in 2D). pressure='symmetric' decays "
-                   "monotonically but does not keep a lake at rest (4.6e-4 m/s over a bump)")
-@pytest.mark.parametrize("dim", [1, 2])
-def test_a_wave_in_a_closed_basin_with_a_beach_never_gains_energy(dim):
-    """No layers, no forcing: the hump's waves run up and down the beach for 60 s in 1D
-    (about 10 crossings; 40 s in 2D), and the total energy may only fall, the wave energy
-    never rise above its start by more than 1 % (issue 11's bound for any run without
-    layers). A shelf that stops 0.2 m below the surface, the same waves without a shoreline,
-    keeps it (the energy falls by 6e-5 in 100 s). In 2D (dx 0.04) the wave energy is 1.46x
-    its start at 40 s, and at 41.4 s a thinned swash particle's kernel outgrows the strip."""
-    sim = ss.Simulation(_beach_basin(dim, 0.02 if dim == 1 else 0.04))
+@pytest.mark.parametrize("dim, dx, until", [(1, 0.02, 120.0), (2, 0.04, 40.0)])
+def test_a_wave_in_a_closed_basin_with_a_beach_never_gains_energy(dim, dx, until):
+    """No layers, no forcing: the hump's waves run up and down the beach for 120 s in 1D
+    (about 20 crossings; 40 s in 2D). The total energy of a closed basin may only fall
+    (sampled every 5 s), and the wave energy is below its start at the end.
+
+    The wave energy, a quadratic form in the surface's rise above the level, is no invariant
+    while water stands above the still shoreline (the grid reference of tests/fv1d.py reaches
+    1.89x its start during the first runup), so only the end is bounded. Measured
+    (bench/shoreline_energy.py): total energy -1.5e-4 at 20 s and -3.3e-4 at 120 s against
+    the grid's -0.7e-4 and -1.4e-4 (the swash dissipates twice as much); wave energy 0.47 of
+    its start at 120 s (grid 0.78). Until 2026-12-24 the free edge's push acted by the shock
+    sensor too, and the swash gained energy: 2.6x by 60 s and 182x by 120 s at dx 0.02, faster
+    as dx fell (docs/coast.md, "Energy at a moving shoreline")."""
+    sim = ss.Simulation(_beach_basin(dim, dx))
     start = sim.diagnostics()
-    for t in (20.0, 40.0, 60.0)[: 3 if dim == 1 else 2]:
-        sim.run(until=t)
-        d = sim.diagnostics()
-        assert d["energy"] <= start["energy"], t
-        assert d["wave_energy"] <= 1.01 * start["wave_energy"], t
+    for t in np.arange(5.0, until + 1e-9, 5.0):
+        sim.run(until=float(t))
+        assert sim.diagnostics()["energy"] <= start["energy"], t
+    assert sim.diagnostics()["wave_energy"] <= start["wave_energy"]

@@ -455,6 +455,14 @@ fn free_edge<R: Real, const D: usize>(
 /// dissipation, Z-bar [s (u_L - u_R) + (1 - s) min(1, G s) c_n (v_L - v_R)_n] with the
 /// reconstructed jump of the module's text, and the shear stress
 /// (1/A_i) sum_j V_j Z-bar (1 - s) c_t (v_R - v_L)_t |grad W_ij|.
+///
+/// Over a bed there is no background pressure, and `Blended` takes the conservative sum less
+/// its free-surface part F_i = 2 P_i sum_j V_j B-bar_ij grad W_ij, the part a uniform pressure
+/// makes (about the particle's own pressure, as the consistent sum is). F_i is what pushes a
+/// free edge, with the reconstructed depth's pressure P(A*) for P_i and by the edge weight
+/// ([`crate::equations::shoreline`]), not by the sensor: a sensor-weighted F_i fed energy
+/// into the swash at every runup (a closed beach basin's wave energy grew 182-fold in 120 s;
+/// docs/coast.md).
 pub fn force<R: Real, const D: usize>(
     k: usize,
     sums: Sums<'_, R, D>,
@@ -478,6 +486,8 @@ pub fn force<R: Real, const D: usize>(
     let bed = !cloud.bed.is_empty();
     let mut bed_sum = Vector::<R, D>::zeros();
     let mut surface_sum = Vector::<R, D>::zeros();
+    // sum_j V_j B-bar_ij grad W_ij, the conservative sum's part that a uniform pressure makes.
+    let mut geometric = Vector::<R, D>::zeros();
     // The surface form is only blended in at a free edge; inside it is not summed at all.
     let edge = if bed { cloud.edge[k] } else { R::zero() };
     let mut damping_rate = R::zero();
@@ -531,6 +541,7 @@ pub fn force<R: Real, const D: usize>(
         let tangential = jump + n * normal;
         if bed {
             damping_rate += area * z * s_damp * grad_bar.norm();
+            geometric += grad_bar * area;
         }
         shared += grad_bar * (area * dissipation)
             - tangential * (area * z * smooth * R::of(SHEAR_DAMPING) * g.abs() * dist);
@@ -559,11 +570,19 @@ pub fn force<R: Real, const D: usize>(
     // Below BLEND_FLOOR the flow is smooth, and the consistent sum alone acts.
     let floor = R::of(BLEND_FLOOR);
     sensor_max = ((sensor_max - floor) / (R::one() - floor)).max(R::zero());
-    if bed {
-        // At a free edge the dry side pushes through the conservative sum (see
-        // crate::equations::shoreline).
+    // Over a bed the default blend's conservative side is taken about the particle's own
+    // pressure, and the free surface's push, 2 P_i sum_j V_j B-bar_ij grad W_ij, acts by the
+    // dry side's weight alone (see `free_surface` below and crate::equations::shoreline).
+    let free_surface = if bed && form == PressureForm::Blended {
+        geometric * (two * pi)
+    } else {
+        Vector::<R, D>::zeros()
+    };
+    if bed && form != PressureForm::Blended {
+        // The other forms push through the whole conservative sum at a free edge.
         sensor_max = sensor_max.max(cloud.dry_side[k]);
     }
+    conservative -= free_surface;
     let pressure = match form {
         PressureForm::Symmetric => conservative,
         PressureForm::Difference => bi * consistent,
@@ -585,11 +604,15 @@ pub fn force<R: Real, const D: usize>(
         if edge == R::zero() {
             return -(shared + inner) / ai;
         }
+        // The edge pushes with the pressure of its reconstructed depth, P(A*) = g A*^2 / 2,
+        // by its edge weight: dry_side = e A* / A, so e P(A*) / P_i = dry_side^2 / e.
+        let dry = cloud.dry_side[k];
+        let push = free_surface * (dry * dry / edge);
         // The surface form at a free edge, by the particle's edge weight (see crate::equations::bed).
         let at_edge = conservative * sensor_max
             + cloud.grad_bed[k] * (sensor_max * ai * gravity)
             + bi * surface_sum * (R::one() - sensor_max);
-        return -(shared + inner * (R::one() - edge) + at_edge * edge) / ai;
+        return -(shared + inner * (R::one() - edge) + at_edge * edge + push) / ai;
     }
     -(shared + pressure) / ai
 }

@@ -17,10 +17,23 @@
 //! ```
 //!
 //! left to push with: all of A_i on a flat or falling bed, nothing where the ground outside
-//! rises above the surface. The particle's pressure sum is therefore conservative with the
-//! weight e_i A* / A_i, with e_i its edge weight (zero for a full support): a front spreads as
-//! SPH's free surface makes it, while a shoreline at rest keeps the consistent sum that the
-//! bed term balances exactly, and stays at rest.
+//! rises above the surface. The particle is therefore pushed by the conservative sum's
+//! free-surface part, 2 P sum_j V_j B-bar_ij grad W_ij, with the pressure of that depth,
+//! P(A*) = g A*^2 / 2, by its edge weight e_i (zero for a full support). [`dry_side`] returns
+//! e_i A* / A_i. A front spreads as SPH's free surface makes it,
+//! while a shoreline at rest keeps the consistent sum that the bed term balances exactly, and
+//! stays at rest.
+//!
+//! That is the only weight the push has (in the default pressure form,
+//! [`crate::equations::riemann::force`]). It used to act by the larger of this weight and
+//! the shock sensor, which the swash sets on and off as it compresses and expands, and a
+//! force of the whole pressure that a switch turns on in one phase of the motion and off in
+//! the other does work over a cycle: waves in a closed basin with a beach gained energy at
+//! every runup (a 1 cm hump's wave energy 182x its start after 120 s at dx 0.02, faster as dx
+//! fell). With the push as above, and the blend's conservative side about each particle's own
+//! pressure, the basin loses energy at every resolution measured down to dx 0.01
+//! (docs/coast.md, "Energy at a moving shoreline"). With g A_i A* for P(A*), a stronger push,
+//! it grew again at dx 0.01.
 
 use crate::kernels::SUPPORT;
 use crate::math::{Real, Vector};
