@@ -571,8 +571,8 @@ pub fn force<R: Real, const D: usize>(
     let floor = R::of(BLEND_FLOOR);
     sensor_max = ((sensor_max - floor) / (R::one() - floor)).max(R::zero());
     // Over a bed the default blend's conservative side is taken about the particle's own
-    // pressure, and the free surface's push, 2 P_i sum_j V_j B-bar_ij grad W_ij, acts by the
-    // dry side's weight alone (see `free_surface` below and crate::equations::shoreline).
+    // pressure, and the free surface's part, 2 P_i sum_j V_j B-bar_ij grad W_ij, acts only at
+    // a free edge (`push` below; crate::equations::shoreline), never by the sensor.
     let free_surface = if bed && form == PressureForm::Blended {
         geometric * (two * pi)
     } else {
