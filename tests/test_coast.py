@@ -272,6 +272,66 @@ def test_friction_never_reverses_a_flow_as_the_depth_goes_to_zero():
     assert np.all(np.isfinite(u)) and np.all(u > 0) and np.all(u < 5.0)
 
 
+def _flung(dim, lo, hi, at, speed):
+    """Particles 1 cm deep on a dry plane bed (slope 0.1 along x, 0.05 along y in 2D), at
+    ``at`` and dx = 0.02 beside it, flung apart at ``speed`` [m/s]: 2 in 1D, 3 in 2D (a
+    corner, so that each has neighbours that span the plane at the start)."""
+    dx = 0.02
+    slope = np.array([0.1, 0.05][:dim])
+    offsets = np.eye(dim + 1, dim)[[dim] + list(range(dim))] * dx
+    directions = np.vstack([-np.ones(dim) / math.sqrt(dim), np.eye(dim)])
+    position = np.asarray(at, dtype=float) + offsets
+    sides = {f"{a}{s}": "wall" for a in "xy"[:dim] for s in "-+"}
+    scene = ss.Scene.from_particles(lo, hi, position, depth=np.full(dim + 1, 0.01),
+                                    velocity=speed * directions, area=dx ** dim,
+                                    boundaries=sides, bed=lambda p: p @ slope, level=0.0)
+    return ss.Simulation(scene), -9.81 * slope
+
+
+def _alone(p):
+    """Whether each particle has no other within its kernel's support, 2 max(h_i, h_j)."""
+    x, h = p["position"], p["smoothing_length"]
+    distance = np.linalg.norm(x[:, None] - x[None], axis=-1)
+    np.fill_diagonal(distance, np.inf)
+    return np.all(distance > 2 * np.maximum(h[:, None], h[None]), axis=1)
+
+
+@pytest.mark.parametrize("dim", [1, 2])
+def test_water_alone_on_a_dry_slope_falls_with_the_slope(dim):
+    """A particle the water left alone on dry ground has no neighbour whose bed it could
+    difference: it still falls with the bed's slope, dv/dt = -g grad z_b, exactly (leapfrog
+    is exact for a constant acceleration). Before, such a particle felt no bed and coasted up
+    a dry beach at constant speed (one at dx 0.005 climbed a 1:10 beach to the wall)."""
+    lo, hi = (0.0,) * dim, (10.0,) * dim
+    sim, pull = _flung(dim, lo, hi, at=(5.0,) * dim, speed=1.0)
+    sim.run(until=1.5)
+    assert np.all(_alone(sim.particles()))
+    for t in (1.75, 2.0):
+        start, before = sim.time, sim.particles()["velocity"]
+        sim.run(until=t)
+        p = sim.particles()
+        assert np.all(_alone(p))
+        rate = (p["velocity"] - before) / (sim.time - start)
+        assert np.allclose(rate, pull, rtol=1e-9, atol=1e-12), rate
+
+
+def test_water_alone_on_a_dry_slope_follows_its_parabola_for_long():
+    """The long run: flung up a 1:10 plane at 3 m/s, a lone particle comes back down it and
+    is still on the exact parabola x0 + v0 t - g s t^2 / 2 after 30 s (440 m of travel), to
+    round-off (about 1e4 steps)."""
+    sim, pull = _flung(1, (-500.0,), (100.0,), at=(50.0,), speed=3.0)
+    sim.run(until=1.0)
+    start, p = sim.time, sim.particles()
+    assert np.all(_alone(p))
+    x0, v0 = p["position"][:, 0], p["velocity"][:, 0]
+    sim.run(until=30.0)
+    t = sim.time - start
+    exact = x0 + v0 * t + 0.5 * pull[0] * t ** 2
+    assert np.all(_alone(sim.particles()))
+    assert np.allclose(sim.particles()["position"][:, 0], exact, rtol=0, atol=1e-9 * 500), (
+        sim.particles()["position"][:, 0] - exact)
+
+
 def test_the_bed_reaches_every_result_and_checkpoints_keep_it(tmp_path):
     x = np.linspace(-1.0, 5.0, 61)
     beach = ss.Bathymetry(x=x, elevation=np.maximum(0.0, 0.1 * (x - 1.0)))

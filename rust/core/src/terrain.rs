@@ -66,38 +66,76 @@ impl<R: Real, const D: usize> Raster<R, D> {
     /// The value at `x`: multilinear between the nodes, flat beyond the raster's edges.
     #[inline]
     pub fn at(&self, x: &Vector<R, D>) -> R {
+        let (base, frac, _) = self.cell(x);
+        let mut value = R::zero();
+        self.corners(&base, |index, up| {
+            let mut weight = R::one();
+            for a in 0..D {
+                weight *= if up[a] { frac[a] } else { R::one() - frac[a] };
+            }
+            value += weight * self.values[index];
+        });
+        value
+    }
+
+    /// The gradient at `x` of the multilinear field [`Raster::at`] takes [value/m]: constant
+    /// along each axis within a cell (at a node, the cell above it; at the last node, the one
+    /// below), zero along an axis beyond the raster's edges, where the field is flat.
+    pub fn gradient(&self, x: &Vector<R, D>) -> Vector<R, D> {
+        let (base, frac, inside) = self.cell(x);
+        let mut grad = Vector::<R, D>::zeros();
+        self.corners(&base, |index, up| {
+            for b in (0..D).filter(|&b| inside[b]) {
+                let mut weight = if up[b] { R::one() } else { -R::one() } / self.spacing[b];
+                for a in (0..D).filter(|&a| a != b) {
+                    weight *= if up[a] { frac[a] } else { R::one() - frac[a] };
+                }
+                grad[b] += weight * self.values[index];
+            }
+        });
+        grad
+    }
+
+    /// The cell of `x`: its lowest node's index along each axis, `x`'s fraction of the way
+    /// across it (clamped to the raster), and whether `x` lies within the raster along each
+    /// axis (an axis of one node never does).
+    #[inline]
+    fn cell(&self, x: &Vector<R, D>) -> ([usize; D], [R; D], [bool; D]) {
         let mut base = [0usize; D];
         let mut frac = [R::zero(); D];
+        let mut inside = [false; D];
         for a in 0..D {
             let n = self.shape[a];
             if n == 1 {
                 continue;
             }
-            let s = ((x[a] - self.origin[a]) / self.spacing[a])
-                .max(R::zero())
-                .min(R::of((n - 1) as f64));
+            let s = (x[a] - self.origin[a]) / self.spacing[a];
+            let last = R::of((n - 1) as f64);
+            inside[a] = s >= R::zero() && s <= last;
+            let s = s.max(R::zero()).min(last);
             let i = (s.to_f64().floor() as usize).min(n - 2);
             base[a] = i;
             frac[a] = s - R::of(i as f64);
         }
-        let mut value = R::zero();
-        for corner in 0..(1usize << D) {
-            let (mut index, mut stride, mut weight) = (0, 1, R::one());
+        (base, frac, inside)
+    }
+
+    /// Calls `f(index, up)` for each node of the cell at `base` (`up[a]`: the node above
+    /// along axis `a`); an axis of one node has only the node below.
+    #[inline]
+    fn corners(&self, base: &[usize; D], mut f: impl FnMut(usize, [bool; D])) {
+        'corner: for corner in 0..(1usize << D) {
+            let (mut index, mut stride, mut up) = (0, 1, [false; D]);
             for a in 0..D {
-                let up = corner >> a & 1 == 1;
-                if up && self.shape[a] == 1 {
-                    weight = R::zero();
-                    break;
+                up[a] = corner >> a & 1 == 1;
+                if up[a] && self.shape[a] == 1 {
+                    continue 'corner;
                 }
-                index += (base[a] + up as usize) * stride;
+                index += (base[a] + up[a] as usize) * stride;
                 stride *= self.shape[a];
-                weight *= if up { frac[a] } else { R::one() - frac[a] };
             }
-            if weight != R::zero() {
-                value += weight * self.values[index];
-            }
+            f(index, up);
         }
-        value
     }
 }
 
@@ -175,6 +213,18 @@ mod tests {
         assert!((v - f(-1.0, 3.5)).abs() < 1e-14);
         let v = r.at(&Vector::<f64, 2>::new(9.0, 9.0));
         assert!((v - f(0.5, 4.0)).abs() < 1e-14);
+        // The gradient of a bilinear field, exact inside; flat (zero) across an edge.
+        for (x, y) in [(-0.3, 2.7), (0.1, 3.5), (0.5, 4.0)] {
+            let g = r.gradient(&Vector::<f64, 2>::new(x, y));
+            let exact = [2.0 + 0.25 * y, -0.5 + 0.25 * x];
+            assert!((g[0] - exact[0]).abs() < 1e-13 && (g[1] - exact[1]).abs() < 1e-13);
+        }
+        let g = r.gradient(&Vector::<f64, 2>::new(-5.0, 3.5));
+        assert!(g[0] == 0.0 && (g[1] - (-0.5 - 0.25)).abs() < 1e-13, "{g}");
+        assert_eq!(
+            Raster::<f64, 1>::uniform(2.0).gradient(&Vector::<f64, 1>::new(0.3))[0],
+            0.0
+        );
     }
 
     #[test]

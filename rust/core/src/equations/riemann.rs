@@ -373,6 +373,8 @@ pub struct DepthGradient<R: Real, const D: usize> {
     pub completeness: Vector<R, D>,
     /// The weight of a free edge's dry-side push (see [`free_edge`]; zero over a flat bed).
     pub edge: R,
+    /// Whether the moment matrix is singular (see [`Gradients::isolated`]).
+    pub isolated: bool,
 }
 
 /// The kernel correction and corrected depth gradient of entry `k` at the cloud's depths,
@@ -398,9 +400,12 @@ pub fn depth_gradient<R: Real, const D: usize>(
             completeness += area_grad;
         }
     });
-    let correction = moment.try_inverse().unwrap_or_else(Matrix::identity);
+    let inverse = moment.try_inverse();
+    let isolated = inverse.is_none();
+    let correction = inverse.unwrap_or_else(Matrix::identity);
     let bt = correction.transpose();
     DepthGradient {
+        isolated,
         correction,
         grad_depth: bt * da,
         grad_bed: bt * db,
@@ -491,6 +496,7 @@ pub fn force<R: Real, const D: usize>(
     // The surface form is only blended in at a free edge; inside it is not summed at all.
     let edge = if bed { cloud.edge[k] } else { R::zero() };
     let mut damping_rate = R::zero();
+    let mut alone = true;
     sums.each_candidate(k, |j, r, r2, g| {
         if r2 == R::zero() {
             return;
@@ -512,6 +518,7 @@ pub fn force<R: Real, const D: usize>(
         if g == R::zero() {
             return;
         }
+        alone = false;
         let s_damp = if bed {
             dissipation_weight(cloud, k, j, s, left + right)
         } else {
@@ -567,6 +574,11 @@ pub fn force<R: Real, const D: usize>(
             }
         }
     });
+    if bed && alone {
+        // On dry ground with no neighbour within its support: the bed's pull alone, -g grad
+        // z_b, with the bed's own gradient (crate::scheme::riemann's `lone_slope`).
+        return -cloud.grad_bed[k] * gravity;
+    }
     // Below BLEND_FLOOR the flow is smooth, and the consistent sum alone acts.
     let floor = R::of(BLEND_FLOOR);
     sensor_max = ((sensor_max - floor) / (R::one() - floor)).max(R::zero());

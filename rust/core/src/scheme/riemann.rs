@@ -47,7 +47,8 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         let isolated = corrected_gradients(e);
         // Over a bed a particle the water left behind on dry ground (a puddle, the tip of a
         // front) may have no neighbours: it keeps its velocity and the bed's pull (its
-        // correction falls back to the identity), and is no error once the run has started.
+        // correction falls back to the identity, its slope to the bed's own), and is no error
+        // once the run has started.
         let stranded = e.terrain.bed.is_some() && e.dt_next != R::zero();
         if let Some(k) = isolated.filter(|_| !stranded) {
             return Err(isolated_particle(e, k));
@@ -150,7 +151,7 @@ fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) -> Option<
     grad_bed.resize(bed, Vector::zeros());
     edge.resize(bed, R::zero());
     let sums = Sums::of(&e.nb, &e.kernel);
-    let flip = &e.nb.cloud.flip;
+    let (flip, x, bed) = (&e.nb.cloud.flip, &e.nb.cloud.x, e.terrain.bed.as_ref());
     let isolated = b
         .par_iter_mut()
         .zip(grad.par_iter_mut().zip(grad_v.par_iter_mut()))
@@ -162,6 +163,9 @@ fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) -> Option<
             (*b, *grad, *grad_v) = (r.correction, r.grad_depth, r.grad_v);
             if let (Some(gb), Some(e)) = (grad_bed, edge) {
                 (*gb, *e) = (r.grad_bed, r.edge);
+                if r.isolated {
+                    *gb = lone_slope(bed, &x[k]);
+                }
             }
             r.isolated.then_some(k)
         })
@@ -175,6 +179,17 @@ fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) -> Option<
     (c.correction, c.grad, c.grad_v) = (b, grad, grad_v);
     (c.grad_bed, c.edge) = (grad_bed, edge);
     isolated
+}
+
+/// The bed slope of a particle whose neighbours do not span the space (none within its
+/// support, on dry ground the water left): the bed's own gradient at `x`, since the kernel's
+/// sees no bed there. Without it a lone particle felt no slope and coasted up a dry beach at
+/// constant speed (one at dx 0.005 climbed a 1:10 beach at 0.235 m/s to the wall).
+fn lone_slope<R: Real, const D: usize>(
+    bed: Option<&crate::terrain::Raster<R, D>>,
+    x: &Vector<R, D>,
+) -> Vector<R, D> {
+    bed.map_or_else(Vector::zeros, |b| b.gradient(x))
 }
 
 /// The error for a particle (cloud entry `k`) with too few neighbours to correct its
@@ -223,7 +238,11 @@ fn depth_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) {
             let r = riemann::depth_gradient(k, sums);
             (*b, *gd) = (r.correction, r.grad_depth);
             if let (Some(gb), Some(dry), Some(bed)) = (gb, dry, &e.terrain.bed) {
-                *gb = r.grad_bed;
+                *gb = if r.isolated {
+                    lone_slope(Some(bed), &cloud.x[k])
+                } else {
+                    r.grad_bed
+                };
                 *dry = shoreline::dry_side(
                     bed,
                     &cloud.x[k],
