@@ -332,6 +332,23 @@ def test_water_alone_on_a_dry_slope_follows_its_parabola_for_long():
         sim.particles()["position"][:, 0] - exact)
 
 
+def test_a_small_reservoir_in_a_large_dry_box_runs():
+    """Water over a small part of a large box (a 1 m pool of 400 particles in a 50 m square
+    of dry ground, a reservoir above a floodplain): the neighbour grid spans the particles,
+    not the box. Spanning the box it asked for 1.5e5 cells, over its sanity limit of 64 per
+    particle, and the scene was refused as a collapsed arrangement."""
+    inside = lambda p: np.all(np.abs(p - 25.0) < 0.5, axis=1)
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(50.0, 50.0), dx=0.05, bed=0.0, level=-1.0,
+                     eta=lambda p: np.where(inside(p), 1.1, 0.0),
+                     boundaries={k: "wall" for k in ("x-", "x+", "y-", "y+")})
+    sim = ss.Simulation(scene)
+    assert len(sim) == 400
+    volume = sim.diagnostics()["volume"]
+    sim.run(until=0.3)
+    assert sim.diagnostics()["volume"] == pytest.approx(volume, rel=1e-12)
+    assert sim.memory_bytes < 2e6  # the grid follows the 400 particles
+
+
 def test_the_bed_reaches_every_result_and_checkpoints_keep_it(tmp_path):
     x = np.linspace(-1.0, 5.0, 61)
     beach = ss.Bathymetry(x=x, elevation=np.maximum(0.0, 0.1 * (x - 1.0)))

@@ -277,6 +277,11 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
         let extent = domain.extent();
         let mut lo = domain.lo;
         let mut hi = domain.hi;
+        // Along an open axis the grid spans the particles, not the box: water that fills a
+        // small part of a large box (a reservoir above a dry floodplain) would otherwise ask
+        // for cells by the box's area and be taken for a collapsed arrangement below. Points
+        // beyond the grid (wall images) fall into its edge cells.
+        let (first, last) = bounds(&st.x);
         for a in 0..D {
             if domain.sides[a][0] == Side::Periodic {
                 if extent[a] < R::of(2.0) * radius && running {
@@ -309,8 +314,8 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
                     ));
                 }
             } else {
-                lo[a] -= radius;
-                hi[a] += radius;
+                lo[a] = lo[a].max(first[a]) - radius;
+                hi[a] = hi[a].min(last[a]) + radius;
             }
         }
         // A collapsed smoothing length would ask for more cells than memory holds (an abort,
@@ -431,6 +436,17 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
                 .for_each(|(d, &i)| *d = depth[i as usize]),
         }
     }
+}
+
+/// The lowest and the highest coordinate of `x` along each axis (+inf and -inf for no
+/// points, which leaves the box as it is).
+fn bounds<R: Real, const D: usize>(x: &[Vector<R, D>]) -> (Vector<R, D>, Vector<R, D>) {
+    let far = Vector::<R, D>::from_element(R::of(f64::INFINITY));
+    x.par_iter()
+        .fold_with((far, -far), |(lo, hi): (Vector<R, D>, Vector<R, D>), p| {
+            (lo.inf(p), hi.sup(p))
+        })
+        .reduce(|| (far, -far), |(lo, hi), (l, h)| (lo.inf(&l), hi.sup(&h)))
 }
 
 /// A divergence of the smoothing length, named at the particle with the largest one (the
