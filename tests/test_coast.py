@@ -315,6 +315,35 @@ def test_water_alone_on_a_dry_slope_falls_with_the_slope(dim):
         assert np.allclose(rate, pull, rtol=1e-9, atol=1e-12), rate
 
 
+def test_a_row_of_water_stranded_on_a_dry_slope_falls_with_it_in_2d():
+    """Two rows of particles along y (periodic, 1 cm deep) flung apart across a dry 1:10
+    slope: once apart, each row is a line of particles whose neighbours span y only. Across
+    the row the bed's own slope acts, along it the kernel's (zero here): both rows fall with
+    -g grad z_b to round-off and stay straight. Before, the moment matrix
+    was singular across the row and fell back to the identity (a row coasted up the slope),
+    and where round-off left it invertible its inverse was 1e20 across the row: a 2D flume's
+    runup (a = 5 cm, T = 3 s onto a 1:10 beach, dx = 0.1) diverged at 18.9 s."""
+    dx, slope = 0.02, np.array([0.1, 0.0])
+    n = 100  # a period of 2 m: longer than two kernel supports at the largest h
+    y = (np.arange(n) + 0.5) * dx
+    position = np.vstack([np.column_stack([np.full(n, 5.0 + k * dx), y]) for k in (0, 1)])
+    velocity = np.repeat([[-1.0, 0.0], [1.0, 0.0]], n, axis=0)
+    scene = ss.Scene.from_particles(
+        (0.0, 0.0), (10.0, n * dx), position, depth=np.full(2 * n, 0.01), velocity=velocity,
+        area=dx ** 2, bed=lambda p: p @ slope, level=0.0,
+        boundaries={"x-": "wall", "x+": "wall", "y-": "periodic", "y+": "periodic"})
+    sim = ss.Simulation(scene)
+    sim.run(until=1.5)
+    p = sim.particles()
+    assert np.ptp(p["position"][:n, 0]) < 1e-12 and np.ptp(p["position"][n:, 0]) < 1e-12
+    gap = abs(p["position"][n, 0] - p["position"][0, 0])
+    assert gap > 2 * p["smoothing_length"].max()
+    start, before = sim.time, p["velocity"]
+    sim.run(until=2.0)
+    rate = (sim.particles()["velocity"] - before) / (sim.time - start)
+    assert np.allclose(rate, -9.81 * slope, rtol=1e-9, atol=1e-12), rate
+
+
 def test_water_alone_on_a_dry_slope_follows_its_parabola_for_long():
     """The long run: flung up a 1:10 plane at 3 m/s, a lone particle comes back down it and
     is still on the exact parabola x0 + v0 t - g s t^2 / 2 after 30 s (440 m of travel), to

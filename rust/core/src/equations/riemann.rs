@@ -110,8 +110,8 @@ pub struct Gradients<R: Real, const D: usize> {
     /// How much of the kernel's support is dry, in [0, 1] (see [`edge_weight`]; zero when
     /// the scene has no bed, and so no free edge).
     pub edge: R,
-    /// Whether the neighbours do not span the space (the moment matrix is singular, and the
-    /// correction falls back to the identity): too few within the kernel's support.
+    /// Whether the neighbours do not span the space (see [`correction`]): too few within the
+    /// kernel's support, or all along one line.
     pub isolated: bool,
 }
 
@@ -137,9 +137,8 @@ pub fn gradients<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> Gra
             completeness += area_grad;
         }
     });
-    let inverse = moment.try_inverse();
-    let isolated = inverse.is_none();
-    let correction = inverse.unwrap_or_else(Matrix::identity);
+    let (correction, spans) = self::correction(&moment);
+    let isolated = !spans;
     // grad f = B^T sum_j V_j (f_j - f_i) grad W_ij; grad v = dv B.
     let grad_depth = correction.transpose() * da;
     let grad_v = dv * correction;
@@ -222,6 +221,71 @@ fn smallest_eigenvalue<R: Real, const D: usize>(m: &Matrix<R, D>) -> R {
     let (a, d, b) = (m[(0, 0)], m[(1, 1)], half * (m[(0, 1)] + m[(1, 0)]));
     let deviation = half * (a - d);
     half * (a + d) - (deviation * deviation + b * b).sqrt()
+}
+
+/// Below this smallest eigenvalue of a particle's moment matrix M_i (1 for a full support on
+/// a lattice, 0.49 at a straight edge) its neighbours do not span that direction: a
+/// gradient taken along it would be a difference over a spread of positions that is not
+/// there, amplified by 1 / lambda.
+pub const SPAN_CUT: f64 = 0.01;
+
+/// The kernel correction B_i from the moment matrix `moment` = M_i, and whether the
+/// neighbours span the space: M_i^{-1} where they do; where they do not, its inverse on the
+/// directions they span and zero on the others (a pseudo-inverse), so that the corrected
+/// gradients are exact for a linear field along what the neighbours see and say nothing
+/// across it. That is a lone particle (B = 0) or, in 2D, a row of particles that a wave left
+/// on a dry beach, all along one line: there M_i^{-1} was 1e20 across the row, and so were
+/// the forces (a 2D flume's runup diverged in one step).
+pub fn correction<R: Real, const D: usize>(moment: &Matrix<R, D>) -> (Matrix<R, D>, bool) {
+    if smallest_eigenvalue(moment) > R::of(SPAN_CUT) {
+        if let Some(inverse) = moment.try_inverse() {
+            return (inverse, true);
+        }
+    }
+    let mut b = Matrix::<R, D>::zeros();
+    if let Some((lambda, q)) = leading_direction(moment).filter(|(l, _)| *l > R::of(SPAN_CUT)) {
+        b = q * q.transpose() / lambda;
+    }
+    (b, false)
+}
+
+/// The part of the space a kernel correction `b` (from [`correction`]) does not span, as the
+/// projector I - P onto it; zero where the neighbours span the space.
+pub fn unspanned<R: Real, const D: usize>(b: &Matrix<R, D>) -> Matrix<R, D> {
+    let trace = b.trace();
+    // A full correction's eigenvalues are 1 / lambda_i with lambda_i > SPAN_CUT, so its
+    // smallest is at least SPAN_CUT / (1 + SPAN_CUT) of its trace; one of rank one has a
+    // smallest eigenvalue of round-off.
+    if trace > R::zero() && smallest_eigenvalue(b) > R::of(1e-9) * trace {
+        return Matrix::zeros();
+    }
+    if trace > R::zero() {
+        Matrix::identity() - b / trace
+    } else {
+        Matrix::identity()
+    }
+}
+
+/// The largest eigenvalue of the symmetric part of a 1 x 1 or 2 x 2 matrix and its unit
+/// eigenvector (none for a zero matrix).
+fn leading_direction<R: Real, const D: usize>(m: &Matrix<R, D>) -> Option<(R, Vector<R, D>)> {
+    let mut q = Vector::<R, D>::zeros();
+    if D == 1 {
+        q[0] = R::one();
+        return (m[(0, 0)] > R::zero()).then_some((m[(0, 0)], q));
+    }
+    let half = R::of(0.5);
+    let (a, d, b) = (m[(0, 0)], m[(1, 1)], half * (m[(0, 1)] + m[(1, 0)]));
+    let deviation = half * (a - d);
+    let lambda = half * (a + d) + (deviation * deviation + b * b).sqrt();
+    // The better conditioned of the two forms of the eigenvector.
+    (q[0], q[1]) = if a >= d {
+        (lambda - d, b)
+    } else {
+        (b, lambda - a)
+    };
+    let norm = q.norm();
+    (norm > R::zero()).then(|| (lambda, q / norm))
 }
 
 /// The weight of the Riemann solver's dissipation of a pair over a bed: the shock sensor
@@ -400,9 +464,8 @@ pub fn depth_gradient<R: Real, const D: usize>(
             completeness += area_grad;
         }
     });
-    let inverse = moment.try_inverse();
-    let isolated = inverse.is_none();
-    let correction = inverse.unwrap_or_else(Matrix::identity);
+    let (correction, spans) = self::correction(&moment);
+    let isolated = !spans;
     let bt = correction.transpose();
     DepthGradient {
         isolated,
@@ -496,7 +559,6 @@ pub fn force<R: Real, const D: usize>(
     // The surface form is only blended in at a free edge; inside it is not summed at all.
     let edge = if bed { cloud.edge[k] } else { R::zero() };
     let mut damping_rate = R::zero();
-    let mut alone = true;
     sums.each_candidate(k, |j, r, r2, g| {
         if r2 == R::zero() {
             return;
@@ -518,7 +580,6 @@ pub fn force<R: Real, const D: usize>(
         if g == R::zero() {
             return;
         }
-        alone = false;
         let s_damp = if bed {
             dissipation_weight(cloud, k, j, s, left + right)
         } else {
@@ -574,11 +635,6 @@ pub fn force<R: Real, const D: usize>(
             }
         }
     });
-    if bed && alone {
-        // On dry ground with no neighbour within its support: the bed's pull alone, -g grad
-        // z_b, with the bed's own gradient (crate::scheme::riemann's `lone_slope`).
-        return -cloud.grad_bed[k] * gravity;
-    }
     // Below BLEND_FLOOR the flow is smooth, and the consistent sum alone acts.
     let floor = R::of(BLEND_FLOOR);
     sensor_max = ((sensor_max - floor) / (R::one() - floor)).max(R::zero());
@@ -612,9 +668,13 @@ pub fn force<R: Real, const D: usize>(
         }
     }
     if bed {
+        // Across the directions its neighbours do not span (a lone particle, a row stranded
+        // on a beach; see `correction`) the pair sums say nothing: there the bed pulls with
+        // its own slope, which `grad_bed` holds in those directions.
+        let across = unspanned(&cloud.correction[k]) * cloud.grad_bed[k] * gravity;
         let inner = pressure + bi * bed_sum;
         if edge == R::zero() {
-            return -(shared + inner) / ai;
+            return -(shared + inner) / ai - across;
         }
         // The edge pushes with the pressure of its reconstructed depth, P(A*) = g A*^2 / 2,
         // by its edge weight: dry_side = e A* / A, so e P(A*) / P_i = dry_side^2 / e.
@@ -624,7 +684,42 @@ pub fn force<R: Real, const D: usize>(
         let at_edge = conservative * sensor_max
             + cloud.grad_bed[k] * (sensor_max * ai * gravity)
             + bi * surface_sum * (R::one() - sensor_max);
-        return -(shared + inner * (R::one() - edge) + at_edge * edge + push) / ai;
+        return -(shared + inner * (R::one() - edge) + at_edge * edge + push) / ai - across;
     }
     -(shared + pressure) / ai
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    type M2 = Matrix<f64, 2>;
+
+    #[test]
+    fn the_correction_inverts_what_the_neighbours_span_and_no_more() {
+        // A full support: the inverse, and nothing left unspanned.
+        let full = M2::new(0.9, 0.1, 0.1, 0.7);
+        let (b, spans) = correction(&full);
+        assert!(spans && (b * full - M2::identity()).norm() < 1e-14);
+        assert_eq!(unspanned(&b), M2::zeros());
+        // A row along the direction q (its moment q q^T lambda, with round-off across it):
+        // the inverse along q, zero across, and the projector across it left over.
+        let q = Vector::<f64, 2>::new(0.6, 0.8);
+        let row = q * q.transpose() * 0.5 + M2::new(1e-20, 0.0, 0.0, -1e-20);
+        let (b, spans) = correction(&row);
+        assert!(
+            !spans && (b - q * q.transpose() * 2.0).norm() < 1e-12,
+            "{b}"
+        );
+        assert!((unspanned(&b) - (M2::identity() - q * q.transpose())).norm() < 1e-12);
+        // Nothing within the support: no correction, nothing spanned.
+        let (b, spans) = correction(&M2::zeros());
+        assert!(!spans && b == M2::zeros());
+        assert_eq!(unspanned(&b), M2::identity());
+        // 1D: a lone particle is unspanned, any neighbour spans the line.
+        let lone = correction(&Matrix::<f64, 1>::new(0.0));
+        assert!(!lone.1 && unspanned(&lone.0)[(0, 0)] == 1.0);
+        let pair = correction(&Matrix::<f64, 1>::new(0.4));
+        assert!(pair.1 && (pair.0[(0, 0)] - 2.5).abs() < 1e-15);
+    }
 }

@@ -164,7 +164,7 @@ fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) -> Option<
             if let (Some(gb), Some(e)) = (grad_bed, edge) {
                 (*gb, *e) = (r.grad_bed, r.edge);
                 if r.isolated {
-                    *gb = lone_slope(bed, &x[k]);
+                    *gb += unspanned_slope(bed, &x[k], &r.correction);
                 }
             }
             r.isolated.then_some(k)
@@ -181,15 +181,17 @@ fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) -> Option<
     isolated
 }
 
-/// The bed slope of a particle whose neighbours do not span the space (none within its
-/// support, on dry ground the water left): the bed's own gradient at `x`, since the kernel's
-/// sees no bed there. Without it a lone particle felt no slope and coasted up a dry beach at
-/// constant speed (one at dx 0.005 climbed a 1:10 beach at 0.235 m/s to the wall).
-fn lone_slope<R: Real, const D: usize>(
+/// The bed slope at `x` across the directions the neighbours of a particle with kernel
+/// correction `b` do not span (none within its support, or a row of them, on dry ground the
+/// water left), from the bed itself: the kernel's slope sees no bed there. Without it a lone
+/// particle felt no slope and coasted up a dry beach at constant speed (one at dx 0.005
+/// climbed a 1:10 beach at 0.235 m/s to the wall).
+fn unspanned_slope<R: Real, const D: usize>(
     bed: Option<&crate::terrain::Raster<R, D>>,
     x: &Vector<R, D>,
+    b: &Matrix<R, D>,
 ) -> Vector<R, D> {
-    bed.map_or_else(Vector::zeros, |b| b.gradient(x))
+    bed.map_or_else(Vector::zeros, |bed| riemann::unspanned(b) * bed.gradient(x))
 }
 
 /// The error for a particle (cloud entry `k`) with too few neighbours to correct its
@@ -238,11 +240,10 @@ fn depth_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) {
             let r = riemann::depth_gradient(k, sums);
             (*b, *gd) = (r.correction, r.grad_depth);
             if let (Some(gb), Some(dry), Some(bed)) = (gb, dry, &e.terrain.bed) {
-                *gb = if r.isolated {
-                    lone_slope(Some(bed), &cloud.x[k])
-                } else {
-                    r.grad_bed
-                };
+                *gb = r.grad_bed;
+                if r.isolated {
+                    *gb += unspanned_slope(Some(bed), &cloud.x[k], &r.correction);
+                }
                 *dry = shoreline::dry_side(
                     bed,
                     &cloud.x[k],
