@@ -344,6 +344,31 @@ def test_a_row_of_water_stranded_on_a_dry_slope_falls_with_it_in_2d():
     assert np.allclose(rate, -9.81 * slope, rtol=1e-9, atol=1e-12), rate
 
 
+@pytest.mark.slow
+def test_a_steep_waves_runup_in_a_2d_flume_runs_on():
+    """A regular wave a = 5 cm, T = 3 s on 0.5 m (a/H = 0.1) from a maker one wavelength wide
+    runs up a 1:10 beach in a 2D flume 1 m wide (walls, dx = 0.1) for 40 s, 13 periods: the
+    straight shoreline's row of particles is left on the dry beach at every rundown. No
+    water moves faster than a dam-break front from the crest's depth, 2 sqrt(g (H + 2a)),
+    and the water budget closes. Before the pseudo-inverse correction the stranded row's
+    forces were 1e9 m/s^2 and the run diverged at 18.9 s."""
+    length = 3.0 * math.sqrt(9.81 * 0.5)
+    wave = ss.RegularWave(amplitude=0.05, period=3.0)
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(14.0, 1.0), dx=0.1,
+                     bed=lambda p: np.maximum(0.0, (p[:, 0] - 8.0) / 10.0), level=0.5,
+                     boundaries={"x-": ss.AbsorbingLayer(width=length, incident=wave),
+                                 "x+": "wall", "y-": "wall", "y+": "wall"})
+    sim = ss.Simulation(scene)
+    start = sim.diagnostics()
+    bound = 2.0 * math.sqrt(9.81 * (0.5 + 2 * 0.05))
+    for t in np.arange(5.0, 40.0 + 1e-9, 5.0):
+        sim.run(until=float(t))
+        speed = np.linalg.norm(sim.particles()["velocity"], axis=1)
+        assert np.max(speed) < bound, (t, np.max(speed))
+        d = sim.diagnostics()
+        assert d["volume"] == pytest.approx(start["volume"] + d["volume_exchanged"], rel=1e-12)
+
+
 def test_water_alone_on_a_dry_slope_follows_its_parabola_for_long():
     """The long run: flung up a 1:10 plane at 3 m/s, a lone particle comes back down it and
     is still on the exact parabola x0 + v0 t - g s t^2 / 2 after 30 s (440 m of travel), to
