@@ -214,10 +214,20 @@ impl<R: Real, const D: usize> Engine<R, D> {
 
     /// The options that help this scheme when it diverges.
     pub fn divergence_advice(&self) -> String {
-        Error::advice_for(matches!(
+        let advice = Error::advice_for(matches!(
             self.config.formulation,
             crate::config::Formulation::Riemann(_)
-        ))
+        ));
+        if self.terrain.bed.is_none() {
+            return advice;
+        }
+        // Measured on a 2D runup flume and a 1D beach basin (docs/coast.md, "Left"): the
+        // swash's divergences came at the same time with a third of the cfl.
+        format!(
+            "{advice}; over a bed this is most often the swash (a thin film or particles \
+             pressed together at a moving shoreline; docs/coast.md, section Left), where a \
+             smaller `cfl` has not helped: a finer `dx`, a gentler wave or `friction` may"
+        )
     }
 
     /// Refuses a state with a non-finite value or a non-positive depth.
