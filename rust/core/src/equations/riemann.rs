@@ -19,7 +19,8 @@
 //! which is third order in smooth flow and the jump itself at a front, so the dissipation is
 //! quadratic in smooth flow and full at a bore.
 //!
-//! Gradients use the kernel correction of Bonet & Lok (1999): B_i = M_i^{-1} with
+//! Gradients use the kernel correction of Bonet & Lok (1999): B_i = M_i^{-1} (a
+//! pseudo-inverse where the neighbours do not span the space, [`correction`]) with
 //! M_i = sum_j V_j grad W_ij (x) (x_j - x_i), so that sum_j V_j (f_j - f_i) B_i grad W_ij is
 //! exact for a linear f on any arrangement (first-order consistency). Its error is the
 //! kernel's smoothing, O((k h)^2): a 2D wave at k dx = 0.2 runs 1 % slow at h = 1.3 dx, which
@@ -235,7 +236,10 @@ pub const SPAN_CUT: f64 = 0.01;
 /// gradients are exact for a linear field along what the neighbours see and say nothing
 /// across it. That is a lone particle (B = 0) or, in 2D, a row of particles that a wave left
 /// on a dry beach, all along one line: there M_i^{-1} was 1e20 across the row, and so were
-/// the forces (a 2D flume's runup diverged in one step).
+/// the forces (a 2D runup flume diverged at 18.9 s; docs/coast.md, item 8). In 1D a
+/// particle pressed against a neighbour 2 mm away, with the others far, had a moment below
+/// 0.01 and its amplified gradients drove it on (a beach basin at dx 0.005 diverged at
+/// 40.8 s, and runs its 120 s with the cut).
 pub fn correction<R: Real, const D: usize>(moment: &Matrix<R, D>) -> (Matrix<R, D>, bool) {
     if smallest_eigenvalue(moment) > R::of(SPAN_CUT) {
         if let Some(inverse) = moment.try_inverse() {
@@ -437,7 +441,7 @@ pub struct DepthGradient<R: Real, const D: usize> {
     pub completeness: Vector<R, D>,
     /// The weight of a free edge's dry-side push (see [`free_edge`]; zero over a flat bed).
     pub edge: R,
-    /// Whether the moment matrix is singular (see [`Gradients::isolated`]).
+    /// Whether the neighbours do not span the space (see [`Gradients::isolated`]).
     pub isolated: bool,
 }
 

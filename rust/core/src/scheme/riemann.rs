@@ -46,9 +46,10 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         e.build_cloud(R::one())?;
         let isolated = corrected_gradients(e);
         // Over a bed a particle the water left behind on dry ground (a puddle, the tip of a
-        // front) may have no neighbours: it keeps its velocity and the bed's pull (its
-        // correction falls back to the identity, its slope to the bed's own), and is no error
-        // once the run has started.
+        // front) may have no neighbours, or only along one line: it keeps its velocity and
+        // the bed's pull (its correction is a pseudo-inverse, zero when alone, and its slope
+        // across what its neighbours do not span the bed's own), and is no error once the run
+        // has started.
         let stranded = e.terrain.bed.is_some() && e.dt_next != R::zero();
         if let Some(k) = isolated.filter(|_| !stranded) {
             return Err(isolated_particle(e, k));
@@ -205,9 +206,9 @@ fn isolated_particle<R: Real, const D: usize>(e: &Engine<R, D>, k: usize) -> Err
             "smoothing",
             format!(
                 "particle {particle} has too few neighbours within its kernel's support \
-                 (2h = {:.3e} m) to correct its gradients: the {} kernel at smoothing = {} \
-                 is too narrow for the particle arrangement; raise `smoothing` (1.3 is the \
-                 default) or space the particles evenly",
+                 (2h = {:.3e} m), or all on one line, to correct its gradients: the {} kernel \
+                 at smoothing = {} is too narrow for the particle arrangement; raise \
+                 `smoothing` (1.3 is the default) or space the particles evenly",
                 2.0 * h,
                 e.config.kernel.name(),
                 e.config.smoothing
