@@ -314,8 +314,11 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
                     ));
                 }
             } else {
-                lo[a] = lo[a].max(first[a]) - radius;
-                hi[a] = hi[a].min(last[a]) + radius;
+                if first[a] <= last[a] {
+                    (lo[a], hi[a]) = (lo[a].max(first[a]), hi[a].min(last[a]));
+                }
+                lo[a] -= radius;
+                hi[a] += radius;
             }
         }
         // A collapsed smoothing length would ask for more cells than memory holds (an abort,
@@ -439,7 +442,7 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
 }
 
 /// The lowest and the highest coordinate of `x` along each axis (+inf and -inf for no
-/// points, which leaves the box as it is).
+/// points, for which the grid keeps the box).
 fn bounds<R: Real, const D: usize>(x: &[Vector<R, D>]) -> (Vector<R, D>, Vector<R, D>) {
     let far = Vector::<R, D>::from_element(R::of(f64::INFINITY));
     x.par_iter()

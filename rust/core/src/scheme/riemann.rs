@@ -152,7 +152,7 @@ fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) -> Option<
     grad_bed.resize(bed, Vector::zeros());
     edge.resize(bed, R::zero());
     let sums = Sums::of(&e.nb, &e.kernel);
-    let (flip, x, bed) = (&e.nb.cloud.flip, &e.nb.cloud.x, e.terrain.bed.as_ref());
+    let (flip, x, terrain) = (&e.nb.cloud.flip, &e.nb.cloud.x, &e.terrain.bed);
     let isolated = b
         .par_iter_mut()
         .zip(grad.par_iter_mut().zip(grad_v.par_iter_mut()))
@@ -162,7 +162,7 @@ fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) -> Option<
         .filter_map(|(k, ((b, (grad, grad_v)), (grad_bed, edge)))| {
             let r = riemann::gradients(k, sums);
             (*b, *grad, *grad_v) = (r.correction, r.grad_depth, r.grad_v);
-            if let (Some(gb), Some(e)) = (grad_bed, edge) {
+            if let (Some(gb), Some(e), Some(bed)) = (grad_bed, edge, terrain) {
                 (*gb, *e) = (r.grad_bed, r.edge);
                 if r.isolated {
                     *gb += unspanned_slope(bed, &x[k], &r.correction);
@@ -188,11 +188,11 @@ fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) -> Option<
 /// particle felt no slope and coasted up a dry beach at constant speed (one at dx 0.005
 /// climbed a 1:10 beach at 0.235 m/s to the wall).
 fn unspanned_slope<R: Real, const D: usize>(
-    bed: Option<&crate::terrain::Raster<R, D>>,
+    bed: &crate::terrain::Raster<R, D>,
     x: &Vector<R, D>,
     b: &Matrix<R, D>,
 ) -> Vector<R, D> {
-    bed.map_or_else(Vector::zeros, |bed| riemann::unspanned(b) * bed.gradient(x))
+    riemann::unspanned(b) * bed.gradient(x)
 }
 
 /// The error for a particle (cloud entry `k`) with too few neighbours to correct its
@@ -243,7 +243,7 @@ fn depth_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) {
             if let (Some(gb), Some(dry), Some(bed)) = (gb, dry, &e.terrain.bed) {
                 *gb = r.grad_bed;
                 if r.isolated {
-                    *gb += unspanned_slope(Some(bed), &cloud.x[k], &r.correction);
+                    *gb += unspanned_slope(bed, &cloud.x[k], &r.correction);
                 }
                 *dry = shoreline::dry_side(
                     bed,
