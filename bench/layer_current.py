@@ -1,6 +1,7 @@
 """A lasting current through absorbing layers: issue 11's bore (1.0 | 0.5 m dam break, 2 m
-layers on both ends) run long after its waves have left, with and without particle
-splitting and merging (``split_spacing``).
+layers on both ends) run long after its waves have left: with the default (the layers'
+particles split and merge, ``layer_split_spacing=1.5``), without (``off``:
+``layer_split_spacing=None``), and with splitting everywhere (``split``: ``split_spacing``).
 
 Behind the bore the water flows at u* = 0.92 m/s for good: the left layer must feed it and
 the right layer must take it in. Each case prints, at each time, the particle count (and how
@@ -10,7 +11,7 @@ the wall time. The attribution cases:
 
 - ``left``: the right layer 30 m further away, so that for 24 s only the left layer's
   particles reach the first 10 m (what the splits alone do);
-- ``wide``: no splitting, the left layer 10 m wide, so that it takes 13.8 s to empty (what
+- ``wide``: no splitting (``off``), the left layer 10 m wide, so that it takes 13.8 s to empty (what
   the layer alone does while it still has particles).
 
     python bench/layer_current.py                 # every case, about 2 minutes here
@@ -77,9 +78,11 @@ def main() -> None:
     out = []
     long_1d = [8, 16, 24, 40, 80, 120]
     if "1d" in args.cases:
+        out.append(run("1d off", scene(1), long_1d, layer_split_spacing=None))
         out.append(run("1d", scene(1), long_1d))
         out.append(run("1d split", scene(1), long_1d, split_spacing=1.5))
     if "2d" in args.cases:
+        out.append(run("2d off", scene(2), [8, 16, 24, 40], layer_split_spacing=None))
         out.append(run("2d", scene(2), [8, 16, 24, 40]))
         out.append(run("2d split", scene(2), [8, 16, 24, 40], split_spacing=1.5))
     if "left" in args.cases:
@@ -87,7 +90,7 @@ def main() -> None:
                        split_spacing=1.5))
     if "wide" in args.cases:
         out.append(run("wide", scene(1, hi=40.0, left_width=10.0), [8, 12, 16, 20, 24],
-                       window=(-10, 0)))
+                       window=(-10, 0), layer_split_spacing=None))
     if args.json:
         with open(args.json, "w") as f:
             json.dump({"u_star": U_STAR, "h_star": H_STAR, "cases": out}, f, indent=1)

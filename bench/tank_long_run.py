@@ -36,6 +36,8 @@ def main() -> None:
     parser.add_argument("--amplitude", type=float, default=A, help="wave amplitude [m]")
     parser.add_argument("--drift", type=float, default=None,
                         help="the layers' drift sink share (default: its default; 0: none)")
+    parser.add_argument("--threads", type=int, default=None,
+                        help="worker threads (default: all cores)")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "data" / "tank_long_run.json")
     args = parser.parse_args()
     form = {} if args.drift is None else dict(drift=args.drift)
@@ -46,7 +48,7 @@ def main() -> None:
                      boundaries={"x-": ss.AbsorbingLayer(width=LAM, incident=wave, **form),
                                  "x+": ss.AbsorbingLayer(width=LAM, **form),
                                  "y-": "periodic", "y+": "periodic"})
-    sim = ss.Simulation(scene)
+    sim = ss.Simulation(scene, threads=args.threads)
     xs = np.linspace(0.5, 2.5, 21) * LAM
     ys = (np.arange(8) + 0.5) / 8 * ly
     points = np.array([[x, y] for y in ys for x in xs])

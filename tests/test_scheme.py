@@ -154,16 +154,13 @@ def test_2d_still_water_with_a_tiny_bump_stays_at_linear_amplitude():
         assert d["energy"] <= start["energy"] * (1 + 1e-12), t
 
 
-@pytest.mark.xfail(strict=True, raises=ss.LayerEmptied,
-                   reason="issue 11: the bore leaves through the layers (the old layered "
-                   "default diverged at 0.11 s), but the left layer's outer edge is a wall, "
-                   "so the current u* carries its particles into the domain: the default "
-                   "stops at 6.0 s with LayerEmptied (unguarded it went on finite and wrong, "
-                   "u* off by 2.2 % at 8 s and 73 % at 40 s). With split_spacing=1.5 it "
-                   "passes (tests/test_splitting.py)")
 def test_a_bore_leaves_through_absorbing_layers_1d():
     """A 1.0 | 0.5 m dam break with 2 m layers on both ends: once both waves have left, the
-    domain holds Stoker's middle state (h* = 0.727 m, u* = 0.92 m/s) within 1 %."""
+    domain holds Stoker's middle state (h* = 0.727 m, u* = 0.92 m/s) within 1 %. (The old
+    layered default diverged at 0.11 s. The left layer's outer edge is a wall, so the current
+    u* draws its particles into the domain: before the layers refilled by splitting
+    (``layer_split_spacing``) the default stopped at 6.0 s with LayerEmptied, and unguarded
+    it went on finite and wrong, u* off by 2.2 % at 8 s and 73 % at 40 s.)"""
     scene = ss.Scene(lo=(-10.0,), hi=(10.0,), dx=0.02,
                      depth=lambda p: np.where(p[:, 0] < 0.0, 1.0, 0.5),
                      boundaries={"x-": ss.AbsorbingLayer(width=2.0),

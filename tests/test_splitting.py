@@ -1,5 +1,6 @@
-"""Particle splitting (``split_spacing``): a flow that stretches the particles for good, such
-as a mean current drawing water out of an absorbing layer, keeps its resolution.
+"""Particle splitting (``split_spacing``; in the absorbing layers by default,
+``layer_split_spacing``): a flow that stretches the particles for good, such as a mean
+current drawing water out of an absorbing layer, keeps its resolution.
 
 The bore cases are issue 11's bores through layers (targets: Stoker's middle state within
 1 % once both waves have left); the rest is what a run with a growing particle count must
@@ -10,6 +11,7 @@ import numpy as np
 import pytest
 
 import shallowsph as ss
+from shallowsph._datasets import Recorder
 
 H_STAR, U_STAR = ss.analysis.stoker_star_state(1.0, 0.5)
 
@@ -53,13 +55,38 @@ def test_a_planar_bore_leaves_through_split_layers_with_splitting_2d():
     that both waves have left by 3.4 s) through split layers: at 6 s within issue 11's 2D
     bound, 2 % of the step's states (the 1D bound is 1 %: at this dx the 2D run sits at
     0.3-0.6 % in depth and 0.7-1.1 % in velocity between 4 and 6 s) and planar (|v_y| at
-    round-off). Without splitting a 20 m channel's run stops at 6.6 s: the outflow
-    stretches the left layer's particles until their kernel no longer fits the period."""
-    sim = ss.Simulation(_bore(2, 0.05, half_length=6.0), split_spacing=1.5)
+    round-off), with the default: the layers' particles split, the domain's never. Without
+    splitting a 20 m channel's run stops at 6.6 s: the outflow stretches the left layer's
+    particles until their kernel no longer fits the period."""
+    sim = ss.Simulation(_bore(2, 0.05, half_length=6.0))
     sim.run(until=6.0)
     depth_error, velocity_error = _star_errors(sim)
     assert depth_error <= 0.02 and velocity_error <= 0.02, (depth_error, velocity_error)
     assert np.max(np.abs(sim.particles()["velocity"][:, 1])) <= 1e-10
+
+
+def test_by_default_a_bore_leaves_through_layers_that_refill_over_a_long_run():
+    """The 1D bore with the default options (the layers split and merge, the domain's
+    particles never) run 40 s, about 35 times the time the current takes through a layer:
+    the count stays bounded (the right layer merges what the left one makes), every id is
+    unique, the water budget closes to round-off, and the domain's mean errors against h*
+    and u* stay within issue 11's bound for bores through layers in 2D, 2 % (the splits'
+    noise: a worst particle at 2-7 %, docs/absorbing-layers.md)."""
+    sim = ss.Simulation(_bore(1, 0.05))
+    n, start = len(sim), sim.diagnostics()
+    for t in (8.0, 16.0, 24.0, 32.0, 40.0):
+        sim.run(until=t)
+        p = sim.particles()
+        assert 0.8 * n <= len(sim) <= 1.5 * n, (t, len(sim), n)
+        assert len(np.unique(p["id"])) == len(sim)
+        inside = ~p["in_layer"]
+        assert np.mean(np.abs(p["depth"][inside] / H_STAR - 1)) <= 0.02, t
+        assert np.mean(np.abs(p["velocity"][inside, 0] / U_STAR - 1)) <= 0.02, t
+    assert p["id"].max() >= n
+    d = sim.diagnostics()
+    total = d["volume"] + d["volume_layers"]
+    expected = start["volume"] + start["volume_layers"] + d["volume_sink"]
+    assert abs(total - expected) <= 1e-12 * expected
 
 
 def test_a_long_run_that_reaches_the_particle_cap_stops_cleanly_and_keeps_its_budget():
@@ -91,19 +118,19 @@ def test_a_long_run_that_reaches_the_particle_cap_stops_cleanly_and_keeps_its_bu
 
 @pytest.mark.parametrize("dim", [1, 2])
 def test_a_layer_a_current_empties_stops_the_run_and_names_the_fix(dim):
-    """The same bore without splitting: the current behind its waves carries the left
-    layer's particles into the domain, and the run stops with LayerEmptied (naming the
-    layer and split_spacing) as the domain beside the layer passes about 1 % (in 1D 0.4 % in
+    """The same bore with the layers' splitting turned off (``layer_split_spacing=None``):
+    the current behind its waves carries the left layer's particles into the domain, and
+    the run stops with LayerEmptied (naming the layer and the option) as the domain beside the layer passes about 1 % (in 1D 0.4 % in
     depth and 1.1 % in velocity when it fires; asserted against issue 11's 2 % for bores
     through layers, so that a guard that lets the run into the wrong regime fails);
     unguarded, u* was off by 2.2 % at 8 s and 5.5 % at 12 s in 1D, and all the particles
     were in the right layer by 40 s. In 2D (a channel 2 m wide, periodic
     in y, dx = 0.1) the guard fires first, as the domain's waves leave, and the run without
-    it diverged at 7 s once the stretched kernels outgrew the channel. With splitting the
-    same runs go on past the time the guard stopped them."""
+    it diverged at 7 s once the stretched kernels outgrew the channel. With the default
+    (the layers refill) the same runs go on past the time the guard stopped them."""
     dx, width = (0.02, 0.6) if dim == 1 else (0.1, 2.0)
-    sim = ss.Simulation(_bore(dim, dx, width=width))
-    with pytest.raises(ss.LayerEmptied, match=r"layer x- emptied.*split_spacing=1\.5"):
+    sim = ss.Simulation(_bore(dim, dx, width=width), layer_split_spacing=None)
+    with pytest.raises(ss.LayerEmptied, match=r"layer x- emptied.*layer_split_spacing=1\.5"):
         sim.run(until=12.0)
     stopped = sim.time
     assert 0.0 < stopped < 12.0
@@ -112,7 +139,7 @@ def test_a_layer_a_current_empties_stops_the_run_and_names_the_fix(dim):
     if dim == 1:
         depth_error, velocity_error = _star_errors(sim)
         assert depth_error <= 0.02 and velocity_error <= 0.02, (depth_error, velocity_error)
-    refilled = ss.Simulation(_bore(dim, dx, width=width), split_spacing=1.5)
+    refilled = ss.Simulation(_bore(dim, dx, width=width))
     refilled.run(until=stopped + 2.0)
     assert refilled.particles()["id"].max() >= len(sim)
 
@@ -146,7 +173,7 @@ def test_volume_momentum_and_energy_survive_splitting(dim):
     assert d["energy"] <= start["energy"] + 0.01 * start["wave_energy"]
 
 
-def test_a_restart_with_splitting_is_bitwise_and_its_run_file_holds_the_cap(tmp_path):
+def test_a_restart_with_splitting_is_bitwise_and_its_run_file_grows_with_the_count(tmp_path):
     xr = pytest.importorskip("xarray")
     sim = ss.Simulation(_bore(1, 0.05), split_spacing=1.5)
     n = len(sim)
@@ -161,16 +188,52 @@ def test_a_restart_with_splitting_is_bitwise_and_its_run_file_holds_the_cap(tmp_
         np.testing.assert_array_equal(sim.particles()[key], again.particles()[key])
     assert sim.diagnostics()["wave_energy"] == again.diagnostics()["wave_energy"]
     with xr.open_dataset(tmp_path / "run.nc") as ds:
-        assert ds.sizes["particle"] == sim.user_options["max_particles"] == 4 * n
+        assert ds.sizes["particle"] >= max(n, len(at_five["id"]))
         first, last = ds.depth.isel(time=0), ds.depth.isel(time=-1)
         assert int(np.isfinite(first).sum()) == n
         assert int(np.isfinite(last).sum()) == len(at_five["id"])
-        assert set(np.unique(ds.in_layer.isel(time=0).values[n:])) == {-1}
+        assert set(np.unique(ds.in_layer.isel(time=0).values[n:])) <= {-1}
         np.testing.assert_array_equal(ds.particle_id.isel(time=0).values[:n], np.arange(n))
         ids = ds.particle_id.isel(time=-1).values
         np.testing.assert_array_equal(ids[: len(at_five["id"])], at_five["id"])
-        assert set(np.unique(ids[len(at_five["id"]):])) == {-1}
+        assert set(np.unique(ids[len(at_five["id"]):])) <= {-1}
         np.testing.assert_array_equal(last.values[: len(at_five["id"])], at_five["depth"])
+
+
+def test_a_run_file_grows_its_rows_as_splitting_adds_particles(tmp_path):
+    """The bore with a layer on the left only and a wall 30 m to the right, so that the
+    count grows (nothing merges): the file written as the run goes grows its rows with the
+    count (a NetCDF-3 file's only growing dimension is time, so it is rewritten, with a
+    quarter more room each time), and holds what a recording in memory holds: every
+    snapshot as many rows as the most particles any had, the unused ones NaN and -1."""
+    xr = pytest.importorskip("xarray")
+    scene = ss.Scene(lo=(-10.0,), hi=(30.0,), dx=0.05,
+                     depth=lambda p: np.where(p[:, 0] < 0.0, 1.0, 0.5),
+                     boundaries={"x-": ss.AbsorbingLayer(width=2.0), "x+": "wall"})
+    streamed = ss.Simulation(scene)
+    streamed.run(until=20.0, every=1.0, output=tmp_path / "run.nc")
+    recorded = ss.Simulation(scene)
+    recorder = Recorder(recorded)
+    counts = []
+    for t in np.arange(0.0, 20.0 + 1e-9, 1.0):
+        recorded.run(until=float(t))
+        recorder.snapshot()
+        counts.append(len(recorded))
+    assert counts[-1] > 1.25 * counts[0], counts  # grown past the first rewrite's room
+    in_memory = recorder.to_dataset()
+    assert in_memory.sizes["particle"] == max(counts)
+    with xr.open_dataset(tmp_path / "run.nc") as ds:
+        assert max(counts) <= ds.sizes["particle"] <= 1.25 * max(counts) + 1
+        assert ds.sizes["time"] == len(counts)
+        for name in ("x", "u", "depth", "eta", "volume", "in_layer", "particle_id"):
+            np.testing.assert_array_equal(ds[name].values[:, : max(counts)],
+                                          in_memory[name].values, err_msg=name)
+        for k, count in enumerate(counts):
+            assert int(np.isfinite(ds.depth.values[k]).sum()) == count
+            assert set(np.unique(ds.particle_id.values[k, count:])) <= {-1}
+            assert set(np.unique(ds.in_layer.values[k, count:])) <= {-1}
+        np.testing.assert_array_equal(ds.particle.values, np.arange(ds.sizes["particle"]))
+        assert ds.attrs["status"] == "complete"
 
 
 def test_splitting_is_refused_where_it_cannot_work():

@@ -371,19 +371,15 @@ def test_a_steep_oblique_wave_train_drives_no_mean_current_in_the_layers():
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, raises=ss.LayerEmptied,
-                   reason="issue 12: the maker relaxes to a linear wave with no mean current "
-                   "out to its outer wall, so its particles leave it with the wave's Stokes "
-                   "drift, c a^2 / (2 H^2) = 1.1 cm/s here, and the ones beside the wall are "
-                   "driven against it by the target's velocity: the layer empties and the run "
-                   "stops at 63 s (19-23 s with a 1:10 beach at the far end; at a = 2 cm "
-                   "there, 53 s). split_spacing=1.5 lets it refill (120 s run)")
 def test_a_steep_wave_train_runs_for_two_minutes_through_a_flume():
     """A regular wave a = 5 cm, T = 3 s on 0.5 m (a/H = 0.1, a laboratory wave) from a maker
     one wavelength wide into an absorbing end of the same width, 1D, dx = 0.02 (L / 330): the
     run goes on for 40 periods, and the wave one wavelength from the maker keeps its
-    amplitude (half its height) within issue 12's 2 % (with split_spacing=1.5 it is -0.6 %
-    at 30, 60 and 120 s)."""
+    amplitude (half its height) within issue 12's 2 %. The maker relaxes to a linear wave
+    with no mean current out to its outer wall, so its particles leave it with the wave's
+    Stokes drift, c a^2 / (2 H^2) = 1.1 cm/s here: before the layers refilled by splitting
+    (``layer_split_spacing``) the maker emptied and the run stopped at 63 s (19-23 s with a
+    1:10 beach at the far end)."""
     wave = ss.RegularWave(amplitude=0.05, period=3.0)
     length = 3.0 * math.sqrt(9.81 * 0.5)
     scene = ss.Scene(lo=(0.0,), hi=(2 * length,), dx=0.02, depth=0.5,

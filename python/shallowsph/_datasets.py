@@ -134,15 +134,7 @@ def _snapshot_fields(sim) -> dict:
         still = sim.scene.still_depth(np.asarray(p["position"], dtype=np.float64))
         eta = (p["depth"] - still).astype(p["depth"].dtype)
     per = ("particle",)
-    width = particle_capacity(sim)
     ids = p.pop("id")
-    if width > len(p["depth"]):
-        # Particle splitting adds particles as the run goes, and merging in the layers
-        # removes some: every snapshot has the run's capacity of rows, the unused ones
-        # missing (NaN; in_layer -1, particle_id -1).
-        p = {key: _padded(value, width) for key, value in p.items()}
-        eta = _padded(eta, width)
-        ids = np.pad(ids, (0, width - len(ids)), constant_values=-1)
     out = {}
     for a in range(dim):
         out[AXES[a]] = (per, p["position"][:, a], {
@@ -177,7 +169,6 @@ def _snapshot_fields(sim) -> dict:
              "flag_meanings": "physical_domain absorbing_layer"}
     in_layer = p["in_layer"].astype(np.int8)
     if _splits(sim):
-        in_layer = np.where(np.isnan(p["depth"]), -1, in_layer).astype(np.int8)
         flags = {"flag_values": np.array([-1, 0, 1], dtype=np.int8),
                  "flag_meanings": "not_yet_made physical_domain absorbing_layer"}
     out["in_layer"] = (per, in_layer, {"long_name": "particle is in an absorbing layer",
@@ -200,33 +191,53 @@ def _snapshot_fields(sim) -> dict:
 
 
 def _splits(sim) -> bool:
-    """Whether ``sim`` splits and merges particles (``split_spacing``), so that its count
-    and its rows may change."""
-    return sim.user_options.get("split_spacing") is not None
+    """Whether ``sim`` splits and merges particles (``split_spacing``, or in its layers
+    ``layer_split_spacing``), so that its count and its rows may change."""
+    return splits(sim.user_options)
 
 
-def particle_capacity(sim) -> int:
-    """How many particles a run file holds per snapshot: the count, or with particle
-    splitting and merging (``split_spacing``) the most the run may hold (``max_particles``)."""
-    if _splits(sim):
-        return max(len(sim), int(sim.user_options["max_particles"]))
-    return len(sim)
+def splits(options) -> bool:
+    """Whether the resolved ``options`` split and merge particles, so that the count and the
+    rows may change (the layers' ``layer_split_spacing`` is None without layers)."""
+    return (options.get("split_spacing") is not None
+            or options.get("layer_split_spacing") is not None)
 
 
-def _padded(values, width: int):
-    """``values`` (one entry per particle) extended to ``width`` entries, NaN (floats) or
-    False (flags) for particles not yet made."""
-    values = np.asarray(values)
-    pad = [(0, width - len(values))] + [(0, 0)] * (values.ndim - 1)
-    fill = np.nan if values.dtype.kind == "f" else 0
-    return np.pad(values, pad, constant_values=fill)
+#: What a run file holds in a row no particle uses (splitting and merging change the count):
+#: NaN, and -1 for the integer columns (``in_layer``, ``particle_id``).
+UNUSED_INT = -1
+
+
+def _rows(fields) -> int:
+    """The particle count of one snapshot's fields."""
+    return len(fields["depth"][1])
+
+
+def _padded_fields(fields, width: int) -> dict:
+    """One snapshot's fields (:func:`_snapshot_fields`) with ``width`` particle rows, the
+    unused ones NaN (floats) or -1 (integers)."""
+    n = _rows(fields)
+    if width == n:
+        return fields
+    out = {}
+    for name, (dims, value, attrs) in fields.items():
+        if dims[:1] == ("particle",):
+            value = np.asarray(value)
+            pad = [(0, width - n)] + [(0, 0)] * (value.ndim - 1)
+            fill = np.nan if value.dtype.kind == "f" else UNUSED_INT
+            value = np.pad(value, pad, constant_values=fill)
+        out[name] = (dims, value, attrs)
+    return out
 
 
 def _run_dataset(sim, times, frames, gauges=(), status: str = "complete"):
     """The run file's Dataset of the snapshot ``frames`` (lists of :func:`_snapshot_fields`)
     taken at ``times``, and the series of ``gauges``."""
     xr = require_xarray()
-    n = particle_capacity(sim)
+    # Where splitting and merging change the count, every snapshot has the most rows any
+    # has, the unused ones NaN (in_layer and particle_id -1).
+    n = max(map(_rows, frames)) if frames else len(sim)
+    frames = [_padded_fields(f, n) for f in frames]
     template = frames[0] if frames else _snapshot_fields(sim)
     coords = {
         "time": ("time", np.array(times, dtype=np.float64), TIME_ATTRS),
@@ -242,7 +253,7 @@ def _run_dataset(sim, times, frames, gauges=(), status: str = "complete"):
         else:
             stacked = np.zeros((0,) + np.shape(value), dtype=np.asarray(value).dtype)
         (coords if name in AXES else data)[name] = (("time",) + dims, stacked, attrs)
-    count = f"up to {n}" if n > len(sim) else f"{n}"
+    count = f"up to {n}" if _splits(sim) else f"{n}"
     attrs = _global_attrs(f"shallowsph run: {sim.dim}D scene of {count} particles")
     attrs["featureType"] = "trajectory"
     attrs.update(scene_attributes(sim.scene, sim))
@@ -406,6 +417,10 @@ class _Stream:
                 if not self.part.exists():
                     raise FileNotFoundError(f"{str(self.part)!r} was removed during the run "
                                             "(its folder deleted?)")
+                rows = _rows(fields)
+                if rows > len(self._nc.dimensions["particle"]):
+                    self._grow(rows)
+                fields = _padded_fields(fields, len(self._nc.dimensions["particle"]))
                 for name, (_, value, _) in fields.items():
                     self._nc[name][k, ...] = value
                 self._nc["time"][k] = t  # last: a snapshot cut short may keep time NaN
@@ -418,6 +433,46 @@ class _Stream:
 
         ds = _run_dataset(recorder.sim, [t], [fields], status="running")
         ds.to_netcdf(self.part, engine="netcdf4", format=STREAM_FORMAT, unlimited_dims=["time"])
+        self._nc = netCDF4.Dataset(self.part, "a")
+
+    def _grow(self, rows: int) -> None:
+        """Rewrites the file with room for ``rows`` particles and a quarter more (a NetCDF-3
+        file's only growing dimension is time): the snapshots so far padded with unused
+        rows. Splitting and merging move the count by a few percent, so this is rare."""
+        import netCDF4
+
+        old = len(self._nc.dimensions["particle"])
+        width = max(rows, old + old // 4)
+        self._nc.close()
+        self._nc = None
+        grown = self.part.with_name(self.part.name + ".grow")
+        with netCDF4.Dataset(self.part) as src, \
+                netCDF4.Dataset(grown, "w", format=STREAM_FORMAT) as dst:
+            src.set_auto_maskandscale(False)
+            dst.set_auto_maskandscale(False)
+            dst.setncatts({a: src.getncattr(a) for a in src.ncattrs()})
+            dst.setncattr("title", str(src.getncattr("title")).replace(
+                f"up to {old} particles", f"up to {width} particles"))
+            for name, d in src.dimensions.items():
+                size = None if d.isunlimited() else width if name == "particle" else len(d)
+                dst.createDimension(name, size)
+            for name, var in src.variables.items():
+                attrs = {a: var.getncattr(a) for a in var.ncattrs()}
+                out = dst.createVariable(name, var.dtype, var.dimensions,
+                                         fill_value=attrs.pop("_FillValue", None))
+                out.setncatts(attrs)
+                data = var[...]
+                if name == "particle":
+                    data = np.arange(width, dtype=data.dtype)
+                elif "particle" in var.dimensions:
+                    axis = var.dimensions.index("particle")
+                    pad = [(0, 0)] * data.ndim
+                    pad[axis] = (0, width - old)
+                    fill = np.nan if data.dtype.kind == "f" else UNUSED_INT
+                    data = np.pad(data, pad, constant_values=fill)
+                if data.size:
+                    out[tuple(slice(0, n) for n in data.shape)] = data
+        os.replace(grown, self.part)
         self._nc = netCDF4.Dataset(self.part, "a")
 
     def close(self, recorder, status: str) -> None:

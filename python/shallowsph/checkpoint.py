@@ -351,7 +351,8 @@ def load(cls, path, scene=None, data: Optional[bytes] = None):
     # Written before the layers' drift sink: no memory of it yet (the core starts it at 0).
     arrays.setdefault("drift", np.empty((0, meta["dim"]), dtype=arrays["x"].dtype))
     data = dict(arrays, **meta["scalars"])
-    resolved = meta["user_options"]
+    # A checkpoint written before the layers refilled by default ran without it.
+    resolved = {"layer_split_spacing": None, **meta["user_options"]}
     options = core_options(resolved, meta["scene"]["gravity"], meta["scene"]["dx"])
     try:
         core = CoreSimulation.restore(data=data, terrain=terrain,

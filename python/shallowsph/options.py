@@ -83,6 +83,7 @@ OPTIONS = (
     Option("preset", None, choices=(None, *PRESETS), core=False),
     Option("rollback", True, "bool"),
     Option("split_spacing", None, "number", low=1.0, low_open=True, optional=True),
+    Option("layer_split_spacing", 1.5, "number", low=1.0, low_open=True, optional=True),
     Option("max_particles", None, "int", low=1, optional=True),
 )
 #: Option name -> Option.
@@ -90,8 +91,8 @@ BY_NAME = {o.name: o for o in OPTIONS}
 NAMES = tuple(BY_NAME)
 DEFAULTS = {o.name: o.default for o in OPTIONS}
 #: Options whose None a scene file spells as the string "none".
-NONE_STRING = tuple(o.name for o in OPTIONS if o.kind == "choice" and None in o.choices
-                    and o.default is not None)
+NONE_STRING = tuple(o.name for o in OPTIONS if o.default is not None
+                    and (None in o.choices if o.kind == "choice" else o.optional))
 
 
 def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0) -> dict:
@@ -99,7 +100,8 @@ def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0) 
 
     The preset sets the knobs whose value equals their default; then the ``"auto"`` rules
     choose the formulation (the Riemann scheme for every scene, with or without layers:
-    docs/scheme.md), the smoothing length (variable for summation, else fixed), the pressure
+    docs/scheme.md), whether the layers refill by splitting (``layer_split_spacing``: under
+    the Riemann scheme, where there are layers), the smoothing length (variable for summation, else fixed), the pressure
     gradient (symmetric, which conserves momentum; for the older continuity formulation,
     difference with layers) and the background depth (``None``: the scene's smallest initial
     depth ``min_depth`` for the Riemann scheme, which leaves a lake at rest exactly at rest;
@@ -153,6 +155,10 @@ def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0) 
                                    and out["pressure"] in ("blended", "symmetric") else 0.0)
     if out["alpha_min"] is None:
         out["alpha_min"] = 0.0
+    if "layer_split_spacing" not in given and (out["formulation"] != "riemann" or not layered):
+        # The layers refill by splitting under the Riemann scheme only (whose depth is a
+        # state the daughters keep); without layers there is nothing to refill.
+        out["layer_split_spacing"] = None
     return out
 
 

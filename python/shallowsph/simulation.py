@@ -13,7 +13,7 @@ import numpy as np
 from . import checkpoint as _checkpoint
 from . import options as _options
 from . import run as _run
-from ._datasets import _splits
+from ._datasets import _splits, splits
 from ._core import CoreSimulation
 from .errors import SimulationBusy, SimulationDiverged
 from .scene import Scene
@@ -168,10 +168,20 @@ class Simulation:
         layers keeps Stoker's middle state within 1 % at 8 s with 1.5, and runs on at a
         bounded count with 2-3.5 % noise in its current from the daughters' spacing,
         docs/absorbing-layers.md). Not for dry fronts: there the daughters outrun the exact
-        front (docs/coast.md). Default None: the particle count never changes. Daughters
-        are appended with new ids (``particles()["id"]``); of a merged pair the lower index
-        keeps its id and the other is removed, so the rows after it move up. Run files hold
-        ``max_particles`` rows per snapshot, the unused ones NaN, and a ``particle_id``.
+        front (docs/coast.md). Default None: only the layers' particles are split (below).
+        Daughters are appended with new ids (``particles()["id"]``); of a merged pair the
+        lower index keeps its id and the other is removed, so the rows after it move up.
+        Run files then hold a ``particle_id`` and as many rows per snapshot as the most
+        particles any snapshot had, the unused ones NaN.
+    layer_split_spacing : float or None, default 1.5
+        Where ``split_spacing`` is not given, split and merge as it does in the absorbing
+        layers only: a mean current that leaves a layer (behind a bore, or the Stokes drift
+        of steep waves out of a wave maker) draws its particles out through the layer's
+        inner edge, and the layer refills instead of emptying (:class:`LayerEmptied`).
+        The domain's particles are never split, so the interior scheme is the same with or
+        without layers; small waves stretch no particle that far, and their runs are
+        bitwise those without it. Under the Riemann formulation and where there are
+        layers; None turns it off (the particle count then never changes).
     max_particles : int, optional
         The most particles splitting may make (default four times the initial count); while
         the count is there, no more particles are split (``len(sim)`` is the count; merging
@@ -250,7 +260,7 @@ class Simulation:
     @property
     def _still_depth(self) -> np.ndarray:
         """Each particle's still-water depth at its starting point [m]: where splitting and
-        merging change the count (``split_spacing``), its ancestor's (a particle of the
+        merging change the count (``split_spacing``, ``layer_split_spacing``), its ancestor's (a particle of the
         start or of the restored checkpoint)."""
         if _splits(self):
             return self._still[self._sim.origins()]
@@ -335,10 +345,11 @@ class Simulation:
             ``rollback=False`` diverged: its state is the diverged one.
         shallowsph.LayerEmptied
             When a mean current has carried an absorbing layer's particles into the domain
-            (a dam break's flow behind its waves): the layer's outer edge is a wall, so its
-            particles leave with the water, and from then on the domain beside it would be
-            wrong. The message names the layer and the fix (``split_spacing`` lets it refill);
-            the state is the one after that step.
+            (a dam break's flow behind its waves) and the layer could not refill: its
+            splitting was turned off (``layer_split_spacing=None``), or it reached
+            ``max_particles``. The layer's outer edge is a wall, so its particles leave with
+            the water, and from then on the domain beside it would be wrong. The message
+            names the layer and the fix; the state is the one after that step.
 
         Examples
         --------
@@ -473,7 +484,8 @@ class Simulation:
             arrays in the simulation's precision.
 
             ``"id"`` names each particle for the whole run: its index here, unless particle
-            splitting and merging (``split_spacing``) change the count. Then a daughter is
+            splitting and merging (``split_spacing``, and in the absorbing layers
+            ``layer_split_spacing``) change the count. Then a daughter is
             appended with a new id, and of two particles merged in a layer the lower index
             keeps its id and place while the other is removed (the rows after it move up).
         """
@@ -669,7 +681,7 @@ def _check_splitting(resolved: dict, n: int) -> None:
     """Fills in ``max_particles`` (four times the ``n`` particles the scene places) where
     ``split_spacing`` is given, and refuses a cap that has nothing to cap."""
     cap = resolved["max_particles"]
-    if resolved["split_spacing"] is None:
+    if not splits(resolved):
         if cap is not None:
             raise ValueError(
                 f"max_particles={cap} caps particle splitting, which is off: pass "

@@ -159,8 +159,9 @@ pub struct Config<R: Real> {
     /// state's worth of memory: 72 B per particle in 2D at f64 under the Riemann scheme, 88 B
     /// under the others). Without it a diverged run is left in its diverged state.
     pub rollback: bool,
-    /// Particle splitting where the flow stretches the particles ([`crate::refinement`]);
-    /// `None`: never (the particle count stays).
+    /// Particle splitting where the flow stretches the particles, everywhere or in the
+    /// absorbing layers only, and merging in the layers ([`crate::refinement`]); `None`:
+    /// never (the particle count stays).
     pub split: Option<crate::refinement::Splitting<R>>,
     /// The scene's lattice spacing [m], for the checks that compare a particle's extent with
     /// it (an emptied absorbing layer); 0: unknown, nothing checked.
@@ -262,12 +263,16 @@ impl<R: Real> Config<R> {
             threads: o.optional_count("threads")?,
             rollback: o.flag("rollback")?,
             dx: o.optional_real("dx")?.unwrap_or(R::zero()),
-            split: match o.optional_real("split_spacing")? {
-                None => None,
-                Some(ratio) => Some(crate::refinement::Splitting {
-                    ratio,
+            split: match (
+                o.optional_real("split_spacing")?,
+                o.optional_real("layer_split_spacing")?,
+            ) {
+                (None, None) => None,
+                (everywhere, in_layers) => Some(crate::refinement::Splitting {
+                    ratio: everywhere.or(in_layers).expect("one is given"),
                     dx: o.real("dx")?,
                     max_particles: o.count("max_particles")?,
+                    layers_only: everywhere.is_none(),
                 }),
             },
         };
@@ -353,9 +358,14 @@ impl<R: Real> Config<R> {
         }
         if let Some(split) = self.split {
             positive("dx", split.dx)?;
+            let name = if split.layers_only {
+                "layer_split_spacing"
+            } else {
+                "split_spacing"
+            };
             if !(split.ratio.is_finite() && split.ratio > R::one()) {
                 return Err(Error::invalid(
-                    "split_spacing",
+                    name,
                     format!(
                         "must be a finite number > 1 (a spacing in units of dx beyond which \
                          a particle is split), got {}",
@@ -365,7 +375,7 @@ impl<R: Real> Config<R> {
             }
             if !matches!(self.formulation, Formulation::Riemann(_)) {
                 return Err(Error::invalid(
-                    "split_spacing",
+                    name,
                     "particle splitting needs the Riemann formulation (the default), whose \
                      depth is a state the daughters keep; the summation and continuity \
                      formulations re-space their particles through h",

@@ -83,12 +83,17 @@ pub fn advance<R: Real, const D: usize>(
 /// What lets an emptied layer go on: splitting its stretched particles, or more of them.
 fn emptied_advice<R: Real>(config: &Config<R>) -> String {
     match config.split {
-        None => "let the layers refill by particle splitting (`split_spacing=1.5`), or end the \
+        None => "let the layers refill by particle splitting (`layer_split_spacing=1.5`, the \
+                 default, which this run turned off; the Riemann formulation only), or end the \
                  run before the current sets in"
             .into(),
         Some(s) if s.ratio.to_f64() >= crate::boundary::sink::EMPTIED_SPACING => format!(
-            "`split_spacing={}` lets a particle stretch beyond the limit before it splits: \
-             lower it (1.5)",
+            "`{}={}` lets a particle stretch beyond the limit before it splits: lower it (1.5)",
+            if s.layers_only {
+                "layer_split_spacing"
+            } else {
+                "split_spacing"
+            },
             s.ratio
         ),
         Some(s) => format!(

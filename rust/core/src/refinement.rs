@@ -45,6 +45,9 @@ pub struct Splitting<R: Real> {
     pub ratio: R,
     /// The most particles splitting may make.
     pub max_particles: usize,
+    /// Split only the particles in the absorbing layers (the layers refill where a current
+    /// draws their particles out; the domain's particles are left as they are).
+    pub layers_only: bool,
 }
 
 /// The unit direction the strain rate sym(`grad_v`) stretches most (the axis in 1D).
@@ -124,13 +127,18 @@ impl Lineage {
 pub fn split_engine<R: Real, const D: usize>(e: &mut Engine<R, D>, split: &Splitting<R>) -> bool {
     let grad_v = &e.grad_v;
     let direction = |i: usize| stretch_direction(grad_v.get(i).unwrap_or(&Matrix::zeros()));
-    let parents = split_stretched(&mut e.state, &e.domain, split, direction);
+    let inside = e.absorber.as_ref().map(|a| a.inside.as_slice());
+    if split.layers_only && inside.is_none() {
+        return false;
+    }
+    let splittable = |i: usize| !split.layers_only || inside.is_some_and(|inside| !inside[i]);
+    let n = e.state.len();
+    let parents = split_stretched(&mut e.state, &e.domain, split, direction, splittable);
     if parents.is_empty() {
         return false;
     }
-    if let Some(l) = &mut e.lineage {
-        parents.iter().for_each(|&p| l.push_daughter(p));
-    }
+    let lineage = e.lineage.get_or_insert_with(|| Lineage::start(n));
+    parents.iter().for_each(|&p| lineage.push_daughter(p));
     if let Some(a) = &mut e.absorber {
         let sides: Vec<bool> = parents.iter().map(|&p| a.inside[p]).collect();
         a.inside.extend(sides);
@@ -161,9 +169,9 @@ pub fn merge_engine<R: Real, const D: usize>(e: &mut Engine<R, D>, split: &Split
     retain(&mut e.omega, &keep);
     retain(&mut e.v_eval, &keep);
     retain(&mut e.grad_v, &keep);
-    if let Some(l) = &mut e.lineage {
-        l.retain(&keep);
-    }
+    e.lineage
+        .get_or_insert_with(|| Lineage::start(keep.len()))
+        .retain(&keep);
     true
 }
 
@@ -297,8 +305,8 @@ pub fn merge_thin<R: Real, const D: usize>(
     Some(keep)
 }
 
-/// Splits every particle of `st` whose area exceeds the limit of `split`, the most stretched
-/// first, while the count stays at most `split.max_particles`; `direction(i)` is the unit
+/// Splits every particle of `st` for which `splittable(i)` holds and whose area exceeds the
+/// limit of `split`, the most stretched first, while the count stays at most `split.max_particles`; `direction(i)` is the unit
 /// direction to split particle `i` along. The first daughter takes the particle's place,
 /// the other is appended, in the order of the parents' indices (so that the run stays
 /// deterministic). Returns the split particles' indices, in that order. A daughter that
@@ -308,6 +316,7 @@ pub fn split_stretched<R: Real, const D: usize>(
     domain: &Domain<R, D>,
     split: &Splitting<R>,
     direction: impl Fn(usize) -> Vector<R, D>,
+    splittable: impl Fn(usize) -> bool + Sync,
 ) -> Vec<usize> {
     let limit = (split.ratio * split.dx).powi(D as i32);
     let mut parents: Vec<usize> = st
@@ -315,7 +324,7 @@ pub fn split_stretched<R: Real, const D: usize>(
         .par_iter()
         .zip(st.depth.par_iter())
         .enumerate()
-        .filter(|(_, (&m, &a))| a > R::zero() && m / a > limit)
+        .filter(|(i, (&m, &a))| a > R::zero() && m / a > limit && splittable(*i))
         .map(|(i, _)| i)
         .collect();
     let room = split.max_particles.saturating_sub(st.x.len());
@@ -374,11 +383,23 @@ mod tests {
             dx: 0.1,
             ratio: 1.5,
             max_particles: usize::MAX,
+            layers_only: false,
         };
         let grad_v = Matrix::<f64, 2>::new(0.8, 0.0, 0.0, -0.1);
         let e = stretch_direction(&grad_v);
         assert!((e - V::new(1.0, 0.0)).norm() < 1e-15);
-        assert_eq!(split_stretched(&mut st, &domain, &split, |_| e), vec![0]);
+        // A particle that may not be split (the domain's, where only the layers split)
+        // is left as it is.
+        let mut kept = st.clone();
+        assert!(split_stretched(&mut kept, &domain, &split, |_| e, |i| i != 0).is_empty());
+        assert_eq!(
+            (kept.len(), &kept.x, &kept.mass),
+            (st.len(), &st.x, &st.mass)
+        );
+        assert_eq!(
+            split_stretched(&mut st, &domain, &split, |_| e, |_| true),
+            vec![0]
+        );
         assert_eq!(st.len(), 3);
         assert!((st.x[0] - V::new(4.9, 5.0)).norm() < 1e-15);
         assert!((st.x[2] - V::new(5.1, 5.0)).norm() < 1e-15);
@@ -400,7 +421,7 @@ mod tests {
         assert!((d - V::new(1.0, 1.0) / 2.0_f64.sqrt()).norm() < 1e-15);
         split.ratio = 0.5;
         split.max_particles = 4;
-        let parents = split_stretched(&mut st, &domain, &split, |_| d);
+        let parents = split_stretched(&mut st, &domain, &split, |_| d, |_| true);
         assert_eq!((parents, st.len()), (vec![0], 4));
     }
 
@@ -415,6 +436,7 @@ mod tests {
             dx: 0.1,
             ratio: 1.5,
             max_particles: usize::MAX,
+            layers_only: false,
         };
         assert!((split.merge_area(2) - 0.01 / 2.25).abs() < 1e-15);
         assert!((split.merge_area(1) - 0.25 * 0.15).abs() < 1e-15);

@@ -130,15 +130,11 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                  scheme, which has none); resume it with formulation='riemann'",
             ));
         }
-        let lineage = if checkpoint.ids.len() == n {
-            Lineage::new(checkpoint.ids.clone(), checkpoint.next_id)
-        } else {
-            Lineage::start(n)
-        };
         let mut sim = Self::unevaluated(domain, initial, config, layers, terrain)?;
-        if let Some(l) = &mut sim.engine.lineage {
-            *l = lineage;
-        }
+        // Without ids (a run whose count never changed) the particles are numbered afresh
+        // when the count first changes.
+        sim.engine.lineage = (checkpoint.ids.len() == n && n > 0)
+            .then(|| Lineage::new(checkpoint.ids.clone(), checkpoint.next_id));
         sim.engine.resume(checkpoint);
         if !viscous {
             // Older checkpoints of the Riemann scheme carry an alpha and a div v it never reads.
@@ -264,7 +260,6 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 state.drift = vec![Vector::zeros(); n];
             }
         }
-        let lineage = config.split.map(|_| Lineage::start(n));
         let engine = Engine {
             kernel: Kernel::new(config.kernel),
             // The evolved-depth schemes evaluate with the state's velocity (and the force
@@ -288,7 +283,9 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             time: 0.0,
             steps: 0,
             dt_next: R::zero(),
-            lineage,
+            // Made when splitting or merging first changes the count: until then each
+            // particle is its index at the start.
+            lineage: None,
         };
         Ok(Self {
             scheme: AnyScheme::new(engine.config.formulation),

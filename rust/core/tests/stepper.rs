@@ -627,6 +627,7 @@ fn splitting_keeps_volume_and_momentum_and_stays_deterministic() {
                 dx,
                 ratio: 1.2,
                 max_particles: usize::MAX,
+                layers_only: false,
             }),
             ..config(RIEMANN, threads)
         };
@@ -665,6 +666,7 @@ fn splitting_stops_at_the_particle_cap() {
             dx,
             ratio: 1.2,
             max_particles: n + 3,
+            layers_only: false,
         }),
         ..config(RIEMANN, 2)
     };
@@ -734,8 +736,9 @@ fn an_emptied_layer_stops_the_run_2d() {
 fn a_current_through_layers_keeps_its_particles<const D: usize>(
     threads: usize,
 ) -> Simulation<f64, D> {
-    // The current of `an_emptied_layer_stops_the_run` with splitting: the x- layer splits
-    // the particles the current draws apart (and the x+ layer would merge those it piled
+    // The current of `an_emptied_layer_stops_the_run` with the layers' splitting (the
+    // default, which splits no particle of the domain): the x- layer splits the particles
+    // the current draws apart (and the x+ layer would merge those it piled
     // up; merging itself is tested in `refinement`), and the run goes on past the time the
     // layer emptied, with the count bounded, each particle's id unique, the water budget
     // closed to round-off, and the result bitwise the same on any thread count.
@@ -746,6 +749,7 @@ fn a_current_through_layers_keeps_its_particles<const D: usize>(
             dx,
             ratio: 1.5,
             max_particles: usize::MAX,
+            layers_only: true,
         }),
         threads: Some(threads),
         ..default_scheme(threads)
