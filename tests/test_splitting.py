@@ -236,6 +236,31 @@ def test_a_run_file_grows_its_rows_as_splitting_adds_particles(tmp_path):
         assert ds.attrs["status"] == "complete"
 
 
+def test_a_run_file_whose_growth_fails_keeps_the_snapshots_before(tmp_path, monkeypatch):
+    """If rewriting the file for more rows fails (a full disk), the run stops with
+    OutputError and the file keeps the snapshots written before, with no leftover."""
+    xr = pytest.importorskip("xarray")
+    from shallowsph import _datasets
+
+    def full_disk(self, grown, old, width):
+        grown.write_bytes(b"partial")
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(_datasets._Stream, "_copy_grown", full_disk)
+    scene = ss.Scene(lo=(-10.0,), hi=(30.0,), dx=0.05,
+                     depth=lambda p: np.where(p[:, 0] < 0.0, 1.0, 0.5),
+                     boundaries={"x-": ss.AbsorbingLayer(width=2.0), "x+": "wall"})
+    sim = ss.Simulation(scene)
+    n = len(sim)
+    with pytest.raises(ss.OutputError, match="No space left"):
+        sim.run(until=20.0, every=1.0, output=tmp_path / "run.nc")
+    assert len(sim) > n
+    assert sorted(f.name for f in tmp_path.iterdir()) == ["run.nc"]
+    with xr.open_dataset(tmp_path / "run.nc") as ds:
+        assert ds.sizes["particle"] == n and ds.sizes["time"] >= 2
+        assert np.all(np.isfinite(ds.depth.values))
+
+
 def test_splitting_is_refused_where_it_cannot_work():
     scene = ss.Scene(lo=(0.0,), hi=(10.0,), dx=0.1, depth=1.0)
     with pytest.raises(ValueError, match="split_spacing"):

@@ -446,6 +446,21 @@ class _Stream:
         self._nc.close()
         self._nc = None
         grown = self.part.with_name(self.part.name + ".grow")
+        try:
+            self._copy_grown(grown, old, width)
+            os.replace(grown, self.part)
+        except BaseException:
+            # The file as it was stays the one written (the caller reports the failure).
+            grown.unlink(missing_ok=True)
+            raise
+        finally:
+            self._nc = netCDF4.Dataset(self.part, "a")
+
+    def _copy_grown(self, grown, old: int, width: int) -> None:
+        """Writes the file ``self.part`` with ``old`` particle rows to ``grown`` with
+        ``width`` rows, the new ones unused."""
+        import netCDF4
+
         with netCDF4.Dataset(self.part) as src, \
                 netCDF4.Dataset(grown, "w", format=STREAM_FORMAT) as dst:
             src.set_auto_maskandscale(False)
@@ -472,8 +487,6 @@ class _Stream:
                     data = np.pad(data, pad, constant_values=fill)
                 if data.size:
                     out[tuple(slice(0, n) for n in data.shape)] = data
-        os.replace(grown, self.part)
-        self._nc = netCDF4.Dataset(self.part, "a")
 
     def close(self, recorder, status: str) -> None:
         if self._closed or self._nc is None:
