@@ -273,3 +273,19 @@ def test_splitting_is_refused_where_it_cannot_work():
         ss.Simulation(scene, split_spacing=1.5, max_particles=100)
     with pytest.raises(ValueError, match="max_particles=500 caps particle splitting, which is off"):
         ss.Simulation(scene, max_particles=500)
+    # The layers' default refilling: off without layers and under the older formulations
+    # (which cannot split), refused where asked for with one of them.
+    layered = ss.Scene(lo=(0.0,), hi=(10.0,), dx=0.1, depth=1.0,
+                       boundaries={"x-": ss.AbsorbingLayer(width=1.0, split=False), "x+": "wall"})
+    assert ss.Simulation(layered).user_options["layer_split_spacing"] == 1.5
+    assert ss.Simulation(scene).user_options["layer_split_spacing"] is None
+    assert ss.Simulation(scene, layer_split_spacing=1.5).user_options["layer_split_spacing"] is None
+    for formulation in ("summation", "continuity"):
+        sim = ss.Simulation(layered, formulation=formulation)
+        assert sim.user_options["layer_split_spacing"] is None
+        with pytest.raises(ValueError, match="layer_split_spacing.*Riemann"):
+            ss.Simulation(layered, formulation=formulation, layer_split_spacing=1.5)
+    with pytest.raises(ValueError, match="layer_split_spacing"):
+        ss.Simulation(layered, layer_split_spacing=0.9)
+    with pytest.raises(ValueError, match="max_particles=500 caps particle splitting, which is off"):
+        ss.Simulation(layered, layer_split_spacing=None, max_particles=500)

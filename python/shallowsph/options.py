@@ -155,9 +155,11 @@ def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0) 
                                    and out["pressure"] in ("blended", "symmetric") else 0.0)
     if out["alpha_min"] is None:
         out["alpha_min"] = 0.0
-    if "layer_split_spacing" not in given and (out["formulation"] != "riemann" or not layered):
-        # The layers refill by splitting under the Riemann scheme only (whose depth is a
-        # state the daughters keep); without layers there is nothing to refill.
+    if not layered:
+        out["layer_split_spacing"] = None  # no layer to refill
+    elif "layer_split_spacing" not in given and out["formulation"] != "riemann":
+        # The layers refill by splitting under the Riemann scheme only, whose depth is a
+        # state the daughters keep (asked for with another formulation, the core refuses it).
         out["layer_split_spacing"] = None
     return out
 

@@ -26,7 +26,9 @@
 //! an absorbing layer whose outer edge is a wall, the layer empties of particles, and at a
 //! dry front the leading one stands for the whole thin tip of the exact profile. Splitting
 //! keeps their spacing bounded (docs/absorbing-layers.md and docs/coast.md say where it helps
-//! and where it does not).
+//! and where it does not). By default only the layers' particles are split
+//! ([`Splitting::layers_only`]): the layers refill, and the domain's scheme is the same with
+//! or without them.
 
 use rayon::prelude::*;
 
@@ -306,8 +308,8 @@ pub fn merge_thin<R: Real, const D: usize>(
 }
 
 /// Splits every particle of `st` for which `splittable(i)` holds and whose area exceeds the
-/// limit of `split`, the most stretched first, while the count stays at most `split.max_particles`; `direction(i)` is the unit
-/// direction to split particle `i` along. The first daughter takes the particle's place,
+/// limit of `split`, the most stretched first, while the count stays at most
+/// `split.max_particles`; `direction(i)` is the unit direction to split particle `i` along. The first daughter takes the particle's place,
 /// the other is appended, in the order of the parents' indices (so that the run stays
 /// deterministic). Returns the split particles' indices, in that order. A daughter that
 /// would fall outside a wall is mirrored back inside, as a particle crossing it is.
