@@ -70,8 +70,8 @@ def test_by_default_a_bore_leaves_through_layers_that_refill_over_a_long_run():
     particles never) run 40 s, about 35 times the time the current takes through a layer:
     the count stays bounded (the right layer merges what the left one makes), every id is
     unique, the water budget closes to round-off, and the domain's mean errors against h*
-    and u* stay within issue 11's bound for bores through layers in 2D, 2 % (the splits'
-    noise: a worst particle at 2-7 %, docs/absorbing-layers.md)."""
+    and u* stay within issue 11's bound for bores through layers in 2D, 2 % (at this dx
+    its worst particle is 1-5 % off; docs/absorbing-layers.md)."""
     sim = ss.Simulation(_bore(1, 0.05))
     n, start = len(sim), sim.diagnostics()
     for t in (8.0, 16.0, 24.0, 32.0, 40.0):
@@ -150,7 +150,8 @@ def test_volume_momentum_and_energy_survive_splitting(dim):
     m/s, Froude 0.3): splitting adds particles, the volume stays the same to round-off of a
     reordered sum, the momentum at round-off, and the total energy, which the split itself
     keeps exactly, grows by at most 1 % of the wave energy (issue 11's bound for the
-    default; the daughters' uneven spacing gains 0.2 % in 1D at any dx, see
+    default; with the parent's velocity for both daughters it gained 0.2 % in 1D at any
+    dx, with the flow's velocity where they stand 0.024 % at this dx, see
     rust/core/src/refinement.rs)."""
     length, dx = 6.0, (0.05 if dim == 1 else 0.15)
 

@@ -156,18 +156,19 @@ class Simulation:
     split_spacing : float, optional
         Split a particle whose spacing (its area m / A, to the power 1/dim) grows beyond
         ``split_spacing * scene.dx`` into two daughters along the direction the flow
-        stretches it, each with half its water and its velocity, depth and smoothing length
-        (Riemann formulation only; the split keeps volume, momentum and energy exactly; a
-        strongly stretching flow then gains up to 0.2 % of its wave energy, not falling with
-        dx: the daughters' uneven spacing). In the absorbing layers, and only there, two
+        stretches it, each with half its water, its depth and smoothing length, and the
+        velocity the flow has where it stands (its velocity gradient times the offset;
+        Riemann formulation only; the split keeps volume, momentum and the potential energy
+        exactly, the kinetic energy gains the resolved shear's, and a strongly stretching
+        flow gains up to 0.02 % of its wave energy, falling with dx). In the absorbing
+        layers, and only there, two
         neighbouring particles whose areas fell below ``(scene.dx / split_spacing)^dim``
         (and a quarter of the split limit) are merged into one at their centre of mass,
         with their water, momentum and area: a layer a current flows into would otherwise
         fill with ever thinner particles. For flows that stretch the particles for good: a
         mean current that draws water out of an absorbing layer (a bore leaving through
-        layers keeps Stoker's middle state within 1 % at 8 s with 1.5, and runs on at a
-        bounded count with 2-3.5 % noise in its current from the daughters' spacing,
-        docs/absorbing-layers.md). Not for dry fronts: there the daughters outrun the exact
+        layers keeps Stoker's middle state within 1 % with 1.5 to 80 s in 1D, at a
+        bounded count, docs/absorbing-layers.md). Not for dry fronts: there the daughters outrun the exact
         front (docs/coast.md). Default None: only the layers' particles are split (below).
         Daughters are appended with new ids (``particles()["id"]``); of a merged pair the
         lower index keeps its id and the other is removed, so the rows after it move up.

@@ -6,12 +6,20 @@
 //! leading eigenvector of its strain rate, sym(grad v); the axis in 1D), a quarter of its
 //! extent along it either side of it, that extent taken as its area over dx^(D-1) (the
 //! stretch of one axis, as in a channel or a layer's outflow). Each daughter has half its
-//! water (exactly: a power of two), its velocity, depth and depth parts, and its smoothing
-//! length: shrinking it by 2^(1/D) to the daughters' own spacing left a jump of h beside
-//! every split particle, and a strongly stretching 1D flow gained 1.5 % of its wave energy
-//! at any dx; with the parent's h it gains 0.2 % (in 2D it loses 1e-4; tests/test_splitting.py).
-//! Volume, momentum, the kinetic and the potential energy g/2 sum m A are kept exactly at
-//! the split, and so is the centre of mass away from walls.
+//! water (exactly: a power of two), its depth and depth parts, its smoothing length, and the
+//! velocity the flow has where it stands, v -+ (grad v) o for the offset o: with the
+//! parent's velocity for both, every split in a sheared flow (a layer feeding a current
+//! stretches at du/dx = u / width) left a velocity jump of (grad v) o between the daughters,
+//! and the bursts of splits of a uniformly stretching layer sent it into the domain as
+//! noise (a bore's current 2.6-7.4 % off at its worst particle over 16-120 s; 0.8-1 % with
+//! the gradient). Its smoothing length: shrinking it by 2^(1/D) to the daughters' own
+//! spacing left a jump of h beside every split particle, and a strongly stretching 1D flow
+//! gained 1.5 % of its wave energy at any dx; with the parent's h and velocity it gained
+//! 0.2 % at any dx, and with the gradient's velocities 0.024 % at dx 0.05 and 0.003 % at
+//! 0.025, falling with dx (0.05 % in 2D; tests/test_splitting.py).
+//! Volume, momentum and the potential energy g/2 sum m A are kept exactly at the split, and
+//! so is the centre of mass away from walls; the kinetic energy rises by m |(grad v) o|^2 / 2,
+//! the energy of the resolved shear across the parent (second order in its extent).
 //!
 //! In an absorbing layer that a current flows into, the layer stops the water and its sink
 //! takes the water away, but the Lagrangian particles stay: the layer fills with ever
@@ -128,14 +136,14 @@ impl Lineage {
 /// carries its water over). Returns whether any particle was split.
 pub fn split_engine<R: Real, const D: usize>(e: &mut Engine<R, D>, split: &Splitting<R>) -> bool {
     let grad_v = &e.grad_v;
-    let direction = |i: usize| stretch_direction(grad_v.get(i).unwrap_or(&Matrix::zeros()));
+    let gradient = |i: usize| grad_v.get(i).copied().unwrap_or(Matrix::zeros());
     let inside = e.absorber.as_ref().map(|a| a.inside.as_slice());
     if split.layers_only && inside.is_none() {
         return false;
     }
     let splittable = |i: usize| !split.layers_only || inside.is_some_and(|inside| !inside[i]);
     let n = e.state.len();
-    let parents = split_stretched(&mut e.state, &e.domain, split, direction, splittable);
+    let parents = split_stretched(&mut e.state, &e.domain, split, gradient, splittable);
     if parents.is_empty() {
         return false;
     }
@@ -309,7 +317,9 @@ pub fn merge_thin<R: Real, const D: usize>(
 
 /// Splits every particle of `st` for which `splittable(i)` holds and whose area exceeds the
 /// limit of `split`, the most stretched first, while the count stays at most
-/// `split.max_particles`; `direction(i)` is the unit direction to split particle `i` along. The first daughter takes the particle's place,
+/// `split.max_particles`, along the direction its velocity gradient `grad_v(i)` stretches
+/// it most, each daughter with the velocity that gradient gives where it stands. The first
+/// daughter takes the particle's place,
 /// the other is appended, in the order of the parents' indices (so that the run stays
 /// deterministic). Returns the split particles' indices, in that order. A daughter that
 /// would fall outside a wall is mirrored back inside, as a particle crossing it is.
@@ -317,7 +327,7 @@ pub fn split_stretched<R: Real, const D: usize>(
     st: &mut State<R, D>,
     domain: &Domain<R, D>,
     split: &Splitting<R>,
-    direction: impl Fn(usize) -> Vector<R, D>,
+    grad_v: impl Fn(usize) -> Matrix<R, D>,
     splittable: impl Fn(usize) -> bool + Sync,
 ) -> Vec<usize> {
     let limit = (split.ratio * split.dx).powi(D as i32);
@@ -340,7 +350,9 @@ pub fn split_stretched<R: Real, const D: usize>(
     let half = R::of(0.5);
     for &i in &parents {
         let extent = st.mass[i] / st.depth[i] / split.dx.powi(D as i32 - 1);
-        let offset = direction(i) * (R::of(0.25) * extent);
+        let gradient = grad_v(i);
+        let offset = stretch_direction(&gradient) * (R::of(0.25) * extent);
+        let shear = gradient * offset;
         let centre = st.x[i];
         let place = |offset: Vector<R, D>| {
             let mut x = centre + offset;
@@ -352,6 +364,8 @@ pub fn split_stretched<R: Real, const D: usize>(
         let k = st.x.len() - 1;
         st.x[k] = place(offset);
         st.x[i] = place(-offset);
+        st.v[k] += shear;
+        st.v[i] -= shear;
     }
     parents
 }
@@ -393,23 +407,23 @@ mod tests {
         // A particle that may not be split (the domain's, where only the layers split)
         // is left as it is.
         let mut kept = st.clone();
-        assert!(split_stretched(&mut kept, &domain, &split, |_| e, |i| i != 0).is_empty());
+        assert!(split_stretched(&mut kept, &domain, &split, |_| grad_v, |i| i != 0).is_empty());
         assert_eq!(
             (kept.len(), &kept.x, &kept.mass),
             (st.len(), &st.x, &st.mass)
         );
         assert_eq!(
-            split_stretched(&mut st, &domain, &split, |_| e, |_| true),
+            split_stretched(&mut st, &domain, &split, |_| grad_v, |_| true),
             vec![0]
         );
         assert_eq!(st.len(), 3);
         assert!((st.x[0] - V::new(4.9, 5.0)).norm() < 1e-15);
         assert!((st.x[2] - V::new(5.1, 5.0)).norm() < 1e-15);
-        for k in [0, 2] {
-            assert_eq!(
-                (st.mass[k], st.depth[k], st.v[k]),
-                (0.01, 0.5, V::new(0.3, -0.1))
-            );
+        // Each daughter has the velocity the gradient gives 0.1 m to its side: 0.8 / s
+        // along x, so -+ 0.08 m/s (their mean, and the momentum, is the parent's).
+        for (k, side) in [(0, -1.0), (2, 1.0)] {
+            assert_eq!((st.mass[k], st.depth[k]), (0.01, 0.5));
+            assert!((st.v[k] - V::new(0.3 + side * 0.08, -0.1)).norm() < 1e-15);
             assert_eq!(st.h[k], 0.26);
             assert_eq!(st.accel[k], V::new(1.0, 2.0));
         }
@@ -423,7 +437,7 @@ mod tests {
         assert!((d - V::new(1.0, 1.0) / 2.0_f64.sqrt()).norm() < 1e-15);
         split.ratio = 0.5;
         split.max_particles = 4;
-        let parents = split_stretched(&mut st, &domain, &split, |_| d, |_| true);
+        let parents = split_stretched(&mut st, &domain, &split, |_| shear, |_| true);
         assert_eq!((parents, st.len()), (vec![0], 4));
     }
 
