@@ -26,6 +26,7 @@ import time
 import numpy as np
 
 import shallowsph as ss
+from runup_flume_2d import simulation_options
 
 
 def main() -> None:
@@ -36,14 +37,12 @@ def main() -> None:
     parser.add_argument("--option", action="append", default=[], metavar="K=V",
                         help="a Simulation option (a number, or None)")
     args = parser.parse_args()
-    options = {k: None if v == "None" else float(v)
-               for k, v in (o.split("=", 1) for o in args.option)}
     wave = ss.RegularWave(amplitude=args.amplitude, period=3.0)
     scene = ss.Scene(lo=(0.0,), hi=(args.end,), dx=0.02,
                      bed=lambda p: np.maximum(0.0, (p[:, 0] - 8.0) / 10.0), level=0.5,
                      boundaries={"x-": ss.AbsorbingLayer(width=4.0, incident=wave),
                                  "x+": "wall"})
-    sim = ss.Simulation(scene, **options)
+    sim = ss.Simulation(scene, **simulation_options(args.option))
     n, wall = len(sim), time.perf_counter()
     for t in np.arange(10.0, args.until + 1e-9, 10.0):
         try:

@@ -40,6 +40,11 @@ def scene(end: float, side_layers: bool) -> ss.Scene:
                                 "x+": "wall", **sides})
 
 
+def simulation_options(pairs) -> dict:
+    """Simulation options from ``--option K=V`` pairs: V a number, or None."""
+    return {k: None if v == "None" else float(v) for k, v in (o.split("=", 1) for o in pairs)}
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--until", type=float, default=60.0)
@@ -47,8 +52,7 @@ def main() -> None:
     parser.add_argument("--side-layers", action="store_true")
     parser.add_argument("--option", action="append", default=[], metavar="K=V")
     args = parser.parse_args()
-    options = {k: float(v) for k, v in (o.split("=", 1) for o in args.option)}
-    sim = ss.Simulation(scene(args.end, args.side_layers), **options)
+    sim = ss.Simulation(scene(args.end, args.side_layers), **simulation_options(args.option))
     start = time.perf_counter()
     print(f"{len(sim)} particles; t [s], highest x [m], max h [m], "
           "max water / lattice water at 0.5 m, wall [s]")

@@ -101,7 +101,8 @@ def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0) 
     The preset sets the knobs whose value equals their default; then the ``"auto"`` rules
     choose the formulation (the Riemann scheme for every scene, with or without layers:
     docs/scheme.md), whether the layers refill by splitting (``layer_split_spacing``: under
-    the Riemann scheme, where there are layers), the smoothing length (variable for summation, else fixed), the pressure
+    the Riemann scheme, where there are layers), the smoothing length (variable for
+    summation, else fixed), the pressure
     gradient (symmetric, which conserves momentum; for the older continuity formulation,
     difference with layers) and the background depth (``None``: the scene's smallest initial
     depth ``min_depth`` for the Riemann scheme, which leaves a lake at rest exactly at rest;

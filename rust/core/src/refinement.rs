@@ -319,9 +319,8 @@ pub fn merge_thin<R: Real, const D: usize>(
 /// limit of `split`, the most stretched first, while the count stays at most
 /// `split.max_particles`, along the direction its velocity gradient `grad_v(i)` stretches
 /// it most, each daughter with the velocity that gradient gives where it stands. The first
-/// daughter takes the particle's place,
-/// the other is appended, in the order of the parents' indices (so that the run stays
-/// deterministic). Returns the split particles' indices, in that order. A daughter that
+/// daughter takes the particle's place, the other is appended, in the order of the parents'
+/// indices (so that the run stays deterministic). Returns the split particles' indices, in that order. A daughter that
 /// would fall outside a wall is mirrored back inside, as a particle crossing it is.
 pub fn split_stretched<R: Real, const D: usize>(
     st: &mut State<R, D>,
