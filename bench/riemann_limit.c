@@ -19,8 +19,9 @@
  *      gradients' difference); the depth drifts, A += dt dA/dt; the predicted v* = v + dt/2 a;
  *   3. pass 3: B and the corrected depth gradient again, at the new depth;
  *   4. pass 4: the forces: acoustic Riemann pressure P*, fourth-order term, the blended
- *      pressure (conservative with the background pressure P0 | consistent, weighted by each
- *      particle's largest pair sensor above a floor), the Riemann dissipation on the sensor and on the
+ *      pressure (conservative with the background pressure P0 | consistent with the adjoint
+ *      coupling about the local mean pressure, weighted by each particle's largest pair
+ *      sensor above a floor), the Riemann dissipation on the sensor and on the
  *      reconstructed midpoint velocity jump (normal part gated, shear part), and the next
  *      dt = min cfl h / (c + |v*|), 0.25 sqrt(h / |a|);
  *   5. last kick v += dt/2 a, a finiteness check.
@@ -150,6 +151,15 @@ static inline __attribute__((always_inline)) double kgrad(const int D, double r,
   double a = 1.0 - 0.5 * q;
   double f = D == 1 ? -3.0 * a * a : -5.0 * a * a * a;
   return norm * (D == 1 ? inv_h : inv_h * inv_h) * inv_h * inv_h * f;
+}
+
+/* Wendland C2: W(r) from 1/h (the adjoint coupling's local mean pressure). */
+static inline __attribute__((always_inline)) double kval(const int D, double r, double inv_h, double norm) {
+  double q = r * inv_h;
+  if (q >= 2.0) return 0.0;
+  double a = 1.0 - 0.5 * q, a2 = a * a;
+  double f = D == 1 ? a2 * a * (1.0 + 1.5 * q) : a2 * a2 * (1.0 + 2.0 * q);
+  return norm * (D == 1 ? inv_h : inv_h * inv_h) * f;
 }
 
 static inline long cellc(const Grid *g, int a, double x) {
@@ -329,6 +339,8 @@ static inline __attribute__((always_inline)) double pass_force(const int D, Clou
   if (D == 1) { bi[0] = c->B[0][k]; } else { bi[0] = c->B[0][k]; bi[1] = c->B[2][k]; bi[2] = c->B[1][k]; bi[3] = c->B[3][k]; }
   for (int q = 0; q < D * D; q++) gv[q] = c->GV4[q][k];
   double sh0 = 0, sh1 = 0, co0 = 0, co1 = 0, cs0 = 0, cs1 = 0, smax = 0;
+  /* The adjoint coupling: sum_j V_j B-bar grad W, and the local mean pressure's sums. */
+  double ge0 = 0, ge1 = 0, wsum = 0, wpsum = 0;
   PAIRS(D, c, gr, k, {
     const double aj = c->A1[j], cj = c->c1[j], pj = c->P1[j], zj = c->Z1[j];
     const double inv_r = 1.0 / rr, n0 = -r0 * inv_r, n1 = D == 2 ? -r1 * inv_r : 0.0;
@@ -370,16 +382,26 @@ static inline __attribute__((always_inline)) double pass_force(const int D, Clou
     co0 += gb0 * wc; co1 += gb1 * wc;
     const double wk = area * gk * (2.0 * (p_star - pi) + high);
     cs0 += r0 * wk; cs1 += r1 * wk;
+    ge0 += gb0 * area; ge1 += gb1 * area;
+    const double w = kval(D, rr, ih_, gr->norm) * area;
+    wpsum += w * (pj - pi); wsum += w;
   });
+  /* equations/riemann.rs adjoint_coupling: 2 (P_i - P-tilde_i) G_i on the consistent side. */
+  {
+    const double hk = c->h[k], ihk = 1.0 / hk;
+    const double w0 = gr->norm * (D == 1 ? ihk : ihk * ihk) * c->V1[k];
+    const double cp = -2.0 * wpsum / (wsum + w0); /* 2 (P_i - P-tilde_i) */
+    ge0 *= cp; ge1 *= cp;
+  }
   /* The blend's floor (equations/riemann.rs BLEND_FLOOR): no conservative sum in smooth flow. */
   smax = (smax - BLEND_FLOOR) / (1.0 - BLEND_FLOOR);
   smax = smax > 0 ? smax : 0.0;
   double a0, a1 = 0;
   if (D == 1) {
-    a0 = -(sh0 + co0 * smax + bi[0] * cs0 * (1.0 - smax)) / ai;
+    a0 = -(sh0 + co0 * smax + (bi[0] * cs0 + ge0) * (1.0 - smax)) / ai;
   } else {
-    a0 = -(sh0 + (co0 * smax + (bi[0] * cs0 + bi[1] * cs1) * (1.0 - smax))) / ai;
-    a1 = -(sh1 + (co1 * smax + (bi[2] * cs0 + bi[3] * cs1) * (1.0 - smax))) / ai;
+    a0 = -(sh0 + (co0 * smax + (bi[0] * cs0 + bi[1] * cs1 + ge0) * (1.0 - smax))) / ai;
+    a1 = -(sh1 + (co1 * smax + (bi[2] * cs0 + bi[3] * cs1 + ge1) * (1.0 - smax))) / ai;
   }
   P->a[0][c->src[k]] = a0;
   if (D == 2) P->a[1][c->src[k]] = a1;

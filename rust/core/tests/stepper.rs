@@ -555,6 +555,51 @@ fn the_default_keeps_a_lake_above_its_background_depth_at_rest() {
 }
 
 #[test]
+fn the_default_keeps_a_2d_lake_above_its_background_depth_at_rest_on_a_jittered_lattice() {
+    // The lake above, its particles moved off the lattice at random by up to 0.3 dx per
+    // axis: on a disordered arrangement the consistent pressure sum and the corrected
+    // divergence are not adjoint, and without the adjoint coupling
+    // (equations::riemann::adjoint_coupling) such a perturbation grew 1e-9 -> 0.13 m/s in 2 s
+    // and diverged; docs/scheme.md, finding 12 (which also has the arrangements it only
+    // slows: a structured jitter with pairs 0.4 dx apart, and 1D).
+    let (len, dx) = (1.2, 0.05);
+    let mut initial = lattice::<2>(
+        len,
+        dx,
+        |_| 0.727,
+        |x: &Vector<f64, 2>| {
+            let u = |a: f64| 1e-9 * ((a * 7919.0).sin() * 104_729.0).fract();
+            Vector::<f64, 2>::new(u(x[0] + 3.0 * x[1]), u(x[1] + 3.0 * x[0] + 1.0))
+        },
+    );
+    // A linear congruential generator (Knuth's MMIX constants), its top 53 bits in [0, 1).
+    let mut state: u64 = 3;
+    let mut uniform = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for x in initial.position.iter_mut() {
+        for a in 0..2 {
+            x[a] = (x[a] + 0.6 * dx * (uniform() - 0.5)).rem_euclid(len);
+        }
+    }
+    let max = |v: &[Vector<f64, 2>]| v.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    let start = max(&initial.velocity);
+    let config = Config {
+        background_depth: 0.5,
+        ..default_scheme(2)
+    };
+    let sim = run(initial, domain(len, Side::Periodic), config, 10.0);
+    let end = max(&sim.state().v);
+    assert!(
+        start > 0.0 && end <= 2.0 * start,
+        "max |v| {start:e} -> {end:e} m/s"
+    );
+}
+
+#[test]
 fn the_default_keeps_a_lake_at_rest_on_any_arrangement() {
     // With the background pressure of the lake, every pair term of the default scheme is
     // zero on still water wherever the particles sit: a jittered lattice in a walled 2D box

@@ -66,6 +66,17 @@
 //! by each particle's sensor ([`PressureForm::Blended`], see [`force`]): conservative at a
 //! bore, consistent, with nothing that acts on the positions alone, in smooth flow
 //! (docs/scheme.md, finding 9).
+//!
+//! The consistent sum alone is not stable on a disordered arrangement: it is not the
+//! negative adjoint of the continuity's corrected divergence (the conservative sum nearly
+//! is), so the two exchange energy with the arrangement. A 2D lake at rest on a lattice
+//! jittered by 0.2 dx grew from 1e-9 to 3e-2 m/s in 5 s, and one on the particles a bore
+//! through refilling layers had left in its domain from 1e-10 to 9e-3 m/s in 8 s
+//! (docs/scheme.md, finding 12). The conservative sum differs from the consistent one by
+//! the geometric coupling 2 (P_i - P0) sum_j V_j B-bar_ij grad W_ij; taken about the
+//! particle's local mean pressure instead of the background's ([`adjoint_coupling`]) it
+//! keeps that coupling for the arrangement's disturbances and has no static part. In 2D
+//! every jitter then decays; in 1D the growth is slower but not gone (finding 12).
 
 use nalgebra::SMatrix;
 
@@ -506,6 +517,54 @@ fn free_edge<R: Real, const D: usize>(
     edge_weight(completeness.norm() * h) * gate
 }
 
+/// How far a particle's pressure stands above the Shepard mean over its support (itself
+/// included), P_i - sum_j V_j W_ij P_j / sum_j V_j W_ij, accumulated pair by pair as
+/// differences, so that it is exactly zero where the pressure is uniform.
+#[derive(Clone, Copy, Debug, Default)]
+struct LocalMean<R> {
+    weighted: R,
+    weight: R,
+}
+
+impl<R: Real> LocalMean<R> {
+    /// Adds a neighbour of weight V_j W_ij `w` and pressure difference `dp` = P_j - P_i.
+    #[inline(always)]
+    fn add(&mut self, w: R, dp: R) {
+        self.weighted += w * dp;
+        self.weight += w;
+    }
+
+    /// P_k less the mean, with entry `k`'s own weight (its area `area`).
+    #[inline(always)]
+    fn excess<const D: usize>(self, sums: Sums<'_, R, D>, k: usize, area: R) -> R {
+        let own = sums.kernel.w_inv(R::zero(), R::one() / sums.cloud.h[k]) * area;
+        -self.weighted / (self.weight + own)
+    }
+}
+
+/// The part of the conservative sum's geometric term that the consistent sum lacks to be the
+/// negative adjoint of the continuity's divergence, 2 (P_i - P-tilde_i) G_i with
+/// G_i = sum_j V_j B-bar_ij grad W_ij and P-tilde_i the local mean pressure (`excess` is
+/// P_i - P-tilde_i, [`LocalMean`]), added to the consistent sum (before the 1 / A_i).
+///
+/// On a disordered arrangement the consistent sum and the divergence exchange energy with
+/// the positions: measured on a periodic 2D lake at rest (32 x 32 particles, 0.727 m deep at
+/// dx = 0.05), from 1e-9 m/s, the default grew to 1.1e-5 m/s in 20 s with a 0.1 dx jitter
+/// and to 3e-2 m/s in 5 s with 0.2 dx (it diverged at 0.3 dx); with this term every jitter
+/// decays (1.5-1.8e-10 m/s at 60 s), and so do pairs of particles 0.3 dx apart. In 1D
+/// (jitter 0.1 dx) it slows the growth, 9.2e-3 -> 1.7e-3 m/s at 40 s, but does not stop it. The conservative sum has the coupling
+/// with the background pressure P0, where its zero-order part 2 (P - P0) G_i is a static
+/// force on the positions that buckles a lattice under a gauge pressure (finding 9); about
+/// the local mean it has none: G_i = 0 on a lattice, and P_i - P-tilde_i is O(h^2) in a
+/// smooth field, while a disturbance of the arrangement's scale keeps it whole
+/// (docs/scheme.md, finding 12). Half the weight did not stop the 0.2 dx jitter. Over a
+/// bed it is not added: the free edge reads the geometric sum there, and a jittered lake over
+/// a flat bed does not grow (it takes the edge's terms where the jitter is large, finding 12).
+#[inline(always)]
+fn adjoint_coupling<R: Real, const D: usize>(geometric: &Vector<R, D>, excess: R) -> Vector<R, D> {
+    *geometric * (R::of(2.0) * excess)
+}
+
 /// Acceleration of entry `k` with the Riemann pressure P*, from the cloud's corrections and
 /// depth gradients (at the current depths). Each pair contributes to two sums:
 /// - conservative: -(1/A_i) sum_j V_j [2 (P* - P0) + (1 - s) (grad P_j - grad P_i) .
@@ -563,7 +622,10 @@ pub fn force<R: Real, const D: usize>(
     // The surface form is only blended in at a free edge; inside it is not summed at all.
     let edge = if bed { cloud.edge[k] } else { R::zero() };
     let mut damping_rate = R::zero();
-    sums.each_candidate(k, |j, r, r2, g| {
+    // The local mean pressure of the adjoint coupling (flat bed, the consistent side only).
+    let coupled = !bed && form != PressureForm::Symmetric;
+    let mut mean = LocalMean::default();
+    sums.each_candidate_valued(k, |j, r, r2, g, w| {
         if r2 == R::zero() {
             return;
         }
@@ -614,6 +676,9 @@ pub fn force<R: Real, const D: usize>(
         if bed {
             damping_rate += area * z * s_damp * grad_bar.norm();
             geometric += grad_bar * area;
+        } else if coupled {
+            geometric += grad_bar * area;
+            mean.add(w * area, pj - pi);
         }
         shared += grad_bar * (area * dissipation)
             - tangential * (area * z * smooth * R::of(SHEAR_DAMPING) * g.abs() * dist);
@@ -655,12 +720,16 @@ pub fn force<R: Real, const D: usize>(
         sensor_max = sensor_max.max(cloud.dry_side[k]);
     }
     conservative -= free_surface;
+    let consistent = if coupled {
+        let excess = mean.excess(sums, k, cloud.mass[k] / ai);
+        bi * consistent + adjoint_coupling(&geometric, excess)
+    } else {
+        bi * consistent
+    };
     let pressure = match form {
         PressureForm::Symmetric => conservative,
-        PressureForm::Difference => bi * consistent,
-        PressureForm::Blended => {
-            conservative * sensor_max + bi * consistent * (R::one() - sensor_max)
-        }
+        PressureForm::Difference => consistent,
+        PressureForm::Blended => conservative * sensor_max + consistent * (R::one() - sensor_max),
     };
     if bed && step > R::zero() {
         // The dissipation is explicit in the step: a rate beyond 1 / dt would overshoot and

@@ -167,16 +167,16 @@ impl<R: Real, const D: usize> Sums<'_, R, D> {
     /// reach is (2 h_k + R) / 2 for the grid's radius R >= 2 h_max, not R itself: where h
     /// varies (a thinning flow grows it) the particles of small h do not pay for the largest.
     #[inline(always)]
-    pub fn each_pair(&self, k: usize, f: impl FnMut(usize, Vector<R, D>, R, R)) {
+    pub fn each_pair(&self, k: usize, mut f: impl FnMut(usize, Vector<R, D>, R, R)) {
         let reach = (R::of(0.5) * (R::of(SUPPORT) * self.cloud.h[k] + self.grid.radius()))
             .min(self.grid.radius());
         if self.grid.coarse() {
             // h hardly varies: nearly every candidate is within its pair's support.
-            self.visit::<false>(k, reach, f);
+            self.visit::<false>(k, reach, |j, r, r2, g, _| f(j, r, r2, g));
         } else {
             // Many candidates lie beyond their pair's support: skipped before the pair's
             // arithmetic (which would add exact zeros).
-            self.visit::<true>(k, reach, f);
+            self.visit::<true>(k, reach, |j, r, r2, g, _| f(j, r, r2, g));
         }
     }
 
@@ -185,18 +185,26 @@ impl<R: Real, const D: usize> Sums<'_, R, D> {
     /// largest support wherever h varies, the force pass's blend weight, which was measured
     /// with it. It depends on the largest h in the run, not only on the neighbours.
     #[inline(always)]
-    pub fn each_candidate(&self, k: usize, f: impl FnMut(usize, Vector<R, D>, R, R)) {
+    pub fn each_candidate(&self, k: usize, mut f: impl FnMut(usize, Vector<R, D>, R, R)) {
+        self.visit::<false>(k, self.grid.radius(), |j, r, r2, g, _| f(j, r, r2, g));
+    }
+
+    /// As [`Sums::each_candidate`], with the kernel's value W(|r|) at the pair's mean
+    /// smoothing length as a fifth argument, `f(j, r, r2, g, w)`.
+    #[inline(always)]
+    pub fn each_candidate_valued(&self, k: usize, f: impl FnMut(usize, Vector<R, D>, R, R, R)) {
         self.visit::<false>(k, self.grid.radius(), f);
     }
 
-    /// The entries within `reach` of entry `k` with their kernel gradient; with `CUT`, only
-    /// those within the pair's support.
+    /// The entries within `reach` of entry `k` with their kernel gradient and value (which
+    /// the callers that do not read it never compute: the closure is inlined and the value
+    /// is pure arithmetic); with `CUT`, only those within the pair's support.
     #[inline(always)]
     fn visit<const CUT: bool>(
         &self,
         k: usize,
         reach: R,
-        mut f: impl FnMut(usize, Vector<R, D>, R, R),
+        mut f: impl FnMut(usize, Vector<R, D>, R, R, R),
     ) {
         let (cloud, kernel) = (self.cloud, self.kernel);
         let hk = cloud.h[k];
@@ -206,7 +214,14 @@ impl<R: Real, const D: usize> Sums<'_, R, D> {
             .for_each_neighbor(&cloud.x[k], reach, &cloud.x, |j, r, r2| {
                 let inv_h = inverse_mean_h(hk, inv_hk, cloud.h[j]);
                 if !CUT || r2 * inv_h * inv_h < support2 {
-                    f(j, r, r2, kernel.gradient_inv(r2.sqrt(), inv_h))
+                    let dist = r2.sqrt();
+                    f(
+                        j,
+                        r,
+                        r2,
+                        kernel.gradient_inv(dist, inv_h),
+                        kernel.w_inv(dist, inv_h),
+                    )
                 }
             });
     }
