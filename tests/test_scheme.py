@@ -205,3 +205,69 @@ def test_a_2d_lake_above_the_background_depth_stays_at_rest_for_long():
     start = np.max(np.abs(sim.particles()["velocity"]))
     sim.run(until=20.0)
     assert np.max(np.abs(sim.particles()["velocity"])) <= 2.0 * start
+
+
+def _jittered_lake(dim, n, dx, jitter, until, seed=3):
+    """A periodic lake 0.727 m deep over the background depth 0.5 m (a bore's middle state),
+    its n^dim particles moved off their lattice by up to ``jitter`` dx per axis, with equal
+    areas dx^dim and a 1e-9 m/s random velocity: max |v| at the start and at ``until``."""
+    rng = np.random.default_rng(seed)
+    grid = np.stack(np.meshgrid(*[np.arange(n)] * dim, indexing="ij"), -1).reshape(-1, dim)
+    position = (grid + 0.5 + rng.uniform(-jitter, jitter, grid.shape)) * dx
+    sides = ("x-", "x+", "y-", "y+")[: 2 * dim]
+    scene = ss.Scene.from_particles((0.0,) * dim, (n * dx,) * dim, position,
+                                    depth=np.full(len(position), 0.727),
+                                    velocity=1e-9 * rng.standard_normal(position.shape),
+                                    area=dx**dim, boundaries={s: "periodic" for s in sides})
+    sim = ss.Simulation(scene, background_depth=0.5)
+    start = np.max(np.abs(sim.particles()["velocity"]))
+    sim.run(until=until)
+    return start, np.max(np.abs(sim.particles()["velocity"]))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("jitter", [0.1, 0.3])
+def test_a_2d_lake_on_a_jittered_arrangement_stays_at_rest_for_long(jitter):
+    """Issue 11: still water stays still on any arrangement a run produces. A 2D lake on a
+    lattice jittered by 0.1 and 0.3 dx (32 x 32 particles, dx = 0.05), for 60 s (about 100
+    crossings of the 1.6 m box): the perturbation may only stay or decay. Before the adjoint
+    coupling (docs/scheme.md, finding 12) it grew to 1.1e-5 m/s in 20 s at 0.1 dx, and at
+    0.3 dx to 0.13 m/s in 2 s, then diverged; with it both decay (to about 2e-10 m/s at 60 s)."""
+    start, end = _jittered_lake(2, 32, 0.05, jitter, 60.0)
+    assert end <= 2.0 * start
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11, finding 12: in 1D a jittered lake at rest "
+                   "still grows, 3e-9 -> 1-2e-3 m/s in 40 s at 0.1 dx (9.2e-3 before the "
+                   "adjoint coupling); neither the neighbour's correction in the difference "
+                   "sum nor dropping the fourth-order terms stopped it")
+def test_a_1d_lake_on_a_jittered_arrangement_stays_at_rest_for_long():
+    """The same lake in 1D: 200 particles at dx = 0.02 jittered by 0.1 dx, for 40 s."""
+    start, end = _jittered_lake(1, 200, 0.02, 0.1, 40.0)
+    assert end <= 2.0 * start
+
+
+@pytest.mark.xfail(strict=True, reason="issue 11, finding 12: a structured jitter (every "
+                   "twelfth pair of neighbours 0.4 dx apart on both axes) still grows, "
+                   "4e-9 -> about 1e-7 m/s in 10 s and 3-6e-4 in 20 s (3.7e-2 m/s at 2 s before "
+                   "the adjoint coupling)")
+def test_a_2d_lake_on_a_structured_jitter_stays_at_rest():
+    """A 2D lake (24 x 24 particles, dx = 0.05, 0.727 m over the background 0.5 m) whose
+    particles are moved by 0.6 dx (frac(0.919 k + phase) - 1/2) per axis, k the particle's
+    lattice index: offsets that step smoothly and jump once every twelve particles."""
+    n, dx = 24, 0.05
+    k = np.arange(n * n)
+    position = np.column_stack([(k % n + 0.5) * dx, (k // n + 0.5) * dx])
+    for a in range(2):
+        position[:, a] += 0.6 * dx * (((k * 7919 + a * 104_729) % 1000) / 1000.0 - 0.5)
+    position %= n * dx
+    rng = np.random.default_rng(0)
+    scene = ss.Scene.from_particles((0.0, 0.0), (n * dx, n * dx), position,
+                                    depth=np.full(n * n, 0.727),
+                                    velocity=1e-9 * rng.standard_normal(position.shape),
+                                    area=dx * dx,
+                                    boundaries={s: "periodic" for s in ("x-", "x+", "y-", "y+")})
+    sim = ss.Simulation(scene, background_depth=0.5)
+    start = np.max(np.abs(sim.particles()["velocity"]))
+    sim.run(until=20.0)
+    assert np.max(np.abs(sim.particles()["velocity"])) <= 2.0 * start

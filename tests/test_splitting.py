@@ -50,6 +50,21 @@ def test_a_bore_leaves_through_absorbing_layers_with_splitting_1d():
     assert depth_error <= 0.01 and velocity_error <= 0.01, (depth_error, velocity_error)
 
 
+@pytest.mark.slow
+def test_by_default_a_bore_keeps_the_middle_state_within_one_percent_for_two_minutes_1d():
+    """Issue 11's 1D bore (dx = 0.02, 2 m layers, the default options) for 120 s, about a
+    hundred times the time the current takes through a layer: every particle of the domain
+    within 1 % of u* and h* at 40, 80 and 120 s. Measured 0.79 / 0.96 / 0.97 % in u* (of
+    which -0.67 % is the right layer's floor: its still-water target's incoming invariant is
+    not the one behind the bore); before the adjoint coupling (docs/scheme.md, finding 12)
+    the worst particle reached 1.70 % at 120 s."""
+    sim = ss.Simulation(_bore(1, 0.02))
+    for t in (40.0, 80.0, 120.0):
+        sim.run(until=t)
+        depth_error, velocity_error = _star_errors(sim)
+        assert depth_error <= 0.01 and velocity_error <= 0.01, (t, depth_error, velocity_error)
+
+
 def test_a_planar_bore_leaves_through_split_layers_with_splitting_2d():
     """The same bore across a channel periodic in y (dx = 0.05 m, 0.6 m wide, 12 m long, so
     that both waves have left by 3.4 s) through split layers: at 6 s within issue 11's 2D
@@ -71,7 +86,7 @@ def test_by_default_a_bore_leaves_through_layers_that_refill_over_a_long_run():
     the count stays bounded (the right layer merges what the left one makes), every id is
     unique, the water budget closes to round-off, and the domain's mean errors against h*
     and u* stay within issue 11's bound for bores through layers in 2D, 2 % (at this dx
-    its worst particle is 1-5 % off; docs/absorbing-layers.md)."""
+    its worst particle is 0.8-1.5 % off; docs/absorbing-layers.md)."""
     sim = ss.Simulation(_bore(1, 0.05))
     n, start = len(sim), sim.diagnostics()
     for t in (8.0, 16.0, 24.0, 32.0, 40.0):
