@@ -16,6 +16,7 @@ the wall time. The attribution cases:
 
     python bench/layer_current.py                 # every case, about 2 minutes here
     python bench/layer_current.py --cases 1d --json docs/data/layer_current.json
+    python bench/layer_current.py --cases widths   # the noise against the layers' width
 
 Results: BENCHMARKS.md and docs/absorbing-layers.md ("Mean currents through layers").
 """
@@ -33,13 +34,21 @@ import shallowsph as ss
 H_STAR, U_STAR = ss.analysis.stoker_star_state(1.0, 0.5)
 
 
-def scene(dim: int, hi: float = 10.0, left_width: float = 2.0) -> ss.Scene:
+def scene(dim: int, hi: float = 10.0, left_width: float = 2.0, dx: float | None = None,
+          width: float = 2.0) -> ss.Scene:
+    """The bore's scene: 1D at dx = 0.02, 2D (a 1 m channel periodic in y) at dx = 0.1 unless
+    ``dx`` is given; the right layer ``width`` wide, the left one ``left_width`` (or ``width``
+    when that is given)."""
     depth = lambda p: np.where(p[:, 0] < 0.0, 1.0, 0.5)  # noqa: E731
-    boundaries = {"x-": ss.AbsorbingLayer(width=left_width), "x+": ss.AbsorbingLayer(width=2.0)}
+    left_width = width if width != 2.0 else left_width
+    boundaries = {"x-": ss.AbsorbingLayer(width=left_width),
+                  "x+": ss.AbsorbingLayer(width=width)}
     if dim == 1:
-        return ss.Scene(lo=(-10.0,), hi=(hi,), dx=0.02, depth=depth, boundaries=boundaries)
+        return ss.Scene(lo=(-10.0,), hi=(hi,), dx=dx or 0.02, depth=depth,
+                        boundaries=boundaries)
     boundaries.update({"y-": "periodic", "y+": "periodic"})
-    return ss.Scene(lo=(-10.0, 0.0), hi=(hi, 1.0), dx=0.1, depth=depth, boundaries=boundaries)
+    return ss.Scene(lo=(-10.0, 0.0), hi=(hi, 1.0), dx=dx or 0.1, depth=depth,
+                    boundaries=boundaries)
 
 
 def run(name: str, sc: ss.Scene, times, window=None, **options) -> dict:
@@ -85,6 +94,12 @@ def main() -> None:
         out.append(run("2d off", scene(2), [8, 16, 24, 40], layer_split_spacing=None))
         out.append(run("2d", scene(2), [8, 16, 24, 40]))
         out.append(run("2d split", scene(2), [8, 16, 24, 40], split_spacing=1.5))
+    if "widths" in args.cases:
+        # The layers' noise against their width and the particle spacing, 1D and 2D.
+        for dim, dx, width in ((1, 0.1, 2.0), (1, 0.1, 4.0), (1, 0.1, 8.0), (1, 0.05, 2.0),
+                               (1, 0.05, 4.0), (1, 0.025, 2.0), (2, 0.1, 4.0)):
+            times = long_1d if dim == 1 else [8, 16, 24, 40, 80]
+            out.append(run(f"{dim}d {dx} {width:g}m", scene(dim, dx=dx, width=width), times))
     if "left" in args.cases:
         out.append(run("left split", scene(1, hi=40.0), [8, 12, 16, 20, 24], window=(-10, 0),
                        split_spacing=1.5))
