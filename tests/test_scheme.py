@@ -207,22 +207,30 @@ def test_a_2d_lake_above_the_background_depth_stays_at_rest_for_long():
     assert np.max(np.abs(sim.particles()["velocity"])) <= 2.0 * start
 
 
-def _jittered_lake(dim, n, dx, jitter, until, seed=3):
-    """A periodic lake 0.727 m deep over the background depth 0.5 m (a bore's middle state),
-    its n^dim particles moved off their lattice by up to ``jitter`` dx per axis, with equal
-    areas dx^dim and a 1e-9 m/s random velocity: max |v| at the start and at ``until``."""
-    rng = np.random.default_rng(seed)
-    grid = np.stack(np.meshgrid(*[np.arange(n)] * dim, indexing="ij"), -1).reshape(-1, dim)
-    position = (grid + 0.5 + rng.uniform(-jitter, jitter, grid.shape)) * dx
+def _lake_at_rest(position, length, area, until, rng):
+    """A periodic lake 0.727 m deep over the background depth 0.5 m (a bore's middle state)
+    on the particles at ``position`` (shape (N, dim), in a box ``length`` wide), each of
+    ``area``, with a 1e-9 m/s random velocity from ``rng``: max |v| at the start and at
+    ``until``."""
+    dim = position.shape[1]
     sides = ("x-", "x+", "y-", "y+")[: 2 * dim]
-    scene = ss.Scene.from_particles((0.0,) * dim, (n * dx,) * dim, position,
+    scene = ss.Scene.from_particles((0.0,) * dim, (length,) * dim, position,
                                     depth=np.full(len(position), 0.727),
                                     velocity=1e-9 * rng.standard_normal(position.shape),
-                                    area=dx**dim, boundaries={s: "periodic" for s in sides})
+                                    area=area, boundaries={s: "periodic" for s in sides})
     sim = ss.Simulation(scene, background_depth=0.5)
     start = np.max(np.abs(sim.particles()["velocity"]))
     sim.run(until=until)
     return start, np.max(np.abs(sim.particles()["velocity"]))
+
+
+def _jittered_lake(dim, n, dx, jitter, until, seed=3):
+    """That lake on n^dim particles moved off their lattice by up to ``jitter`` dx per axis,
+    with equal areas dx^dim."""
+    rng = np.random.default_rng(seed)
+    grid = np.stack(np.meshgrid(*[np.arange(n)] * dim, indexing="ij"), -1).reshape(-1, dim)
+    position = (grid + 0.5 + rng.uniform(-jitter, jitter, grid.shape)) * dx
+    return _lake_at_rest(position, n * dx, dx**dim, until, rng)
 
 
 @pytest.mark.slow
@@ -261,13 +269,5 @@ def test_a_2d_lake_on_a_structured_jitter_stays_at_rest():
     for a in range(2):
         position[:, a] += 0.6 * dx * (((k * 7919 + a * 104_729) % 1000) / 1000.0 - 0.5)
     position %= n * dx
-    rng = np.random.default_rng(0)
-    scene = ss.Scene.from_particles((0.0, 0.0), (n * dx, n * dx), position,
-                                    depth=np.full(n * n, 0.727),
-                                    velocity=1e-9 * rng.standard_normal(position.shape),
-                                    area=dx * dx,
-                                    boundaries={s: "periodic" for s in ("x-", "x+", "y-", "y+")})
-    sim = ss.Simulation(scene, background_depth=0.5)
-    start = np.max(np.abs(sim.particles()["velocity"]))
-    sim.run(until=20.0)
-    assert np.max(np.abs(sim.particles()["velocity"])) <= 2.0 * start
+    start, end = _lake_at_rest(position, n * dx, dx * dx, 20.0, np.random.default_rng(0))
+    assert end <= 2.0 * start

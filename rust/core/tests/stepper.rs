@@ -531,27 +531,37 @@ fn the_default_keeps_a_lake_above_its_background_depth_at_rest() {
     // the square lattice under a gauge pressure (2D: 1e-9 -> 1.3e-6 m/s in 20 s even with
     // finding 8's damping), and with the kernel corrections of the previous depths in the
     // force every wave grew (1D: 1.8e-9 -> 4e-4 m/s in 40 s); docs/scheme.md, finding 9.
-    fn kick<const D: usize>(x: &Vector<f64, D>) -> Vector<f64, D> {
-        let u = |a: f64| 1e-9 * ((a * 7919.0).sin() * 104_729.0).fract();
-        Vector::<f64, D>::from_fn(|a, _| u(x[a] + 3.0 * x[(a + 1) % D] + a as f64))
-    }
-    fn check<const D: usize>(len: f64, until: f64) {
-        let initial = lattice::<D>(len, 0.05, |_| 0.727, kick::<D>);
-        let max = |v: &[Vector<f64, D>]| v.iter().map(|v| v.norm()).fold(0.0, f64::max);
-        let start = max(&initial.velocity);
-        let config = Config {
-            background_depth: 0.5,
-            ..default_scheme(2)
-        };
-        let sim = run(initial, domain(len, Side::Periodic), config, until);
-        let end = max(&sim.state().v);
-        assert!(
-            start > 0.0 && end <= 2.0 * start,
-            "{D}D: max |v| {start:e} -> {end:e} m/s"
-        );
-    }
-    check::<1>(4.0, 40.0);
-    check::<2>(1.6, 20.0);
+    let lake = lattice::<1>(4.0, 0.05, |_| 0.727, kick::<1>);
+    assert_stays_at_rest_over_background(lake, 4.0, 40.0);
+    let lake = lattice::<2>(1.6, 0.05, |_| 0.727, kick::<2>);
+    assert_stays_at_rest_over_background(lake, 1.6, 20.0);
+}
+
+/// A 1e-9 m/s perturbation of a lake at rest.
+fn kick<const D: usize>(x: &Vector<f64, D>) -> Vector<f64, D> {
+    let u = |a: f64| 1e-9 * ((a * 7919.0).sin() * 104_729.0).fract();
+    Vector::<f64, D>::from_fn(|a, _| u(x[a] + 3.0 * x[(a + 1) % D] + a as f64))
+}
+
+/// Runs `initial` (a lake 0.727 m deep) in a periodic box `len` wide with the background
+/// depth 0.5 m until `until`: its largest speed may only stay or decay.
+fn assert_stays_at_rest_over_background<const D: usize>(
+    initial: InitialState<f64, D>,
+    len: f64,
+    until: f64,
+) {
+    let max = |v: &[Vector<f64, D>]| v.iter().map(|v| v.norm()).fold(0.0, f64::max);
+    let start = max(&initial.velocity);
+    let config = Config {
+        background_depth: 0.5,
+        ..default_scheme(2)
+    };
+    let sim = run(initial, domain(len, Side::Periodic), config, until);
+    let end = max(&sim.state().v);
+    assert!(
+        start > 0.0 && end <= 2.0 * start,
+        "{D}D: max |v| {start:e} -> {end:e} m/s"
+    );
 }
 
 #[test]
@@ -563,15 +573,7 @@ fn the_default_keeps_a_2d_lake_above_its_background_depth_at_rest_on_a_jittered_
     // and diverged; docs/scheme.md, finding 12 (which also has the arrangements it only
     // slows: a structured jitter with pairs 0.4 dx apart, and 1D).
     let (len, dx) = (1.2, 0.05);
-    let mut initial = lattice::<2>(
-        len,
-        dx,
-        |_| 0.727,
-        |x: &Vector<f64, 2>| {
-            let u = |a: f64| 1e-9 * ((a * 7919.0).sin() * 104_729.0).fract();
-            Vector::<f64, 2>::new(u(x[0] + 3.0 * x[1]), u(x[1] + 3.0 * x[0] + 1.0))
-        },
-    );
+    let mut initial = lattice::<2>(len, dx, |_| 0.727, kick::<2>);
     // A linear congruential generator (Knuth's MMIX constants), its top 53 bits in [0, 1).
     let mut state: u64 = 3;
     let mut uniform = || {
@@ -585,18 +587,7 @@ fn the_default_keeps_a_2d_lake_above_its_background_depth_at_rest_on_a_jittered_
             x[a] = (x[a] + 0.6 * dx * (uniform() - 0.5)).rem_euclid(len);
         }
     }
-    let max = |v: &[Vector<f64, 2>]| v.iter().map(|v| v.norm()).fold(0.0, f64::max);
-    let start = max(&initial.velocity);
-    let config = Config {
-        background_depth: 0.5,
-        ..default_scheme(2)
-    };
-    let sim = run(initial, domain(len, Side::Periodic), config, 10.0);
-    let end = max(&sim.state().v);
-    assert!(
-        start > 0.0 && end <= 2.0 * start,
-        "max |v| {start:e} -> {end:e} m/s"
-    );
+    assert_stays_at_rest_over_background(initial, len, 10.0);
 }
 
 #[test]

@@ -673,11 +673,12 @@ pub fn force<R: Real, const D: usize>(
         let grad_bar = (bi + cloud.correction[j].transpose()) * (r * (half * g));
         // The shear stress, along the tangential jump, with |grad W| = |g| |r|.
         let tangential = jump + n * normal;
+        if bed || coupled {
+            geometric += grad_bar * area;
+        }
         if bed {
             damping_rate += area * z * s_damp * grad_bar.norm();
-            geometric += grad_bar * area;
         } else if coupled {
-            geometric += grad_bar * area;
             mean.add(w * area, pj - pi);
         }
         shared += grad_bar * (area * dissipation)
