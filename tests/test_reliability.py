@@ -214,10 +214,10 @@ def _engine_bytes_per_particle(rollback):
 
 
 @pytest.mark.xfail(strict=True, reason="issue 13: the sorted cloud copies x, v, depth, volume "
-                   "and h of every particle and holds its kernel corrections and gradients, "
-                   "and the Riemann pass 2 double-buffers the velocity gradient: 357 B per "
-                   "particle with the rollback copy, 285 B without (measured 2026-12-24; "
-                   "345/273 was recorded in an earlier session)")
+                   "and h of every particle and holds its kernel corrections and gradients: "
+                   "334 B per particle with the rollback copy, 262 B without (measured "
+                   "2026-12-24, after the Riemann pass 2 stopped double-buffering the "
+                   "velocity gradient; 357/285 before)")
 def test_engine_memory_per_particle():
     """Issue 13's budget: 250 B per particle in 2D at float64 with the default settings,
     rollback copy included."""

@@ -39,9 +39,6 @@ pub struct Engine<R: Real, const D: usize> {
     /// Each particle's grad-h factor (summation) or first moment M1 (continuity), in particle
     /// order, on its way to the cloud (empty for the Riemann scheme, which has neither).
     pub omega: Vec<R>,
-    /// Velocity gradients, in particle order (the reconstructed viscosity's, or the Riemann
-    /// scheme's fourth-order one; empty otherwise).
-    pub grad_v: Vec<crate::equations::riemann::Matrix<R, D>>,
     /// Grid, wall images and the sorted cloud.
     pub nb: Neighbours<R, D>,
     /// Absorbing layers and their water budget (absent: no cost).
@@ -66,7 +63,6 @@ impl<R: Real, const D: usize> Engine<R, D> {
         self.state.memory_bytes()
             + heap_bytes(&self.v_eval)
             + heap_bytes(&self.omega)
-            + heap_bytes(&self.grad_v)
             + self.nb.memory_bytes()
             + self.absorber.as_ref().map_or(0, |a| heap_bytes(&a.inside))
             + self
@@ -165,27 +161,21 @@ impl<R: Real, const D: usize> Engine<R, D> {
             .reduce(|| R::of(f64::INFINITY), |a, b| a.min(b));
     }
 
-    /// Every particle's kernel-corrected velocity gradient, into `grad_v` and (mirrored for
-    /// wall images) the cloud, for the reconstructed viscosity.
+    /// Every particle's kernel-corrected velocity gradient, into the cloud (mirrored for wall
+    /// images), for the reconstructed viscosity.
     pub fn set_velocity_gradients(&mut self) {
-        let n = self.state.len();
-        self.grad_v.resize(n, Matrix::zeros());
+        let c = &mut self.nb.cloud;
+        let mut grad_v = std::mem::take(&mut c.grad_v);
+        grad_v.resize(c.len(), Matrix::zeros());
         let sums = Sums::of(&self.nb, &self.kernel);
-        self.grad_v
+        let flip = &sums.cloud.flip;
+        grad_v
             .par_iter_mut()
-            .zip(self.nb.slot.par_iter())
-            .for_each(|(g, &k)| *g = riemann::gradients(k as usize, sums).grad_v);
-        self.velocity_gradients_into_cloud();
-    }
-
-    /// `grad_v` (in particle order) into the cloud's `grad_v`, mirrored for wall images.
-    pub fn velocity_gradients_into_cloud(&mut self) {
-        let (grad, c) = (&self.grad_v, &mut self.nb.cloud);
-        c.grad_v.resize(c.x.len(), Matrix::zeros());
-        c.grad_v
-            .par_iter_mut()
-            .zip(c.source.par_iter().zip(c.flip.par_iter()))
-            .for_each(|(g, (&i, &flip))| *g = mirrored_gradient(&grad[i as usize], flip));
+            .enumerate()
+            .filter(|(k, _)| flip[*k] == 0)
+            .for_each(|(k, g)| *g = riemann::gradients(k, sums).grad_v);
+        self.nb.mirror_into_images(&mut grad_v, mirrored_gradient);
+        self.nb.cloud.grad_v = grad_v;
     }
 
     /// The error for `particle` whose `quantity` went wrong: while the simulation is built (no
@@ -317,6 +307,9 @@ impl<R: Real, const D: usize> Engine<R, D> {
     /// to rebuild). The lineage is left alone: a step, which a rollback resumes from, never
     /// changes the count ([`crate::Simulation::restore`] sets it from a checkpoint).
     pub fn resume(&mut self, checkpoint: Checkpoint<R, D>) {
+        // The cloud's velocity gradients belong to the state being replaced: until the next
+        // evaluation a split takes none.
+        self.nb.cloud.grad_v.clear();
         self.state = checkpoint.state;
         self.time = checkpoint.time;
         self.steps = checkpoint.steps;

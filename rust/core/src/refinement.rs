@@ -135,8 +135,8 @@ impl Lineage {
 /// lineage, and its side of the absorbing layers' inner edges (a daughter placed across one
 /// carries its water over). Returns whether any particle was split.
 pub fn split_engine<R: Real, const D: usize>(e: &mut Engine<R, D>, split: &Splitting<R>) -> bool {
-    let grad_v = &e.grad_v;
-    let gradient = |i: usize| grad_v.get(i).copied().unwrap_or(Matrix::zeros());
+    let nb = &e.nb;
+    let gradient = |i: usize| nb.velocity_gradient(i);
     let inside = e.absorber.as_ref().map(|a| a.inside.as_slice());
     if split.layers_only && inside.is_none() {
         return false;
@@ -163,12 +163,9 @@ pub fn merge_engine<R: Real, const D: usize>(e: &mut Engine<R, D>, split: &Split
     let Some(absorber) = &mut e.absorber else {
         return false;
     };
-    let (layers, grad_v) = (&absorber.layers, &e.grad_v);
+    let (layers, nb) = (&absorber.layers, &e.nb);
     // Along the flow's compression (the lattice's rows, in a planar flow).
-    let direction = |i: usize| {
-        let g = grad_v.get(i).map_or(Matrix::zeros(), |g| -g);
-        stretch_direction(&g)
-    };
+    let direction = |i: usize| stretch_direction(&-nb.velocity_gradient(i));
     let keep = merge_thin(&mut e.state, &absorber.inside, split, direction, |x| {
         layers.in_domain(x)
     });
@@ -178,7 +175,8 @@ pub fn merge_engine<R: Real, const D: usize>(e: &mut Engine<R, D>, split: &Split
     absorber.retain(&keep);
     retain(&mut e.omega, &keep);
     retain(&mut e.v_eval, &keep);
-    retain(&mut e.grad_v, &keep);
+    // The merged particles' cloud entries stay where they were, for the splits that follow.
+    retain(&mut e.nb.slot, &keep);
     e.lineage
         .get_or_insert_with(|| Lineage::start(keep.len()))
         .retain(&keep);

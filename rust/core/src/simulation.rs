@@ -274,7 +274,6 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             } else {
                 Vec::new()
             },
-            grad_v: Vec::new(),
             absorber: layers.map(|l| Absorber::new(l, &state)),
             terrain,
             domain,

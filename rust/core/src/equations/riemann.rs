@@ -394,10 +394,12 @@ fn sensor<R: Real>(left: R, right: R, jump: R, du: R, c_mean: R) -> R {
 /// The continuity equation's terms at entry `k`: the velocity gradient d(v_a)/d(x_b) [1/s],
 /// fourth order in smooth flow (weighted to the plain corrected one by the sensor), and the
 /// depth flux A_i sum_j V_j 2 s (U* - u-bar) n . grad W_ij [m/s], from the cloud's corrected
-/// depth and velocity gradients (`cloud.grad`, `cloud.grad_v`) and corrections.
+/// depth and velocity gradients (`cloud.grad`, `cloud.grad_v`) and the entry's own kernel
+/// correction `correction` (B_k; the caller holds the cloud's column).
 pub fn continuity<R: Real, const D: usize>(
     k: usize,
     sums: Sums<'_, R, D>,
+    correction: &Matrix<R, D>,
     gravity: R,
 ) -> (Matrix<R, D>, R) {
     let cloud = sums.cloud;
@@ -436,7 +438,7 @@ pub fn continuity<R: Real, const D: usize>(
             flux -= area * R::of(2.0) * s_flux * p_jump / impedance * g * dist;
         }
     });
-    (dv * cloud.correction[k], -ai * flux)
+    (dv * *correction, -ai * flux)
 }
 
 /// What [`depth_gradient`] finds for one entry.

@@ -45,6 +45,8 @@ pub struct Cloud<R: Real, const D: usize> {
     pub dry_side: Vec<R>,
     /// Kernel correction B (schemes that correct gradients; empty otherwise).
     pub correction: Vec<crate::equations::riemann::Matrix<R, D>>,
+    /// The depth flux of the Riemann scheme's continuity pass [m/s] (empty otherwise).
+    pub flux: Vec<R>,
     /// Index of the real particle this entry is (or mirrors).
     pub source: Vec<u32>,
     /// Zero for a real particle; otherwise the ghost's mirror axes (see `boundary::Ghosts`).
@@ -98,6 +100,7 @@ impl<R: Real, const D: usize> Cloud<R, D> {
             + heap_bytes(&self.grad)
             + heap_bytes(&self.grad_v)
             + heap_bytes(&self.correction)
+            + heap_bytes(&self.flux)
             + heap_bytes(&self.bed)
             + heap_bytes(&self.grad_bed)
             + heap_bytes(&self.edge)
@@ -119,6 +122,7 @@ impl<R: Real, const D: usize> Cloud<R, D> {
         self.grad.clear();
         self.grad_v.clear();
         self.correction.clear();
+        self.flux.clear();
         self.bed.clear();
         self.grad_bed.clear();
         self.edge.clear();
@@ -430,6 +434,31 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
             }
         }
         Ok(())
+    }
+
+    /// Each wall image's entry of the cloud column `column` (one per entry, or none): its
+    /// particle's, through `mirror` (the image's mirror axes as the second argument).
+    pub fn mirror_into_images<T: Copy>(&self, column: &mut [T], mirror: impl Fn(&T, u8) -> T) {
+        let c = &self.cloud;
+        if column.is_empty() {
+            return;
+        }
+        for k in 0..c.len() {
+            if c.flip[k] != 0 {
+                column[k] = mirror(&column[self.slot[c.source[k] as usize] as usize], c.flip[k]);
+            }
+        }
+    }
+
+    /// Particle `i`'s velocity gradient as the last evaluation left it in the cloud (the
+    /// Riemann scheme's fourth-order one, or the reconstructed viscosity's); zero where it
+    /// has none (no evaluation since the cloud was built, or a particle added since).
+    pub fn velocity_gradient(&self, i: usize) -> crate::equations::riemann::Matrix<R, D> {
+        self.slot
+            .get(i)
+            .and_then(|&k| self.cloud.grad_v.get(k as usize))
+            .copied()
+            .unwrap_or(crate::equations::riemann::Matrix::zeros())
     }
 
     /// Copies the particles' `depth` and, when given, their `h` and grad-h factor `omega`

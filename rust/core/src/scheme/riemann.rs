@@ -27,7 +27,7 @@ use crate::equations::riemann::{self, Matrix};
 use crate::equations::shoreline;
 use crate::error::{Error, Result};
 use crate::math::{Real, Vector};
-use crate::neighbours::{Neighbours, Sums};
+use crate::neighbours::Sums;
 
 /// Depth by the continuity equation with Riemann-solver fluxes; `form` is the pressure
 /// gradient: `Symmetric` conserves momentum to round-off (with a background pressure, the
@@ -58,44 +58,52 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         e.set_sound_speeds();
         // Pass 2: the depth rate -A div v + flux; the depth drifts with it (and, for split
         // layers, each axis' part with its own -A d(v_a)/d(x_a) and a share of the flux).
+        // Pass 2 reads each entry's correction only at the entry itself, and pass 3 makes
+        // new ones: the fourth-order velocity gradient takes the correction's column, the
+        // depth flux a scalar one, and the entries are written in cloud order.
+        let c = &mut e.nb.cloud;
+        let mut fourth = std::mem::take(&mut c.correction);
+        let mut flux = std::mem::take(&mut c.flux);
+        flux.resize(fourth.len(), R::zero());
         let sums = Sums::of(&e.nb, &e.kernel);
-        let g = e.config.gravity;
-        let (advance, dt) = (step.is_some(), step.unwrap_or(R::zero()));
-        let share = R::one() / R::of(D as f64);
-        let st = &mut e.state;
-        e.grad_v.resize(st.x.len(), Matrix::zeros());
-        let rates = st
-            .depth
+        let (g, flip) = (e.config.gravity, &sums.cloud.flip);
+        fourth
             .par_iter_mut()
-            .zip(e.grad_v.par_iter_mut())
-            .zip(e.nb.slot.par_iter());
-        let rate = |k: u32, depth: R, fourth: &mut Matrix<R, D>| {
-            let (grad_v, flux) = riemann::continuity(k as usize, sums, g);
-            *fourth = grad_v;
-            (grad_v.trace(), -grad_v.diagonal() * depth, flux)
-        };
-        if st.depth_parts.is_empty() {
-            rates.for_each(|((depth, fourth), &k)| {
-                let (div, _, flux) = rate(k, *depth, fourth);
-                let ddepth = flux - *depth * div;
-                if advance {
-                    *depth += dt * ddepth;
-                }
-            });
-        } else {
-            rates
-                .zip(st.depth_parts.par_iter_mut())
-                .for_each(|(((depth, fourth), &k), parts)| {
-                    let (div, axes, flux) = rate(k, *depth, fourth);
-                    let ddepth = flux - *depth * div;
-                    if advance {
+            .zip(flux.par_iter_mut())
+            .enumerate()
+            .filter(|(k, _)| flip[*k] == 0)
+            .for_each(|(k, (b, f))| (*b, *f) = riemann::continuity(k, sums, b, g));
+        e.nb.mirror_into_images(&mut fourth, mirrored_gradient);
+        // The forces' reconstruction reads the fourth-order velocity gradient; pass 1's
+        // buffer goes on to hold pass 3's corrections.
+        let c = &mut e.nb.cloud;
+        c.correction = std::mem::replace(&mut c.grad_v, fourth);
+        c.flux = flux;
+        let (advance, dt) = (step.is_some(), step.unwrap_or(R::zero()));
+        if advance {
+            let share = R::one() / R::of(D as f64);
+            let (c, st) = (&e.nb.cloud, &mut e.state);
+            let rates = st.depth.par_iter_mut().zip(e.nb.slot.par_iter());
+            let rate = |k: u32, depth: R| {
+                let (grad_v, flux) = (&c.grad_v[k as usize], c.flux[k as usize]);
+                (
+                    flux - depth * grad_v.trace(),
+                    -grad_v.diagonal() * depth,
+                    flux,
+                )
+            };
+            if st.depth_parts.is_empty() {
+                rates.for_each(|(depth, &k)| *depth += dt * rate(k, *depth).0);
+            } else {
+                rates
+                    .zip(st.depth_parts.par_iter_mut())
+                    .for_each(|((depth, &k), parts)| {
+                        let (ddepth, axes, flux) = rate(k, *depth);
                         *parts += (axes + Vector::from_element(flux * share)) * dt;
                         *depth += dt * ddepth;
-                    }
-                });
+                    });
+            }
         }
-        // The forces' reconstruction reads the fourth-order velocity gradient of pass 2.
-        e.velocity_gradients_into_cloud();
         refresh_after_depth_drift(e, step)?;
         // Pass 3: the depth gradient at the new depth.
         depth_gradients(e);
@@ -171,11 +179,11 @@ fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) -> Option<
             r.isolated.then_some(k)
         })
         .min();
-    mirror_into_images(&e.nb, &mut b, mirrored_gradient);
-    mirror_into_images(&e.nb, &mut grad, mirrored);
-    mirror_into_images(&e.nb, &mut grad_v, mirrored_gradient);
-    mirror_into_images(&e.nb, &mut grad_bed, mirrored);
-    mirror_into_images(&e.nb, &mut edge, |e, _| *e);
+    e.nb.mirror_into_images(&mut b, mirrored_gradient);
+    e.nb.mirror_into_images(&mut grad, mirrored);
+    e.nb.mirror_into_images(&mut grad_v, mirrored_gradient);
+    e.nb.mirror_into_images(&mut grad_bed, mirrored);
+    e.nb.mirror_into_images(&mut edge, |e, _| *e);
     let c = &mut e.nb.cloud;
     (c.correction, c.grad, c.grad_v) = (b, grad, grad_v);
     (c.grad_bed, c.edge) = (grad_bed, edge);
@@ -256,10 +264,10 @@ fn depth_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) {
                 );
             }
         });
-    mirror_into_images(&e.nb, &mut b, mirrored_gradient);
-    mirror_into_images(&e.nb, &mut grad, mirrored);
-    mirror_into_images(&e.nb, &mut grad_bed, mirrored);
-    mirror_into_images(&e.nb, &mut dry, |d, _| *d);
+    e.nb.mirror_into_images(&mut b, mirrored_gradient);
+    e.nb.mirror_into_images(&mut grad, mirrored);
+    e.nb.mirror_into_images(&mut grad_bed, mirrored);
+    e.nb.mirror_into_images(&mut dry, |d, _| *d);
     let c = &mut e.nb.cloud;
     (c.correction, c.grad, c.grad_bed, c.dry_side) = (b, grad, grad_bed, dry);
 }
@@ -274,22 +282,5 @@ fn slots<T: Send>(
         Either::Right((0..m).into_par_iter().map(|_| None))
     } else {
         Either::Left(column.par_iter_mut().map(Some))
-    }
-}
-
-/// Each wall image's entry of the cloud column `column`: its particle's, through `mirror`.
-fn mirror_into_images<R: Real, const D: usize, T: Copy>(
-    nb: &Neighbours<R, D>,
-    column: &mut [T],
-    mirror: impl Fn(&T, u8) -> T,
-) {
-    let c = &nb.cloud;
-    if column.is_empty() {
-        return;
-    }
-    for k in 0..c.len() {
-        if c.flip[k] != 0 {
-            column[k] = mirror(&column[nb.slot[c.source[k] as usize] as usize], c.flip[k]);
-        }
     }
 }
