@@ -24,6 +24,9 @@
  *      sensor above a floor), the Riemann dissipation on the sensor and on the
  *      reconstructed midpoint velocity jump (normal part gated, shear part), and the next
  *      dt = min cfl h / (c + |v*|), 0.25 sqrt(h / |a|);
+ *      with particle shifting after the step: each particle moves by -kappa h c dt
+ *      sum_j V_j grad W_ij (kappa 0.03), weighted out where its support is cut, and its
+ *      depth follows it along the corrected depth gradient;
  *   5. last kick v += dt/2 a, a finiteness check.
  * Skipped (the bench scene has none): absorbing layers, bed, friction, periodic axes. The
  * engine's rollback copy of the state (default rollback=True: x, v, a, depth, volume, h, 72 B
@@ -50,7 +53,7 @@
  *          1 + 0.1 exp(-|x - c|^2 / 25).
  *        ./riemann_limit check FILE_IN FILE_OUT K
  *          reads a state (float64, little-endian: 16 header numbers dim, n, gravity, cfl,
- *          smoothing, background depth, lo[2], hi[2], 0...; then position (n x dim),
+ *          smoothing, background depth, lo[2], hi[2], shifting's kappa, 0...; then position (n x dim),
  *          velocity (n x dim), depth, volume, smoothing length), evaluates the rates
  *          at it as the engine does when a Simulation is made, takes K steps with the engine's
  *          adaptive dt and writes (4 numbers time, steps, next dt, bad particles; then
@@ -68,13 +71,17 @@
 #define NORMAL_GATE 10.0
 #define SHEAR_DAMPING 0.3
 #define BLEND_FLOOR 0.02
+#define EDGE_MOMENT 0.65
+#define FULL_MOMENT 0.8
 
 static double now(void) { struct timespec t; clock_gettime(CLOCK_MONOTONIC, &t); return t.tv_sec + 1e-9 * t.tv_nsec; }
 static void *xmalloc(size_t b) { void *p = malloc(b ? b : 1); if (!p) { fprintf(stderr, "out of memory\n"); exit(1); } return p; }
 
 /* The particles, in their own order (as the engine's state): v is the half-step velocity
  * between the kicks, a the acceleration. */
-typedef struct { long n; double *x[2], *v[2], *a[2], *A, *m, *h; } State;
+/* cg: each particle's concentration gradient at the last evaluation, for the next step's
+ * shift (the engine's Engine::concentration). */
+typedef struct { long n; double *x[2], *v[2], *a[2], *A, *m, *h, *cg[2]; } State;
 /* Particles and wall images in cell order, what the passes read of their neighbours (the
  * engine's cloud); src: the particle an entry is (or mirrors). */
 typedef struct {
@@ -86,7 +93,7 @@ typedef struct {
 } Cloud;
 typedef struct { long n, cap; double *x[2]; long *src; unsigned char *flip; long *k, *ks; } Ghosts;
 typedef struct { double org[2], inv, R2, norm; long dims[2], ncell, cap; long *start, *fill; } Grid;
-typedef struct { int dim; double g, cfl, eta, p0, lo[2], hi[2]; } Params;
+typedef struct { int dim; double g, cfl, eta, p0, lo[2], hi[2], kappa; } Params;
 
 typedef struct {
   Params prm; State P, S; Cloud C; Ghosts G; Grid grid;
@@ -98,6 +105,7 @@ static void state_alloc(State *s, long n) {
   s->n = n;
   for (int a = 0; a < 2; a++) { s->x[a] = xmalloc(8 * n); s->v[a] = xmalloc(8 * n); s->a[a] = xmalloc(8 * n); }
   s->A = xmalloc(8 * n); s->m = xmalloc(8 * n); s->h = xmalloc(8 * n);
+  s->cg[0] = xmalloc(8 * n); s->cg[1] = xmalloc(8 * n);
 }
 
 static void state_copy(State *d, const State *s, int dim) {
@@ -341,6 +349,8 @@ static inline __attribute__((always_inline)) double pass_force(const int D, Clou
   double sh0 = 0, sh1 = 0, co0 = 0, co1 = 0, cs0 = 0, cs1 = 0, smax = 0;
   /* The adjoint coupling: sum_j V_j B-bar grad W, and the local mean pressure's sums. */
   double ge0 = 0, ge1 = 0, wsum = 0, wpsum = 0;
+  /* Particle shifting's concentration gradient sum_j V_j grad W_ij (equations/shifting.rs). */
+  double cg0 = 0, cg1 = 0;
   PAIRS(D, c, gr, k, {
     const double aj = c->A1[j], cj = c->c1[j], pj = c->P1[j], zj = c->Z1[j];
     const double inv_r = 1.0 / rr, n0 = -r0 * inv_r, n1 = D == 2 ? -r1 * inv_r : 0.0;
@@ -363,6 +373,7 @@ static inline __attribute__((always_inline)) double pass_force(const int D, Clou
     const double inv_z = 1.0 / (zi + zj), z = 2.0 * zi * zj * inv_z;
     const double dissipation = z * (s * du + smooth * gate * NORMAL_DAMPING * normal);
     const double area = c->V1[j];
+    cg0 += r0 * (area * gk); cg1 += r1 * (area * gk);
     /* grad_bar = (B_i^T + B_j^T) r g / 2 */
     const double hg = 0.5 * gk, q0 = r0 * hg, q1 = r1 * hg;
     double gb0, gb1 = 0;
@@ -405,6 +416,7 @@ static inline __attribute__((always_inline)) double pass_force(const int D, Clou
   }
   P->a[0][c->src[k]] = a0;
   if (D == 2) P->a[1][c->src[k]] = a1;
+  if (prm->kappa > 0) { P->cg[0][c->src[k]] = cg0; if (D == 2) P->cg[1][c->src[k]] = cg1; }
   /* integrator::stable_dt with the predicted velocity and the new depth */
   const double speed = sqrt(vi0 * vi0 + vi1 * vi1);
   const double courant = prm->cfl * c->h[k] / (ck + speed);
@@ -614,10 +626,42 @@ static double start(const int D, Sim *s) {
 }
 
 /* One leapfrog step of length dt; returns the next dt (*bad: particles not finite). */
+/* Engine::shift at the step's start, on the last evaluation's cloud (equations/shifting.rs):
+ * dr = -kappa h c dt grad C, weighted out where the support is cut (equations/riemann.rs
+ * full_support: 1 / the largest eigenvalue of B is M's smallest), A += grad A . dr. */
+static void shift(const int D, Sim *s, double dt) {
+  Cloud *c = &s->C; State *P = &s->P;
+  const double kappa = s->prm.kappa, grav = s->prm.g;
+#pragma omp parallel for schedule(static)
+  for (long k = 0; k < c->len; k++) {
+    if (c->flip[k]) continue;
+    const long i = c->src[k];
+    double largest;
+    if (D == 1) {
+      largest = c->B[0][k];
+    } else {
+      const double b0 = c->B[0][k], b3 = c->B[3][k];
+      const double hb = 0.5 * (c->B[1][k] + c->B[2][k]), dev = 0.5 * (b0 - b3);
+      largest = (b0 + b3) - (0.5 * (b0 + b3) - sqrt(dev * dev + hb * hb));
+    }
+    double w = 0;
+    if (largest > 0) {
+      w = (1.0 / largest - EDGE_MOMENT) / (FULL_MOMENT - EDGE_MOMENT);
+      w = w > 0 ? (w < 1 ? w : 1) : 0;
+    }
+    const double f = -kappa * c->h[k] * sqrt(grav * P->A[i]) * dt;
+    const double d0 = P->cg[0][i] * f * w, d1 = D == 2 ? P->cg[1][i] * f * w : 0.0;
+    P->A[i] += c->GA[0][k] * d0 + (D == 2 ? c->GA[1][k] * d1 : 0.0);
+    P->x[0][i] += d0;
+    if (D == 2) P->x[1][i] += d1;
+  }
+}
+
 static double step(const int D, Sim *s, double dt, long *bad) {
   State *P = &s->P;
   const double eta = s->prm.eta;
   double t0 = now(), hm = 0;
+  if (s->prm.kappa > 0) shift(D, s, dt);
 #pragma omp parallel for schedule(static) reduction(max : hm)
   for (long i = 0; i < P->n; i++) {
     for (int a = 0; a < D; a++) {
@@ -670,6 +714,7 @@ static int check(const char *in, const char *out, int steps) {
   sim_init(&s, dim, n);
   s.prm.g = hd[2]; s.prm.cfl = hd[3]; s.prm.eta = hd[4];
   s.prm.p0 = 0.5 * hd[2] * hd[5] * hd[5];
+  s.prm.kappa = hd[10];
   s.prm.lo[0] = hd[6]; s.prm.lo[1] = hd[7]; s.prm.hi[0] = hd[8]; s.prm.hi[1] = hd[9];
   double *buf = xmalloc(8 * n * dim);
   int okr = fread(buf, 8, n * dim, f) == (size_t)(n * dim);
@@ -713,7 +758,7 @@ int main(int argc, char **argv) {
   double L = (double)nx;
   Sim s;
   sim_init(&s, dim, n);
-  s.prm.g = 9.81; s.prm.cfl = 0.3; s.prm.eta = 1.3;
+  s.prm.g = 9.81; s.prm.cfl = 0.3; s.prm.eta = 1.3; s.prm.kappa = 0.03; /* options.SHIFTING */
   s.prm.lo[0] = s.prm.lo[1] = 0; s.prm.hi[0] = s.prm.hi[1] = L;
   double hmin = INFINITY;
   for (long j = 0; j < (dim == 2 ? nx : 1); j++)

@@ -83,8 +83,8 @@ def write_input(path, sim, scene):
     lo = list(scene.box_lo) + [0.0] * (2 - dim)
     hi = list(scene.box_hi) + [0.0] * (2 - dim)
     header = np.zeros(16)
-    header[:10] = [dim, len(p["depth"]), scene.gravity, o["cfl"], o["smoothing"], o["background_depth"],
-                   *lo, *hi]
+    header[:11] = [dim, len(p["depth"]), scene.gravity, o["cfl"], o["smoothing"], o["background_depth"],
+                   *lo, *hi, o["shifting"]]
     with open(path, "wb") as f:
         for a in (header, p["position"], p["velocity"], p["depth"], p["volume"],
                   p["smoothing_length"]):

@@ -215,9 +215,10 @@ def _engine_bytes_per_particle(rollback):
 
 @pytest.mark.xfail(strict=True, reason="issue 13: the sorted cloud copies x, v, depth, volume "
                    "and h of every particle and holds its kernel corrections and gradients: "
-                   "334 B per particle with the rollback copy, 262 B without (measured "
-                   "2026-12-24, after the Riemann pass 2 stopped double-buffering the "
-                   "velocity gradient; 357/285 before)")
+                   "350 B per particle with the rollback copy, 278 B without (measured "
+                   "2026-12-24: the Riemann pass 2 stopped double-buffering the velocity "
+                   "gradient, -24 B, and particle shifting keeps each particle's "
+                   "concentration gradient, +16 B; 357/285 before)")
 def test_engine_memory_per_particle():
     """Issue 13's budget: 250 B per particle in 2D at float64 with the default settings,
     rollback copy included."""

@@ -207,7 +207,7 @@ def test_a_2d_lake_above_the_background_depth_stays_at_rest_for_long():
     assert np.max(np.abs(sim.particles()["velocity"])) <= 2.0 * start
 
 
-def _lake_at_rest(position, length, area, until, rng):
+def _lake_at_rest(position, length, area, until, rng, **options):
     """A periodic lake 0.727 m deep over the background depth 0.5 m (a bore's middle state)
     on the particles at ``position`` (shape (N, dim), in a box ``length`` wide), each of
     ``area``, with a 1e-9 m/s random velocity from ``rng``: max |v| at the start and at
@@ -218,19 +218,19 @@ def _lake_at_rest(position, length, area, until, rng):
                                     depth=np.full(len(position), 0.727),
                                     velocity=1e-9 * rng.standard_normal(position.shape),
                                     area=area, boundaries={s: "periodic" for s in sides})
-    sim = ss.Simulation(scene, background_depth=0.5)
+    sim = ss.Simulation(scene, background_depth=0.5, **options)
     start = np.max(np.abs(sim.particles()["velocity"]))
     sim.run(until=until)
     return start, np.max(np.abs(sim.particles()["velocity"]))
 
 
-def _jittered_lake(dim, n, dx, jitter, until, seed=3):
+def _jittered_lake(dim, n, dx, jitter, until, seed=3, **options):
     """That lake on n^dim particles moved off their lattice by up to ``jitter`` dx per axis,
-    with equal areas dx^dim."""
+    with equal areas dx^dim (``options`` for the Simulation)."""
     rng = np.random.default_rng(seed)
     grid = np.stack(np.meshgrid(*[np.arange(n)] * dim, indexing="ij"), -1).reshape(-1, dim)
     position = (grid + 0.5 + rng.uniform(-jitter, jitter, grid.shape)) * dx
-    return _lake_at_rest(position, n * dx, dx**dim, until, rng)
+    return _lake_at_rest(position, n * dx, dx**dim, until, rng, **options)
 
 
 @pytest.mark.slow
@@ -245,24 +245,37 @@ def test_a_2d_lake_on_a_jittered_arrangement_stays_at_rest_for_long(jitter):
     assert end <= 2.0 * start
 
 
-@pytest.mark.xfail(strict=True, reason="issue 11, finding 12: in 1D a jittered lake at rest "
-                   "still grows, 3e-9 -> 1-2e-3 m/s in 40 s at 0.1 dx (9.2e-3 before the "
-                   "adjoint coupling); neither the neighbour's correction in the difference "
-                   "sum nor dropping the fourth-order terms stopped it")
 def test_a_1d_lake_on_a_jittered_arrangement_stays_at_rest_for_long():
-    """The same lake in 1D: 200 particles at dx = 0.02 jittered by 0.1 dx, for 40 s."""
+    """The same lake in 1D: 200 particles at dx = 0.02 jittered by 0.1 dx, for 40 s (about
+    2e4 steps, 60 crossings of the 4 m box): the perturbation may only stay or decay. With the
+    adjoint coupling alone it grew from 3e-9 to 1-2e-3 m/s (9.2e-3 before it); particle
+    shifting (docs/scheme.md, finding 13) relaxes the jitter and it decays."""
     start, end = _jittered_lake(1, 200, 0.02, 0.1, 40.0)
     assert end <= 2.0 * start
 
 
-@pytest.mark.xfail(strict=True, reason="issue 11, finding 12: a structured jitter (every "
-                   "twelfth pair of neighbours 0.4 dx apart on both axes) still grows, "
-                   "4e-9 -> about 1e-7 m/s in 10 s and 3-6e-4 in 20 s (3.7e-2 m/s at 2 s before "
-                   "the adjoint coupling)")
+def test_a_1d_lake_on_a_strong_jitter_stays_at_rest():
+    """0.3 dx in 1D, 40 s: 5.9e-2 m/s from 3e-9 with the adjoint coupling alone; with
+    shifting it stays at its start (the shift's weakest coefficient that held it, 0.01, left
+    it at 1.95x; the default is 0.03)."""
+    start, end = _jittered_lake(1, 200, 0.02, 0.3, 40.0)
+    assert end <= 2.0 * start
+
+
+def test_a_1d_jittered_lake_grows_without_shifting():
+    """What the shift is for: the same 0.1 dx lake with ``shifting=0`` grows (3e-9 -> 1-2e-3
+    m/s in 40 s, measured; 2.3x in the first 10 s), so the tests above pass because of the
+    shift, not because the arrangement is benign: over the 40 s it grows well beyond 100x."""
+    start, end = _jittered_lake(1, 200, 0.02, 0.1, 40.0, shifting=0.0)
+    assert end >= 100.0 * start
+
+
 def test_a_2d_lake_on_a_structured_jitter_stays_at_rest():
     """A 2D lake (24 x 24 particles, dx = 0.05, 0.727 m over the background 0.5 m) whose
     particles are moved by 0.6 dx (frac(0.919 k + phase) - 1/2) per axis, k the particle's
-    lattice index: offsets that step smoothly and jump once every twelve particles."""
+    lattice index: offsets that step smoothly and jump once every twelve particles. With the
+    adjoint coupling alone it grew from 4e-9 to 3-6e-4 m/s in 20 s; with shifting it
+    decays (3.6e-10 m/s at 20 s, finding 13)."""
     n, dx = 24, 0.05
     k = np.arange(n * n)
     position = np.column_stack([(k % n + 0.5) * dx, (k // n + 0.5) * dx])

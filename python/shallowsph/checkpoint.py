@@ -352,7 +352,8 @@ def load(cls, path, scene=None, data: Optional[bytes] = None):
     arrays.setdefault("drift", np.empty((0, meta["dim"]), dtype=arrays["x"].dtype))
     data = dict(arrays, **meta["scalars"])
     # A checkpoint written before the layers refilled by default ran without it.
-    resolved = {"layer_split_spacing": None, **meta["user_options"]}
+    # Checkpoints from before an option existed ran without it.
+    resolved = {"layer_split_spacing": None, "shifting": 0.0, **meta["user_options"]}
     options = core_options(resolved, meta["scene"]["gravity"], meta["scene"]["dx"])
     try:
         core = CoreSimulation.restore(data=data, terrain=terrain,

@@ -85,6 +85,7 @@ OPTIONS = (
     Option("split_spacing", None, "number", low=1.0, low_open=True, optional=True),
     Option("layer_split_spacing", 1.5, "number", low=1.0, low_open=True, optional=True),
     Option("max_particles", None, "int", low=1, optional=True),
+    Option("shifting", None, "number", low=0.0, optional=True),
 )
 #: Option name -> Option.
 BY_NAME = {o.name: o for o in OPTIONS}
@@ -95,7 +96,13 @@ NONE_STRING = tuple(o.name for o in OPTIONS if o.default is not None
                     and (None in o.choices if o.kind == "choice" else o.optional))
 
 
-def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0) -> dict:
+#: Particle shifting's coefficient where ``shifting`` is left to its default (the Riemann
+#: scheme over a flat bed; docs/scheme.md, finding 13).
+SHIFTING = 0.03
+
+
+def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0,
+            bed: bool = False) -> dict:
     """Checks the keyword options ``given`` and fills in the rest.
 
     The preset sets the knobs whose value equals their default; then the ``"auto"`` rules
@@ -106,7 +113,8 @@ def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0) 
     gradient (symmetric, which conserves momentum; for the older continuity formulation,
     difference with layers) and the background depth (``None``: the scene's smallest initial
     depth ``min_depth`` for the Riemann scheme, which leaves a lake at rest exactly at rest;
-    0 for the other formulations).
+    0 for the other formulations) and particle shifting (:data:`SHIFTING` for the Riemann
+    scheme over a flat bed, ``bed`` False; none otherwise).
 
     Returns
     -------
@@ -156,6 +164,19 @@ def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0) 
                                    and out["pressure"] in ("blended", "symmetric") else 0.0)
     if out["alpha_min"] is None:
         out["alpha_min"] = 0.0
+    if out["shifting"] is None:
+        out["shifting"] = SHIFTING if out["formulation"] == "riemann" and not bed else 0.0
+    elif out["shifting"] > 0 and out["formulation"] != "riemann":
+        raise ValueError(
+            "`shifting` carries the depth with the Riemann scheme's corrected gradient: it "
+            f"needs formulation='riemann', not {out['formulation']!r}; use shifting=0"
+        )
+    elif out["shifting"] > 0 and bed:
+        raise ValueError(
+            "`shifting` is not applied over a bed: at a wet-dry edge the particles' "
+            "concentration gradient is the edge's, and a shift along it would move the "
+            "shoreline; leave it out (0 over a bed)"
+        )
     if not layered:
         out["layer_split_spacing"] = None  # no layer to refill
     elif "layer_split_spacing" not in given and out["formulation"] != "riemann":

@@ -114,7 +114,8 @@ class SceneFile:
             raise self._error("scene", exc) from None
         try:
             resolved = _options.resolve(options, layered=bool(self.scene.layers),
-                                        min_depth=float(np.min(state["depth"])))
+                                        min_depth=float(np.min(state["depth"])),
+                                        bed=self.scene.bed is not None)
         except (TypeError, ValueError) as exc:
             raise self._error("simulation", exc) from None
         try:

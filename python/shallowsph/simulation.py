@@ -187,6 +187,16 @@ class Simulation:
         The most particles splitting may make (default four times the initial count); while
         the count is there, no more particles are split (``len(sim)`` is the count; merging
         makes room again).
+    shifting : float, optional
+        Particle shifting's coefficient kappa: after each step a particle moves by
+        -kappa h c dt grad C, down the gradient of the particles' concentration
+        C = sum_j V_j W_ij, and takes its depth along (A += grad A . dr; its velocity and
+        water it keeps, so volume is exact and momentum unchanged by it). A disordered
+        arrangement (a jitter, the daughters of splitting) then relaxes toward one whose
+        areas fill the space evenly; without it a lake at rest on a 1D jitter grew from
+        round-off to 1e-3 m/s in 40 s (docs/scheme.md, finding 13). Default (None): 0.03 for
+        the Riemann scheme over a flat bed, 0 over a bed (not supported there: the wet-dry
+        edge) and for the other formulations. 0 turns it off.
 
     Notes
     -----
@@ -214,7 +224,8 @@ class Simulation:
         # Over a bed the water has free edges, where the dry side's pressure is zero: no
         # background pressure (docs/coast.md).
         min_depth = 0.0 if scene.bed is not None else float(np.min(state["depth"]))
-        resolved = _options.resolve(options, layered=bool(scene.layers), min_depth=min_depth)
+        resolved = _options.resolve(options, layered=bool(scene.layers), min_depth=min_depth,
+                                    bed=scene.bed is not None)
         check_scales(scene, state, resolved)
         _check_splitting(resolved, len(state["depth"]))
         layout = _options.core_layout(scene)

@@ -166,6 +166,9 @@ pub struct Config<R: Real> {
     /// The scene's lattice spacing [m], for the checks that compare a particle's extent with
     /// it (an emptied absorbing layer); 0: unknown, nothing checked.
     pub dx: R,
+    /// Particle shifting's coefficient kappa ([`crate::equations::shifting`]; the Riemann
+    /// scheme over a flat bed): each step moves a particle by -kappa h c dt grad C. 0: none.
+    pub shifting: R,
 }
 
 impl<R: Real> Default for Config<R> {
@@ -189,6 +192,7 @@ impl<R: Real> Default for Config<R> {
             rollback: true,
             split: None,
             dx: R::zero(),
+            shifting: R::zero(),
         }
     }
 }
@@ -263,6 +267,7 @@ impl<R: Real> Config<R> {
             threads: o.optional_count("threads")?,
             rollback: o.flag("rollback")?,
             dx: o.optional_real("dx")?.unwrap_or(R::zero()),
+            shifting: o.optional_real("shifting")?.unwrap_or(R::zero()),
             split: match (
                 o.optional_real("split_spacing")?,
                 o.optional_real("layer_split_spacing")?,
@@ -354,6 +359,20 @@ impl<R: Real> Config<R> {
                      cores): extra threads only cost (each spins for work); leave it out to use \
                      all cores"
                 ),
+            ));
+        }
+        if !(self.shifting.is_finite() && self.shifting >= R::zero()) {
+            return Err(Error::invalid(
+                "shifting",
+                format!("must be a finite number >= 0, got {}", self.shifting),
+            ));
+        }
+        if self.shifting > R::zero() && !matches!(self.formulation, Formulation::Riemann(_)) {
+            return Err(Error::invalid(
+                "shifting",
+                "particle shifting carries the depth with the Riemann scheme's corrected \
+                 gradient: it needs formulation='riemann' (the default); use shifting=0 with \
+                 the others",
             ));
         }
         if let Some(split) = self.split {

@@ -8,6 +8,7 @@ use crate::boundary::sink::Absorber;
 use crate::boundary::{mirrored_gradient, Domain};
 use crate::config::Config;
 use crate::equations::riemann::{self, Matrix};
+use crate::equations::shifting;
 use crate::error::{Error, Result};
 use crate::integrator;
 use crate::kernels::{Kernel, SUPPORT};
@@ -39,6 +40,9 @@ pub struct Engine<R: Real, const D: usize> {
     /// Each particle's grad-h factor (summation) or first moment M1 (continuity), in particle
     /// order, on its way to the cloud (empty for the Riemann scheme, which has neither).
     pub omega: Vec<R>,
+    /// Each particle's concentration gradient sum_j V_j grad W_ij at the last evaluation, in
+    /// particle order, for the next step's shift ([`Engine::shift`]; empty without one).
+    pub concentration: Vec<Vector<R, D>>,
     /// Grid, wall images and the sorted cloud.
     pub nb: Neighbours<R, D>,
     /// Absorbing layers and their water budget (absent: no cost).
@@ -63,6 +67,7 @@ impl<R: Real, const D: usize> Engine<R, D> {
         self.state.memory_bytes()
             + heap_bytes(&self.v_eval)
             + heap_bytes(&self.omega)
+            + heap_bytes(&self.concentration)
             + self.nb.memory_bytes()
             + self.absorber.as_ref().map_or(0, |a| heap_bytes(&a.inside))
             + self
@@ -320,4 +325,43 @@ impl<R: Real, const D: usize> Engine<R, D> {
             a.volume_exchanged = checkpoint.volume_exchanged;
         }
     }
+}
+
+/// Particle shifting before the drift of a step `dt` ([`crate::equations::shifting`]; nothing
+/// without it): each particle of `st` moves by -kappa h c dt grad C, with the concentration
+/// gradients `concentration` and the kernel corrections and depth gradients of the last
+/// evaluation's cloud in `nb` (which still stands at the state's positions), weighted out
+/// where its support is cut, and its depth follows along the depth gradient. The drift that
+/// follows keeps it inside the box and counts a crossing of a layer's edge with the water it
+/// has then, as for its own motion (shifted before the layers' first half-sinks, a particle
+/// they met on its new side crossed with their water: the budget was off by 1.6e-9 m^2).
+pub fn shift<R: Real, const D: usize>(
+    st: &mut State<R, D>,
+    nb: &Neighbours<R, D>,
+    concentration: &[Vector<R, D>],
+    config: &Config<R>,
+    dt: R,
+) {
+    let kappa = config.shifting;
+    if kappa == R::zero() || concentration.len() != st.len() {
+        return;
+    }
+    let (g, cloud) = (config.gravity, &nb.cloud);
+    let share = R::one() / R::of(D as f64);
+    let parts = crate::math::optional_column(&mut st.depth_parts, st.x.len());
+    st.x.par_iter_mut()
+        .zip(st.depth.par_iter_mut().zip(parts))
+        .zip(concentration.par_iter().zip(nb.slot.par_iter()))
+        .for_each(|((x, (depth, parts)), (gradient, &k))| {
+            let k = k as usize;
+            let (h, c) = (cloud.h[k], (g * *depth).sqrt());
+            let dr = shifting::displacement(gradient, h, c, dt, kappa)
+                * riemann::full_support(&cloud.correction[k]);
+            let change = cloud.grad[k].dot(&dr);
+            *depth += change;
+            if let Some(parts) = parts {
+                *parts += Vector::from_element(change * share);
+            }
+            *x += dr;
+        });
 }

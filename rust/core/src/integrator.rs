@@ -147,6 +147,8 @@ fn leapfrog<R: Real, const D: usize>(
     e.apply_friction(half);
     match &mut e.absorber {
         None => {
+            // Particle shifting, on the last evaluation's cloud (nothing without it).
+            crate::engine::shift(&mut e.state, &e.nb, &e.concentration, &e.config, dt);
             let (domain, st) = (&e.domain, &mut e.state);
             st.x.par_iter_mut()
                 .zip(st.v.par_iter_mut())
@@ -169,6 +171,7 @@ fn leapfrog<R: Real, const D: usize>(
             absorber.absorb_depth(st, before, t + 0.5 * before.to_f64())?;
             // The lattice filter at the step's start, on the last evaluation's cloud.
             absorber.filter(st, &e.nb, &e.kernel, dt);
+            crate::engine::shift(st, &e.nb, &e.concentration, &e.config, dt);
             let domain = &e.domain;
             st.x.par_iter_mut()
                 .zip(st.v.par_iter_mut())

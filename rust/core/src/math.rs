@@ -1,6 +1,7 @@
 //! Scalar and vector types shared by the whole crate, so the physics never names `Vector2`.
 
 use nalgebra::{RealField, SVector};
+use rayon::prelude::*;
 
 /// Floating-point precision of a simulation (`f32` or `f64`).
 ///
@@ -114,5 +115,19 @@ pub fn root_dim<R: Real, const D: usize>(x: R) -> R {
         1 => x,
         2 => x.sqrt(),
         _ => x.powf(R::of(1.0 / D as f64)),
+    }
+}
+
+/// The entries of an optional per-particle column, one per element of `0..m`: the column's
+/// own where it has them, `None` for each where it is empty (a column a scene does not ask
+/// for, which holds no memory).
+pub fn optional_column<T: Send>(
+    column: &mut [T],
+    m: usize,
+) -> impl IndexedParallelIterator<Item = Option<&mut T>> {
+    if column.is_empty() {
+        rayon::iter::Either::Right((0..m).into_par_iter().map(|_| None))
+    } else {
+        rayon::iter::Either::Left(column.par_iter_mut().map(Some))
     }
 }

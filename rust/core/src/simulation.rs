@@ -183,6 +183,14 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 ),
             ));
         }
+        if terrain.bed.is_some() && config.shifting > R::zero() {
+            return Err(Error::invalid(
+                "shifting",
+                "particle shifting is not applied over a bed: at a wet-dry edge the \
+                 concentration's gradient is the edge's, and a shift along it would move the \
+                 shoreline; use shifting=0 (the default there)",
+            ));
+        }
         for (i, x) in initial.position.iter().enumerate() {
             if (0..D).any(|a| x[a] < domain.lo[a] || x[a] > domain.hi[a]) {
                 return Err(Error::invalid(
@@ -269,6 +277,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                 _ => Vec::new(),
             },
             nb: Neighbours::new(&domain, n),
+            concentration: Vec::new(),
             omega: if config.depth_factor() {
                 vec![R::one(); n]
             } else {

@@ -72,6 +72,8 @@ const RIEMANN_CONSISTENT: Formulation = Formulation::Riemann(PressureForm::Diffe
 fn default_scheme(threads: usize) -> Config<f64> {
     Config {
         background_depth: 1.0,
+        // python/shallowsph/options.py SHIFTING (the Riemann scheme over a flat bed).
+        shifting: 0.03,
         ..config(DEFAULT, threads)
     }
 }
@@ -550,17 +552,64 @@ fn assert_stays_at_rest_over_background<const D: usize>(
     len: f64,
     until: f64,
 ) {
+    let (start, end) = at_rest_over_background(initial, len, until, 0.03);
+    assert!(
+        start > 0.0 && end <= 2.0 * start,
+        "{D}D: max |v| {start:e} -> {end:e} m/s"
+    );
+}
+
+/// The largest speed of that lake at the start and at `until`, with particle shifting's
+/// coefficient `shifting`.
+fn at_rest_over_background<const D: usize>(
+    initial: InitialState<f64, D>,
+    len: f64,
+    until: f64,
+    shifting: f64,
+) -> (f64, f64) {
     let max = |v: &[Vector<f64, D>]| v.iter().map(|v| v.norm()).fold(0.0, f64::max);
     let start = max(&initial.velocity);
     let config = Config {
         background_depth: 0.5,
+        shifting,
         ..default_scheme(2)
     };
     let sim = run(initial, domain(len, Side::Periodic), config, until);
-    let end = max(&sim.state().v);
+    (start, max(&sim.state().v))
+}
+
+/// The lake on a lattice `len` wide at spacing `dx`, each particle moved at random by up to
+/// `jitter` dx per axis (a linear congruential generator, Knuth's MMIX constants, its top 53
+/// bits in [0, 1)).
+fn jittered_lake<const D: usize>(len: f64, dx: f64, jitter: f64) -> InitialState<f64, D> {
+    let mut initial = lattice::<D>(len, dx, |_| 0.727, kick::<D>);
+    let mut state: u64 = 3;
+    let mut uniform = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    for x in initial.position.iter_mut() {
+        for a in 0..D {
+            x[a] = (x[a] + 2.0 * jitter * dx * (uniform() - 0.5)).rem_euclid(len);
+        }
+    }
+    initial
+}
+
+#[test]
+fn particle_shifting_keeps_a_1d_jittered_lake_at_rest() {
+    // In 1D the adjoint coupling only slows what a jitter feeds (1e-9 -> 1e-3 m/s in 40 s at
+    // 0.1 dx): shifting relaxes the arrangement (equations::shifting; docs/scheme.md,
+    // finding 13). 200 particles at dx = 0.02, 0.3 dx, 20 s (1e4 steps); and the same lake
+    // without the shift grows, so it is the shift that holds it.
+    let (len, dx) = (4.0, 0.02);
+    assert_stays_at_rest_over_background(jittered_lake::<1>(len, dx, 0.3), len, 20.0);
+    let (start, end) = at_rest_over_background(jittered_lake::<1>(len, dx, 0.3), len, 10.0, 0.0);
     assert!(
-        start > 0.0 && end <= 2.0 * start,
-        "{D}D: max |v| {start:e} -> {end:e} m/s"
+        end > 10.0 * start,
+        "without shifting: {start:e} -> {end:e} m/s"
     );
 }
 
@@ -573,20 +622,7 @@ fn the_default_keeps_a_2d_lake_above_its_background_depth_at_rest_on_a_jittered_
     // and diverged; docs/scheme.md, finding 12 (which also has the arrangements it only
     // slows: a structured jitter with pairs 0.4 dx apart, and 1D).
     let (len, dx) = (1.2, 0.05);
-    let mut initial = lattice::<2>(len, dx, |_| 0.727, kick::<2>);
-    // A linear congruential generator (Knuth's MMIX constants), its top 53 bits in [0, 1).
-    let mut state: u64 = 3;
-    let mut uniform = || {
-        state = state
-            .wrapping_mul(6_364_136_223_846_793_005)
-            .wrapping_add(1_442_695_040_888_963_407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    };
-    for x in initial.position.iter_mut() {
-        for a in 0..2 {
-            x[a] = (x[a] + 0.6 * dx * (uniform() - 0.5)).rem_euclid(len);
-        }
-    }
+    let initial = jittered_lake::<2>(len, dx, 0.3);
     assert_stays_at_rest_over_background(initial, len, 10.0);
 }
 

@@ -10,6 +10,8 @@
 //!   need, with the artificial viscosity.
 //! - [`friction`]: Manning's bed friction, integrated exactly over a step.
 //! - [`riemann`]: the Riemann-solver pair terms (depth flux, pressure) and corrected gradients.
+//! - [`shifting`]: particle shifting down the concentration gradient (the arrangement's
+//!   disorder).
 //! - [`shoreline`]: the dry side's pressure at the free edge of the water.
 //! - [`viscosity`]: artificial viscosity, Monaghan (1992) or Lax-Friedrichs (Ata & Soulaimani
 //!   2005), with the Morris & Monaghan (1997) switch.
@@ -20,5 +22,6 @@ pub mod depth;
 pub mod friction;
 pub mod pressure;
 pub mod riemann;
+pub mod shifting;
 pub mod shoreline;
 pub mod viscosity;

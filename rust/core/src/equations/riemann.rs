@@ -519,6 +519,24 @@ fn free_edge<R: Real, const D: usize>(
     edge_weight(completeness.norm() * h) * gate
 }
 
+/// The weight in [0, 1] of a full kernel support, from a particle's kernel correction
+/// `correction` (B_i = M_i^{-1}): 1 where the smallest eigenvalue of M_i is at least
+/// [`FULL_MOMENT`] (however disordered the arrangement), 0 from [`EDGE_MOMENT`] down (an
+/// edge cuts the support) and for a particle whose neighbours do not span the space.
+pub fn full_support<R: Real, const D: usize>(correction: &Matrix<R, D>) -> R {
+    // The largest eigenvalue of the symmetric B_i is 1 / the smallest of M_i.
+    let trace = correction.trace();
+    let largest = if D == 1 {
+        trace
+    } else {
+        trace - smallest_eigenvalue(correction)
+    };
+    if largest <= R::zero() {
+        return R::zero();
+    }
+    ramp(R::one() / largest, EDGE_MOMENT, FULL_MOMENT)
+}
+
 /// How far a particle's pressure stands above the Shepard mean over its support (itself
 /// included), P_i - sum_j V_j W_ij P_j / sum_j V_j W_ij, accumulated pair by pair as
 /// differences, so that it is exactly zero where the pressure is uniform.
@@ -603,9 +621,11 @@ pub fn force<R: Real, const D: usize>(
     form: PressureForm,
     background: R,
     step: R,
-) -> Vector<R, D> {
+) -> Force<R, D> {
     let cloud = sums.cloud;
     let (half, third, two) = (R::of(0.5), R::one() / R::of(3.0), R::of(2.0));
+    // sum_j V_j grad W_ij, the particles' concentration gradient (crate::equations::shifting).
+    let mut concentration = Vector::<R, D>::zeros();
     let (vi, ai) = (cloud.v[k], cloud.depth[k]);
     let pi = half * gravity * ai * ai;
     let zi = ai * cloud.sound[k];
@@ -672,6 +692,7 @@ pub fn force<R: Real, const D: usize>(
         }
         let dissipation = z * (s_damp * du + smooth * gate * R::of(NORMAL_DAMPING) * normal);
         let area = cloud.mass[j] / aj;
+        concentration += r * (area * g);
         let grad_bar = (bi + cloud.correction[j].transpose()) * (r * (half * g));
         // The shear stress, along the tangential jump, with |grad W| = |g| |r|.
         let tangential = jump + n * normal;
@@ -750,7 +771,10 @@ pub fn force<R: Real, const D: usize>(
         let across = unspanned(&cloud.correction[k]) * cloud.grad_bed[k] * gravity;
         let inner = pressure + bi * bed_sum;
         if edge == R::zero() {
-            return -(shared + inner) / ai - across;
+            return Force {
+                accel: -(shared + inner) / ai - across,
+                concentration,
+            };
         }
         // The edge pushes with the pressure of its reconstructed depth, P(A*) = g A*^2 / 2,
         // by its edge weight: dry_side = e A* / A, so e P(A*) / P_i = dry_side^2 / e.
@@ -760,9 +784,38 @@ pub fn force<R: Real, const D: usize>(
         let at_edge = conservative * sensor_max
             + cloud.grad_bed[k] * (sensor_max * ai * gravity)
             + bi * surface_sum * (R::one() - sensor_max);
-        return -(shared + inner * (R::one() - edge) + at_edge * edge + push) / ai - across;
+        return Force {
+            accel: -(shared + inner * (R::one() - edge) + at_edge * edge + push) / ai - across,
+            concentration,
+        };
     }
-    -(shared + pressure) / ai
+    Force {
+        accel: -(shared + pressure) / ai,
+        concentration,
+    }
+}
+
+/// sum_j V_j grad W_ij at entry `k` [1/m], as [`force`] sums it (the same pairs in the same
+/// order, so the two agree bitwise), for a cloud that has not been through the force pass.
+pub fn concentration<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> Vector<R, D> {
+    let cloud = sums.cloud;
+    let mut sum = Vector::<R, D>::zeros();
+    sums.each_candidate(k, |j, r, r2, g| {
+        if r2 != R::zero() && g != R::zero() {
+            sum += r * (cloud.mass[j] / cloud.depth[j] * g);
+        }
+    });
+    sum
+}
+
+/// What [`force`] finds for one entry.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Force<R: Real, const D: usize> {
+    /// The acceleration [m/s^2].
+    pub accel: Vector<R, D>,
+    /// sum_j V_j grad W_ij [1/m], the gradient of the particles' concentration, for
+    /// [`crate::equations::shifting`].
+    pub concentration: Vector<R, D>,
 }
 
 #[cfg(test)]

@@ -44,6 +44,12 @@ pub trait EvolvedDepth<R: Real, const D: usize> {
     /// (the state's after the drift), drifts the depth over `step` (none at t = 0) with the second half of the
     /// layers' depth sink, and evaluates the forces at the new depth and the next dt.
     fn evaluate_at(&self, e: &mut Engine<R, D>, step: Option<R>) -> Result<()>;
+
+    /// Builds the neighbour cloud at the current state without changing it, with whatever
+    /// of the last evaluation the next step reads (see [`Scheme::rebuild`]).
+    fn rebuild(&self, e: &mut Engine<R, D>) -> Result<()> {
+        e.build_cloud(R::one())
+    }
 }
 
 /// An [`EvolvedDepth`] scheme as a [`Scheme`].
@@ -67,7 +73,7 @@ impl<R: Real, const D: usize, S: EvolvedDepth<R, D>> Scheme<R, D> for Evolved<S>
     }
 
     fn rebuild(&self, e: &mut Engine<R, D>) -> Result<()> {
-        e.build_cloud(R::one())
+        self.0.rebuild(e)
     }
 }
 

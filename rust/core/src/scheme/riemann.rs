@@ -15,7 +15,6 @@
 //!    the background depth grew, at a rate proportional to dt);
 //! 4. the forces.
 
-use rayon::iter::Either;
 use rayon::prelude::*;
 
 use super::continuity::refresh_after_depth_drift;
@@ -26,7 +25,7 @@ use crate::equations::pressure::PressureForm;
 use crate::equations::riemann::{self, Matrix};
 use crate::equations::shoreline;
 use crate::error::{Error, Result};
-use crate::math::{Real, Vector};
+use crate::math::{optional_column, Real, Vector};
 use crate::neighbours::Sums;
 
 /// Depth by the continuity equation with Riemann-solver fluxes; `form` is the pressure
@@ -39,6 +38,24 @@ pub struct Riemann {
 }
 
 impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
+    /// The cloud, and what the next step's shift reads of the last evaluation: pass 3's
+    /// corrections and depth gradients and pass 4's concentration gradients, which depend
+    /// on the positions, depths, volumes and smoothing lengths alone (a restored or rolled
+    /// back run then shifts as the run it resumes would have).
+    fn rebuild(&self, e: &mut Engine<R, D>) -> Result<()> {
+        e.build_cloud(R::one())?;
+        if e.config.shifting > R::zero() {
+            depth_gradients(e);
+            let sums = Sums::of(&e.nb, &e.kernel);
+            e.concentration.resize(e.state.len(), Vector::zeros());
+            e.concentration
+                .par_iter_mut()
+                .zip(e.nb.slot.par_iter())
+                .for_each(|(c, &k)| *c = riemann::concentration(k as usize, sums));
+        }
+        Ok(())
+    }
+
     fn evaluate_at(&self, e: &mut Engine<R, D>, step: Option<R>) -> Result<()> {
         if step.is_some() {
             follow_spacing(e);
@@ -107,18 +124,30 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         refresh_after_depth_drift(e, step)?;
         // Pass 3: the depth gradient at the new depth.
         depth_gradients(e);
-        // Pass 4: the forces.
+        // Pass 4: the forces (and, for the next step's shift, each particle's concentration
+        // gradient; crate::equations::shifting).
         e.set_sound_speeds();
         let sums = Sums::of(&e.nb, &e.kernel);
         let (g, form) = (e.config.gravity, self.form);
         let p0 = e.config.background_pressure();
         // The step the forces' kick will take, about the last one (none at t = 0).
         let kick = e.dt_next;
-        e.state
-            .accel
-            .par_iter_mut()
-            .zip(e.nb.slot.par_iter())
-            .for_each(|(a, &k)| *a = riemann::force(k as usize, sums, g, form, p0, kick));
+        let n = e.state.len();
+        let shifts = e.config.shifting > R::zero();
+        e.concentration
+            .resize(if shifts { n } else { 0 }, Vector::zeros());
+        let forces = e.state.accel.par_iter_mut().zip(e.nb.slot.par_iter());
+        let force = |k: u32| riemann::force(k as usize, sums, g, form, p0, kick);
+        if shifts {
+            forces
+                .zip(e.concentration.par_iter_mut())
+                .for_each(|((a, &k), c)| {
+                    let f = force(k);
+                    (*a, *c) = (f.accel, f.concentration);
+                });
+        } else {
+            forces.for_each(|(a, &k)| *a = force(k).accel);
+        }
         e.set_next_dt();
         Ok(())
     }
@@ -164,7 +193,7 @@ fn corrected_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) -> Option<
     let isolated = b
         .par_iter_mut()
         .zip(grad.par_iter_mut().zip(grad_v.par_iter_mut()))
-        .zip(slots(&mut grad_bed, m).zip(slots(&mut edge, m)))
+        .zip(optional_column(&mut grad_bed, m).zip(optional_column(&mut edge, m)))
         .enumerate()
         .filter(|(k, _)| flip[*k] == 0)
         .filter_map(|(k, ((b, (grad, grad_v)), (grad_bed, edge)))| {
@@ -236,13 +265,16 @@ fn depth_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) {
     let mut grad = std::mem::take(&mut c.grad);
     let mut grad_bed = std::mem::take(&mut c.grad_bed);
     let mut dry = std::mem::take(&mut c.dry_side);
-    let m = b.len();
+    // Sized by pass 1, or here for a cloud just built (Riemann::rebuild, flat bed).
+    let m = c.x.len();
+    b.resize(m, Matrix::identity());
+    grad.resize(m, Vector::zeros());
     dry.resize(grad_bed.len(), R::zero());
     let sums = Sums::of(&e.nb, &e.kernel);
     let cloud = &e.nb.cloud;
     b.par_iter_mut()
         .zip(grad.par_iter_mut())
-        .zip(slots(&mut grad_bed, m).zip(slots(&mut dry, m)))
+        .zip(optional_column(&mut grad_bed, m).zip(optional_column(&mut dry, m)))
         .enumerate()
         .filter(|(k, _)| cloud.flip[*k] == 0)
         .for_each(|(k, ((b, gd), (gb, dry)))| {
@@ -270,17 +302,4 @@ fn depth_gradients<R: Real, const D: usize>(e: &mut Engine<R, D>) {
     e.nb.mirror_into_images(&mut dry, |d, _| *d);
     let c = &mut e.nb.cloud;
     (c.correction, c.grad, c.grad_bed, c.dry_side) = (b, grad, grad_bed, dry);
-}
-
-/// The entries of a column that only a bed needs, one per cloud entry: the column's own
-/// over a bed, none (and no column held) over a flat one.
-fn slots<T: Send>(
-    column: &mut [T],
-    m: usize,
-) -> impl IndexedParallelIterator<Item = Option<&mut T>> {
-    if column.is_empty() {
-        Either::Right((0..m).into_par_iter().map(|_| None))
-    } else {
-        Either::Left(column.par_iter_mut().map(Some))
-    }
 }
