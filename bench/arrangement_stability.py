@@ -5,6 +5,7 @@ scheme keeps it at or below its start.
 
     python bench/arrangement_stability.py                 # every case, about 3 minutes here
     python bench/arrangement_stability.py --cases pairs channel
+    python bench/arrangement_stability.py --shifting 0      # without particle shifting
 
 Cases: ``jitter`` (2D, 32 x 32 at dx = 0.05, moved at random by up to 0.1 / 0.2 / 0.3 dx),
 ``seeds`` (the same at 24 x 24 for six seeds), ``pairs`` (a lattice stretched 1.5x along x,
@@ -12,6 +13,7 @@ each particle split into two 0.3 / 0.45 dx apart), ``structured`` (offsets
 0.6 dx (frac(0.919 k + phase) - 1/2), pairs 0.4 dx apart every twelfth particle),
 ``channel`` (the domain's particles of a 1.0 | 0.5 m bore through 4 m refilling layers at
 16 s, put at rest at uniform depth), ``1d`` (200 particles at dx = 0.02, jitter 0.1 / 0.3 dx).
+``--shifting`` sets particle shifting's coefficient (finding 13; default: the package's).
 """
 
 from __future__ import annotations
@@ -25,6 +27,10 @@ import shallowsph as ss
 DEPTH, BACKGROUND = 0.727, 0.5
 
 
+#: Simulation options every case takes (``--shifting``).
+OPTIONS: dict = {}
+
+
 def lake(lo, hi, position, area, noise=1e-9, seed=0, **options) -> ss.Simulation:
     dim = len(lo)
     rng = np.random.default_rng(seed)
@@ -32,7 +38,7 @@ def lake(lo, hi, position, area, noise=1e-9, seed=0, **options) -> ss.Simulation
     scene = ss.Scene.from_particles(lo, hi, position, depth=np.full(len(position), DEPTH),
                                     velocity=noise * rng.standard_normal(position.shape),
                                     area=area, boundaries={s: "periodic" for s in sides})
-    return ss.Simulation(scene, background_depth=BACKGROUND, **options)
+    return ss.Simulation(scene, background_depth=BACKGROUND, **OPTIONS, **options)
 
 
 def history(name: str, sim: ss.Simulation, times) -> None:
@@ -57,7 +63,11 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--cases", nargs="+",
                         default=["jitter", "seeds", "pairs", "structured", "channel", "1d"])
+    parser.add_argument("--shifting", type=float, default=None,
+                        help="particle shifting's coefficient (default: the package's)")
     args = parser.parse_args()
+    if args.shifting is not None:
+        OPTIONS["shifting"] = args.shifting
     if "jitter" in args.cases:
         for jitter in (0.1, 0.2, 0.3):
             p = jittered(2, 32, 0.05, jitter, 3)
@@ -93,7 +103,7 @@ def main() -> None:
         layers = {"x-": ss.AbsorbingLayer(width=4.0), "x+": ss.AbsorbingLayer(width=4.0),
                   "y-": "periodic", "y+": "periodic"}
         bore = ss.Simulation(ss.Scene(lo=(-10.0, 0.0), hi=(10.0, 1.0), dx=0.1, depth=depth,
-                                      boundaries=layers))
+                                      boundaries=layers), **OPTIONS)
         bore.run(until=16.0)
         q = bore.particles()
         keep = (q["position"][:, 0] >= -8.0) & (q["position"][:, 0] < 4.0)
