@@ -41,7 +41,7 @@ pub struct Engine<R: Real, const D: usize> {
     /// order, on its way to the cloud (empty for the Riemann scheme, which has neither).
     pub omega: Vec<R>,
     /// Each particle's concentration gradient sum_j V_j grad W_ij at the last evaluation, in
-    /// particle order, for the next step's shift ([`Engine::shift`]; empty without one).
+    /// particle order, for the next step's shift ([`shift`]; empty without one).
     pub concentration: Vec<Vector<R, D>>,
     /// Grid, wall images and the sorted cloud.
     pub nb: Neighbours<R, D>,

@@ -13,7 +13,8 @@
 //!    with the old depth's gradient the step is not symmetric and a 2D lake grew its wave
 //!    energy 1e12-fold in 60 s; with the old depth's corrections every wave on a lake above
 //!    the background depth grew, at a rate proportional to dt);
-//! 4. the forces.
+//! 4. the forces, and each particle's concentration gradient, which the next step's particle
+//!    shift reads before its drift ([`crate::engine::shift`], [`crate::equations::shifting`]).
 
 use rayon::prelude::*;
 
