@@ -76,7 +76,9 @@
 //! the geometric coupling 2 (P_i - P0) sum_j V_j B-bar_ij grad W_ij; taken about the
 //! particle's local mean pressure instead of the background's ([`adjoint_coupling`]) it
 //! keeps that coupling for the arrangement's disturbances and has no static part. In 2D
-//! every jitter then decays; in 1D the growth is slower but not gone (finding 12).
+//! every random jitter then decays; in 1D, and on a structured 2D jitter, the growth is
+//! slower but not gone (finding 12), which particle shifting takes away by relaxing the
+//! arrangement itself ([`crate::equations::shifting`], finding 13).
 
 use nalgebra::SMatrix;
 
@@ -572,7 +574,8 @@ impl<R: Real> LocalMean<R> {
 /// dx = 0.05), from 1e-9 m/s, the default grew to 1.1e-5 m/s in 20 s with a 0.1 dx jitter
 /// and to 3e-2 m/s in 5 s with 0.2 dx (it diverged at 0.3 dx); with this term every jitter
 /// decays (1.5-1.8e-10 m/s at 60 s), and so do pairs of particles 0.3 dx apart. In 1D
-/// (jitter 0.1 dx) it slows the growth, 9.2e-3 -> 1.7e-3 m/s at 40 s, but does not stop it. The conservative sum has the coupling
+/// (jitter 0.1 dx) it slows the growth, 9.2e-3 -> 1.7e-3 m/s at 40 s, but does not stop
+/// it; particle shifting does (finding 13). The conservative sum has the coupling
 /// with the background pressure P0, where its zero-order part 2 (P - P0) G_i is a static
 /// force on the positions that buckles a lattice under a gauge pressure (finding 9); about
 /// the local mean it has none: G_i = 0 on a lattice, and P_i - P-tilde_i is O(h^2) in a
@@ -614,7 +617,10 @@ fn adjoint_coupling<R: Real, const D: usize>(geometric: &Vector<R, D>, excess: R
 /// ([`crate::equations::shoreline`]), not by the sensor: a sensor-weighted F_i fed energy
 /// into the swash at every runup (a closed beach basin's wave energy grew 182-fold in 120 s;
 /// docs/coast.md).
-pub fn force<R: Real, const D: usize>(
+///
+/// With `CONCENTRATION` the pair loop also sums the particles' concentration gradient for
+/// the next step's shift ([`Force::concentration`]; zero without, and nothing summed).
+pub fn force<const CONCENTRATION: bool, R: Real, const D: usize>(
     k: usize,
     sums: Sums<'_, R, D>,
     gravity: R,
@@ -692,7 +698,9 @@ pub fn force<R: Real, const D: usize>(
         }
         let dissipation = z * (s_damp * du + smooth * gate * R::of(NORMAL_DAMPING) * normal);
         let area = cloud.mass[j] / aj;
-        concentration += r * (area * g);
+        if CONCENTRATION {
+            concentration += r * (area * g);
+        }
         let grad_bar = (bi + cloud.correction[j].transpose()) * (r * (half * g));
         // The shear stress, along the tangential jump, with |grad W| = |g| |r|.
         let tangential = jump + n * normal;
@@ -814,7 +822,7 @@ pub struct Force<R: Real, const D: usize> {
     /// The acceleration [m/s^2].
     pub accel: Vector<R, D>,
     /// sum_j V_j grad W_ij [1/m], the gradient of the particles' concentration, for
-    /// [`crate::equations::shifting`].
+    /// [`crate::equations::shifting`] (zero unless asked for).
     pub concentration: Vector<R, D>,
 }
 

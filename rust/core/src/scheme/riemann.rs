@@ -138,16 +138,17 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         e.concentration
             .resize(if shifts { n } else { 0 }, Vector::zeros());
         let forces = e.state.accel.par_iter_mut().zip(e.nb.slot.par_iter());
-        let force = |k: u32| riemann::force(k as usize, sums, g, form, p0, kick);
         if shifts {
             forces
                 .zip(e.concentration.par_iter_mut())
                 .for_each(|((a, &k), c)| {
-                    let f = force(k);
+                    let f = riemann::force::<true, R, D>(k as usize, sums, g, form, p0, kick);
                     (*a, *c) = (f.accel, f.concentration);
                 });
         } else {
-            forces.for_each(|(a, &k)| *a = force(k).accel);
+            forces.for_each(|(a, &k)| {
+                *a = riemann::force::<false, R, D>(k as usize, sums, g, form, p0, kick).accel
+            });
         }
         e.set_next_dt();
         Ok(())
