@@ -1,5 +1,7 @@
 """Shared helpers for the test suite."""
 
+import os
+
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
@@ -11,6 +13,22 @@ settings.register_profile(
     "ci", max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow]
 )
 settings.load_profile("ci")
+
+
+def pytest_configure(config):
+    """Give each xdist worker a core of its own.
+
+    A simulation starts one thread per core it may run on. With one worker per core, two
+    workers' pools would put two threads on each core, and a rayon thread that waits for work
+    spins: pinned, each worker's pool has one thread and the suite's runs do not contend.
+    """
+    worker = os.environ.get("PYTEST_XDIST_WORKER", "")
+    workers = int(os.environ.get("PYTEST_XDIST_WORKER_COUNT", "0"))
+    if not worker.startswith("gw") or not hasattr(os, "sched_setaffinity"):
+        return
+    cores = sorted(os.sched_getaffinity(0))
+    if workers == len(cores) > 1:
+        os.sched_setaffinity(0, {cores[int(worker[2:]) % len(cores)]})
 
 
 def gaussian(center, width, amplitude):

@@ -16,13 +16,23 @@ fn lattice<const D: usize>(
     depth: impl Fn(&Vector<f64, D>) -> f64,
     vel: impl Fn(&Vector<f64, D>) -> Vector<f64, D>,
 ) -> InitialState<f64, D> {
-    let n = (len / dx).round() as usize;
-    let count = n.pow(D as u32);
+    lattice_box(Vector::from_element(len), dx, depth, vel)
+}
+
+/// Particles on a square lattice of spacing `dx` filling the box [0, len].
+fn lattice_box<const D: usize>(
+    len: Vector<f64, D>,
+    dx: f64,
+    depth: impl Fn(&Vector<f64, D>) -> f64,
+    vel: impl Fn(&Vector<f64, D>) -> Vector<f64, D>,
+) -> InitialState<f64, D> {
+    let n: [usize; D] = std::array::from_fn(|a| (len[a] / dx).round() as usize);
+    let count = n.iter().product();
     let position: Vec<Vector<f64, D>> = (0..count)
         .map(|mut k| {
-            Vector::<f64, D>::from_fn(|_, _| {
-                let i = k % n;
-                k /= n;
+            Vector::<f64, D>::from_fn(|a, _| {
+                let i = k % n[a];
+                k /= n[a];
                 (i as f64 + 0.5) * dx
             })
         })
@@ -749,10 +759,21 @@ fn splitting_stops_at_the_particle_cap() {
 }
 
 /// Sponge layers at both ends of x over a box 8 m long, periodic across y in 2D.
-fn x_layers<const D: usize>() -> (Domain<f64, D>, Layers<f64, D>) {
+/// A channel 8 m long between walls with a sponge at each end, periodic and 1 m wide across
+/// (a uniform current or a plane wave along x needs no more width: the supports reach
+/// 0.26 m), and its lattice.
+fn x_layers<const D: usize>(
+    dx: f64,
+    depth: impl Fn(&Vector<f64, D>) -> f64,
+    vel: impl Fn(&Vector<f64, D>) -> Vector<f64, D>,
+) -> (Domain<f64, D>, Layers<f64, D>, InitialState<f64, D>) {
+    let len = Vector::<f64, D>::from_fn(|a, _| if a == 0 { 8.0 } else { 1.0 });
     let mut d = domain::<D>(8.0, Side::Periodic);
+    d.hi = len;
     d.sides[0] = [Side::Wall, Side::Wall];
-    (d, sponges(&[0]))
+    let mut layers = sponges(&[0]);
+    layers.hi = Vector::from_fn(|a, _| if a == 0 { 7.0 } else { len[a] });
+    (d, layers, lattice_box(len, dx, depth, vel))
 }
 
 fn an_emptied_layer_stops_the_run<const D: usize>() {
@@ -765,8 +786,7 @@ fn an_emptied_layer_stops_the_run<const D: usize>() {
     };
     let current =
         |_: &Vector<f64, D>| Vector::<f64, D>::from_fn(|a, _| 0.5 * (a == 0) as u8 as f64);
-    let (d, layers) = x_layers::<D>();
-    let initial = lattice::<D>(8.0, dx, |_| 1.0, current);
+    let (d, layers, initial) = x_layers::<D>(dx, |_| 1.0, current);
     let mut sim = Simulation::with_layers(d, initial, config.clone(), Some(layers)).unwrap();
     match sim.advance(30.0, None) {
         Err(Error::LayerEmptied(emptied)) => {
@@ -789,8 +809,8 @@ fn an_emptied_layer_stops_the_run<const D: usize>() {
         other => panic!("expected LayerEmptied, got {other:?}"),
     }
     // Still water in the same layers with a wave through them, for as long: no layer empties.
-    let (d, layers) = x_layers::<D>();
-    let initial = lattice::<D>(8.0, dx, hump::<D>(8.0, 0.05), still);
+    let hump = |x: &Vector<f64, D>| 1.0 + 0.05 * (-(x[0] - 4.0).powi(2)).exp();
+    let (d, layers, initial) = x_layers::<D>(dx, hump, still);
     let mut sim = Simulation::with_layers(d, initial, config, Some(layers)).unwrap();
     sim.advance(30.0, None).unwrap();
 }
@@ -828,8 +848,7 @@ fn a_current_through_layers_keeps_its_particles<const D: usize>(
     };
     let current =
         |_: &Vector<f64, D>| Vector::<f64, D>::from_fn(|a, _| 0.5 * (a == 0) as u8 as f64);
-    let (d, layers) = x_layers::<D>();
-    let initial = lattice::<D>(8.0, dx, |_| 1.0, current);
+    let (d, layers, initial) = x_layers::<D>(dx, |_| 1.0, current);
     let mut sim = Simulation::with_layers(d, initial, config, Some(layers)).unwrap();
     let n = sim.len();
     let start = sim.diagnostics();
