@@ -22,7 +22,11 @@ for the SPH code (``bench/runup_reference.py``), so it is kept short and textboo
   h <= dry_tol, where also q is set to 0.
 
 The wall is a mirror: two ghost cells with h, z copied and u reversed, so the mass flux
-through it is exactly zero and the volume is conserved to round-off. The bed is taken at
+through it is exactly zero and the volume is conserved to round-off. The left end can be
+a generating-absorbing boundary instead (``inflow``): its ghost cells carry the incident
+wave's incoming Riemann invariant u + 2 sqrt(g h) and the first cell's outgoing one
+u - 2 sqrt(g h), the characteristic condition that lets what the domain sends back leave
+(exact for a linear wave; a nonlinear one is reflected at O(a/h)^2). The bed is taken at
 the cell centres. Everything is vectorised over the cells.
 """
 
@@ -105,10 +109,16 @@ def _hll(hl, ul, hr, ur, g):
     return fluxes[0], fluxes[1], np.where(wet, np.maximum(np.abs(sl), np.abs(sr)), 0.0)
 
 
-def _rhs(h, q, z_pad, dx, g, dry_tol, limiter):
-    """d(h, q)/dt on the interior cells, and the largest wave speed."""
+def _rhs(h, q, z_pad, dx, g, dry_tol, limiter, left=None):
+    """d(h, q)/dt on the interior cells, and the largest wave speed; ``left`` (depth,
+    velocity) of the incident wave at the left end, or ``None`` for a wall there."""
     u = _velocity(h, q, dry_tol)
     hp, up = _pad(h), _pad(u, -1.0)
+    if left is not None:
+        incoming = left[1] + 2.0 * np.sqrt(g * left[0])
+        outgoing = u[0] - 2.0 * np.sqrt(g * h[0])
+        hp[:2] = ((incoming - outgoing) / 4.0) ** 2 / g
+        up[:2] = 0.5 * (incoming + outgoing)
     ep = hp + z_pad
     # slopes in padded cells 1 .. n+2 (interior plus one ghost on each side)
     wet = hp[1:-1] > dry_tol
@@ -152,8 +162,9 @@ def solve(
     limiter: str = "mc",
     callback: Callable[[float, Solution], object] | None = None,
     max_steps: int = 10_000_000,
+    inflow: Callable[[float], tuple[float, float]] | None = None,
 ) -> Solution:
-    """Solve from t = 0 to ``t_end`` between walls at both ends.
+    """Solve from t = 0 to ``t_end`` between walls at both ends (or an inflow at the left).
 
     Parameters
     ----------
@@ -170,6 +181,9 @@ def solve(
     callback : callable, optional
         ``callback(t, solution)`` at t = 0 and after every step; what it returns (if not
         ``None``) is appended to ``Solution.records``. Do not modify the arrays.
+    inflow : callable, optional
+        ``inflow(t) -> (depth, velocity)`` of the incident wave at the left end [m, m/s]:
+        the left end generates it and absorbs what comes back (see the module's text).
 
     Returns
     -------
@@ -209,10 +223,12 @@ def solve(
     record()
     while sol.t < t_end and sol.steps < max_steps:
         h, q = sol.h, sol.hu
-        dh, dq, speed = _rhs(h, q, z_pad, dx, g, dry_tol, lim)
+        left = None if inflow is None else inflow(sol.t)
+        dh, dq, speed = _rhs(h, q, z_pad, dx, g, dry_tol, lim, left)
         dt = t_end - sol.t if speed <= 0.0 else min(cfl * dx / speed, t_end - sol.t)
         h1, q1 = clean(h + dt * dh, q + dt * dq)
-        dh1, dq1, _ = _rhs(h1, q1, z_pad, dx, g, dry_tol, lim)
+        left = None if inflow is None else inflow(sol.t + dt)
+        dh1, dq1, _ = _rhs(h1, q1, z_pad, dx, g, dry_tol, lim, left)
         sol.h, sol.hu = clean(0.5 * (h + h1 + dt * dh1), 0.5 * (q + q1 + dt * dq1))
         sol.t = t_end if t_end - sol.t - dt <= 1e-14 * max(1.0, t_end) else sol.t + dt
         sol.steps += 1

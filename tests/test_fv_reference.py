@@ -121,3 +121,26 @@ def test_the_volume_is_conserved_to_round_off_through_wetting_drying_and_walls()
         assert sol.steps > 500 and sol.clipped == 0.0 and sol.h.min() >= 0.0
         assert np.any(start.h == 0.0)
         assert abs(sol.volume - start.volume) <= 1e-12 * start.volume
+
+
+def test_the_inflow_boundary_sends_a_wave_in_and_lets_its_reflection_out():
+    """A Gaussian pulse (1 mm on 0.5 m) sent in through the characteristic left end runs to
+    the far wall and back: on its way in the domain holds it at its amplitude (within the
+    limiter's clipping of the crest, first order at an extremum: O(dx / width), 1 % for
+    cells of 0.02 m under a pulse 1.8 m wide), and once it has left
+    through the same end nothing is left above 1e-3 of it (the boundary is exact for a
+    linear wave; the pulse's nonlinearity, a / h = 2e-3, reflects O((a / h)^2))."""
+    g, d, a = 9.81, 0.5, 1e-3
+    c = math.sqrt(g * d)
+
+    def inflow(t):
+        eta = a * math.exp(-(((t - 3.0) / 0.8) ** 2))
+        return d + eta, c * eta / d
+
+    peaks = []
+    sol = solve((0.0, 20.0, 1000), lambda x: 0.0 * x, lambda x: d + 0.0 * x, None, 30.0,
+                inflow=inflow, callback=lambda t, s: peaks.append((t, np.abs(s.h - d).max())))
+    peaks = np.array(peaks)
+    inside = peaks[(peaks[:, 0] > 6.0) & (peaks[:, 0] < 10.0), 1]
+    assert np.all(np.abs(inside / a - 1.0) < 1e-2), inside.min() / a
+    assert np.abs(sol.h - d).max() < 1e-3 * a
