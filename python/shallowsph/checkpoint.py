@@ -353,7 +353,8 @@ def load(cls, path, scene=None, data: Optional[bytes] = None):
     data = dict(arrays, **meta["scalars"])
     # A checkpoint written before the layers refilled by default ran without it.
     # Checkpoints from before an option existed ran without it.
-    resolved = {"layer_split_spacing": None, "shifting": 0.0, **meta["user_options"]}
+    resolved = {"layer_split_spacing": None, "shifting": 0.0, "overlap": 0.0,
+                **meta["user_options"]}
     options = core_options(resolved, meta["scene"]["gravity"], meta["scene"]["dx"])
     try:
         core = CoreSimulation.restore(data=data, terrain=terrain,

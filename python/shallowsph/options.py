@@ -86,6 +86,7 @@ OPTIONS = (
     Option("layer_split_spacing", 1.5, "number", low=1.0, low_open=True, optional=True),
     Option("max_particles", None, "int", low=1, optional=True),
     Option("shifting", None, "number", low=0.0, optional=True),
+    Option("overlap", None, "number", low=0.0, optional=True),
 )
 #: Option name -> Option.
 BY_NAME = {o.name: o for o in OPTIONS}
@@ -100,6 +101,10 @@ NONE_STRING = tuple(o.name for o in OPTIONS if o.default is not None
 #: scheme over a flat bed; docs/scheme.md, finding 13).
 SHIFTING = 0.03
 
+#: The overlap relaxation's coefficient where ``overlap`` is left to its default (the
+#: Riemann scheme over a bed; docs/coast.md, "Water the swash packs").
+OVERLAP = 0.1
+
 
 def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0,
             bed: bool = False) -> dict:
@@ -113,8 +118,9 @@ def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0,
     gradient (symmetric, which conserves momentum; for the older continuity formulation,
     difference with layers) and the background depth (``None``: the scene's smallest initial
     depth ``min_depth`` for the Riemann scheme, which leaves a lake at rest exactly at rest;
-    0 for the other formulations) and particle shifting (:data:`SHIFTING` for the Riemann
-    scheme over a flat bed, ``bed`` False; none otherwise).
+    0 for the other formulations), particle shifting (:data:`SHIFTING` for the Riemann
+    scheme over a flat bed, ``bed`` False; none otherwise) and the overlap relaxation
+    (:data:`OVERLAP` for the Riemann scheme over a bed; none otherwise).
 
     Returns
     -------
@@ -176,6 +182,19 @@ def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0,
             "`shifting` is not applied over a bed: at a wet-dry edge the particles' "
             "concentration gradient is the edge's, and a shift along it would move the "
             "shoreline; leave it out (0 over a bed)"
+        )
+    if out["overlap"] is None:
+        out["overlap"] = OVERLAP if out["formulation"] == "riemann" and bed else 0.0
+    elif out["overlap"] > 0 and out["formulation"] != "riemann":
+        raise ValueError(
+            "`overlap` relaxes the Riemann scheme's evolved depth: it needs "
+            f"formulation='riemann', not {out['formulation']!r}; use overlap=0"
+        )
+    elif out["overlap"] > 0 and not bed:
+        raise ValueError(
+            "`overlap` acts over a bed, where the water has free edges that the swash packs "
+            "particles against; without one it has nothing to do: leave it out (0 without a "
+            "bed), or give the scene a bed (bed=0.0 for flat ground that can dry)"
         )
     if not layered:
         out["layer_split_spacing"] = None  # no layer to refill

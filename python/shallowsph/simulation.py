@@ -197,6 +197,16 @@ class Simulation:
         round-off to 1e-3 m/s in 40 s (docs/scheme.md, finding 13). Default (None): 0.03 for
         the Riemann scheme over a flat bed, 0 over a bed (not supported there: the wet-dry
         edge) and for the other formulations. 0 turns it off.
+    overlap : float, optional
+        The overlap relaxation's coefficient kappa, over a bed: where the particles' areas
+        overlap, their concentration C = sum_j V_j W_ij above 1.25 (a swash packs the
+        particles at its front, which the evolved depth does not see), a particle's depth
+        rises toward A C / 1.25 at the rate kappa c / h (c = sqrt(g A)); its water it keeps,
+        so volume is exact. Without it the water of regular breaking waves on a 1:10 beach
+        hid in packed particles at the swash front, and the beach above the still shoreline
+        dried within 50 s (docs/coast.md, "Water the swash packs"). Default (None): 0.1 for
+        the Riemann scheme over a bed; 0 without a bed (refused there: nothing to act on) and
+        for the other formulations. 0 turns it off.
 
     Notes
     -----

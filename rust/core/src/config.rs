@@ -169,6 +169,10 @@ pub struct Config<R: Real> {
     /// Particle shifting's coefficient kappa ([`crate::equations::shifting`]; the Riemann
     /// scheme over a flat bed): each step moves a particle by -kappa h c dt grad C. 0: none.
     pub shifting: R,
+    /// The overlap relaxation's coefficient kappa ([`crate::equations::overlap`]; the Riemann
+    /// scheme over a bed): where the particles' concentration exceeds 1 + its tolerance, the
+    /// depth rises toward what their water fills at the rate kappa c / h. 0: none.
+    pub overlap: R,
 }
 
 impl<R: Real> Default for Config<R> {
@@ -193,6 +197,7 @@ impl<R: Real> Default for Config<R> {
             split: None,
             dx: R::zero(),
             shifting: R::zero(),
+            overlap: R::zero(),
         }
     }
 }
@@ -268,6 +273,7 @@ impl<R: Real> Config<R> {
             rollback: o.flag("rollback")?,
             dx: o.optional_real("dx")?.unwrap_or(R::zero()),
             shifting: o.optional_real("shifting")?.unwrap_or(R::zero()),
+            overlap: o.optional_real("overlap")?.unwrap_or(R::zero()),
             split: match (
                 o.optional_real("split_spacing")?,
                 o.optional_real("layer_split_spacing")?,
@@ -373,6 +379,19 @@ impl<R: Real> Config<R> {
                 "particle shifting carries the depth with the Riemann scheme's corrected \
                  gradient: it needs formulation='riemann' (the default); use shifting=0 with \
                  the others",
+            ));
+        }
+        if !(self.overlap.is_finite() && self.overlap >= R::zero()) {
+            return Err(Error::invalid(
+                "overlap",
+                format!("must be a finite number >= 0, got {}", self.overlap),
+            ));
+        }
+        if self.overlap > R::zero() && !matches!(self.formulation, Formulation::Riemann(_)) {
+            return Err(Error::invalid(
+                "overlap",
+                "the overlap relaxation acts on the Riemann scheme's evolved depth: it needs \
+                 formulation='riemann' (the default); use overlap=0 with the others",
             ));
         }
         if let Some(split) = self.split {

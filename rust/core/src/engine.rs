@@ -8,7 +8,7 @@ use crate::boundary::sink::Absorber;
 use crate::boundary::{mirrored_gradient, Domain};
 use crate::config::Config;
 use crate::equations::riemann::{self, Matrix};
-use crate::equations::shifting;
+use crate::equations::{overlap, shifting};
 use crate::error::{Error, Result};
 use crate::integrator;
 use crate::kernels::{Kernel, SUPPORT};
@@ -43,6 +43,9 @@ pub struct Engine<R: Real, const D: usize> {
     /// Each particle's concentration gradient sum_j V_j grad W_ij at the last evaluation, in
     /// particle order, for the next step's shift ([`shift`]; empty without one).
     pub concentration: Vec<Vector<R, D>>,
+    /// Each particle's concentration C_i = sum_j V_j W_ij at the last evaluation, in particle
+    /// order, for the next step's overlap relaxation ([`relax_overlap`]; empty without one).
+    pub fill: Vec<R>,
     /// Grid, wall images and the sorted cloud.
     pub nb: Neighbours<R, D>,
     /// Absorbing layers and their water budget (absent: no cost).
@@ -68,6 +71,7 @@ impl<R: Real, const D: usize> Engine<R, D> {
             + heap_bytes(&self.v_eval)
             + heap_bytes(&self.omega)
             + heap_bytes(&self.concentration)
+            + heap_bytes(&self.fill)
             + self.nb.memory_bytes()
             + self.absorber.as_ref().map_or(0, |a| heap_bytes(&a.inside))
             + self
@@ -363,5 +367,38 @@ pub fn shift<R: Real, const D: usize>(
                 *parts += Vector::from_element(change * share);
             }
             *x += dr;
+        });
+}
+
+/// Overlap relaxation at the start of a step (over a bed with `overlap` > 0; nothing
+/// without it): each particle whose concentration C_i at the last evaluation (`fill`)
+/// exceeds 1 + [`overlap::TOLERANCE`] has its depth, and its depth parts in a split layer,
+/// raised by [`overlap::depth_factor`] (docs/coast.md, "Water the swash packs").
+pub fn relax_overlap<R: Real, const D: usize>(
+    st: &mut State<R, D>,
+    nb: &Neighbours<R, D>,
+    fill: &[R],
+    config: &Config<R>,
+    dt: R,
+) {
+    let kappa = config.overlap;
+    if kappa == R::zero() || fill.len() != st.len() {
+        return;
+    }
+    let (g, cloud) = (config.gravity, &nb.cloud);
+    let parts = crate::math::optional_column(&mut st.depth_parts, st.x.len());
+    st.depth
+        .par_iter_mut()
+        .zip(parts)
+        .zip(fill.par_iter().zip(nb.slot.par_iter()))
+        .for_each(|((depth, parts), (&c, &k))| {
+            let h = cloud.h[k as usize];
+            let factor = overlap::depth_factor(c, *depth, h, g, kappa, dt);
+            if factor != R::one() {
+                *depth *= factor;
+                if let Some(parts) = parts {
+                    *parts *= factor;
+                }
+            }
         });
 }

@@ -147,8 +147,10 @@ fn leapfrog<R: Real, const D: usize>(
     e.apply_friction(half);
     match &mut e.absorber {
         None => {
-            // Particle shifting, on the last evaluation's cloud (nothing without it).
+            // Particle shifting and the overlap relaxation, on the last evaluation's cloud
+            // (nothing without them).
             crate::engine::shift(&mut e.state, &e.nb, &e.concentration, &e.config, dt);
+            crate::engine::relax_overlap(&mut e.state, &e.nb, &e.fill, &e.config, dt);
             let (domain, st) = (&e.domain, &mut e.state);
             st.x.par_iter_mut()
                 .zip(st.v.par_iter_mut())
@@ -172,6 +174,7 @@ fn leapfrog<R: Real, const D: usize>(
             // The lattice filter at the step's start, on the last evaluation's cloud.
             absorber.filter(st, &e.nb, &e.kernel, dt);
             crate::engine::shift(st, &e.nb, &e.concentration, &e.config, dt);
+            crate::engine::relax_overlap(st, &e.nb, &e.fill, &e.config, dt);
             let domain = &e.domain;
             st.x.par_iter_mut()
                 .zip(st.v.par_iter_mut())

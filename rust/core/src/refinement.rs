@@ -176,6 +176,7 @@ pub fn merge_engine<R: Real, const D: usize>(e: &mut Engine<R, D>, split: &Split
     retain(&mut e.omega, &keep);
     retain(&mut e.v_eval, &keep);
     retain(&mut e.concentration, &keep);
+    retain(&mut e.fill, &keep);
     // The merged particles' cloud entries stay where they were, for the splits that follow.
     retain(&mut e.nb.slot, &keep);
     e.lineage

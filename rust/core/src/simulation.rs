@@ -191,6 +191,14 @@ impl<R: Real, const D: usize> Simulation<R, D> {
                  shoreline; use shifting=0 (the default there)",
             ));
         }
+        if terrain.bed.is_none() && config.overlap > R::zero() {
+            return Err(Error::invalid(
+                "overlap",
+                "the overlap relaxation acts over a bed, where the water has free edges that \
+                 the swash packs particles against; without one use overlap=0 (the default), \
+                 or give the scene a bed (flat ground that can dry is a bed at 0)",
+            ));
+        }
         for (i, x) in initial.position.iter().enumerate() {
             if (0..D).any(|a| x[a] < domain.lo[a] || x[a] > domain.hi[a]) {
                 return Err(Error::invalid(
@@ -278,6 +286,7 @@ impl<R: Real, const D: usize> Simulation<R, D> {
             },
             nb: Neighbours::new(&domain, n),
             concentration: Vec::new(),
+            fill: Vec::new(),
             omega: if config.depth_factor() {
                 vec![R::one(); n]
             } else {

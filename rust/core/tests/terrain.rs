@@ -259,3 +259,55 @@ fn a_lake_at_rest_on_a_disordered_arrangement_over_a_flat_bed_stays_at_rest() {
     check::<1>(4.0, 0.02, 10_000);
     check::<2>(3.0, 0.1, 3_000);
 }
+
+/// A lattice of spacing `dx` whose areas are `packing` dx^D over a flat bed in a walled box:
+/// the particles' concentration sum_j V_j W_ij is `packing` everywhere (the wall images fill
+/// the edges), and after `time` the depth, `depth` at the start, is returned per particle.
+fn packed_lake<const D: usize>(packing: f64, overlap: f64, time: f64) -> Vec<f64> {
+    let (len, dx, depth) = (0.16, 0.01, 0.1);
+    let flat = Raster::<f64, D>::uniform(0.0);
+    let mut initial = lake(len, dx, &flat, depth, Vector::zeros());
+    initial.area = vec![packing * dx.powi(D as i32); initial.position.len()];
+    let terrain = Terrain {
+        bed: Some(flat),
+        manning: None,
+        max_smoothing: Some(16.0 * 1.3 * dx),
+    };
+    let config = Config {
+        overlap,
+        ..config(0.0)
+    };
+    let mut sim =
+        Simulation::build(domain(len, Side::Wall), initial, config, None, terrain).unwrap();
+    let volume = sim.diagnostics().volume;
+    sim.advance(time, None).unwrap();
+    assert_eq!(sim.diagnostics().volume, volume);
+    assert!(max_speed(&sim) < 1e-10, "{D}D: {:e} m/s", max_speed(&sim));
+    sim.state().depth.clone()
+}
+
+/// The overlap relaxation (crate::equations::overlap) on the stepper: particles whose areas
+/// overlap twice over carry twice the water their depth says; the depth rises to A C / 1.25
+/// at the rate 0.1 c / h (at least 3.8 /s here), so 4 s leaves e^-15 of the way, and the
+/// lattice sum's own error, O(1e-3), is what 1 % bounds. Within the tolerance (C = 1.2) and
+/// without the relaxation nothing changes, to the bit; uniform, nothing moves.
+fn packed_water_shows_in_the_depth<const D: usize>() {
+    for d in packed_lake::<D>(2.0, 0.1, 4.0) {
+        assert!(
+            (d / (0.1 * 2.0 / 1.25) - 1.0).abs() < 1e-2,
+            "{D}D: depth {d}"
+        );
+    }
+    assert!(packed_lake::<D>(1.2, 0.1, 4.0).iter().all(|&d| d == 0.1));
+    assert!(packed_lake::<D>(2.0, 0.0, 4.0).iter().all(|&d| d == 0.1));
+}
+
+#[test]
+fn packed_water_shows_in_the_depth_in_1d() {
+    packed_water_shows_in_the_depth::<1>();
+}
+
+#[test]
+fn packed_water_shows_in_the_depth_in_2d() {
+    packed_water_shows_in_the_depth::<2>();
+}

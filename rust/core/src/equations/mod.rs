@@ -6,6 +6,8 @@
 //!   on h, grad-h factor Omega); Rodriguez-Paz & Bonet (2005), Vacondio et al. (2012).
 //! - [`bed`]: the bed-slope term, balanced with the pressure term for a lake at rest.
 //! - [`continuity`]: the evolved depth's rate dA/dt = -A div v.
+//! - [`overlap`]: the depth of particles whose areas overlap (the swash packs them) relaxed up
+//!   to what their water fills.
 //! - [`pressure`]: the pressure gradient in the forms the [`crate::config::Formulation`]s
 //!   need, with the artificial viscosity.
 //! - [`friction`]: Manning's bed friction, integrated exactly over a step.
@@ -20,6 +22,7 @@ pub mod bed;
 pub mod continuity;
 pub mod depth;
 pub mod friction;
+pub mod overlap;
 pub mod pressure;
 pub mod riemann;
 pub mod shifting;

@@ -632,6 +632,7 @@ pub fn force<const CONCENTRATION: bool, R: Real, const D: usize>(
     let (half, third, two) = (R::of(0.5), R::one() / R::of(3.0), R::of(2.0));
     // sum_j V_j grad W_ij, the particles' concentration gradient (crate::equations::shifting).
     let mut concentration = Vector::<R, D>::zeros();
+    let mut fill = R::zero();
     let (vi, ai) = (cloud.v[k], cloud.depth[k]);
     let pi = half * gravity * ai * ai;
     let zi = ai * cloud.sound[k];
@@ -700,6 +701,9 @@ pub fn force<const CONCENTRATION: bool, R: Real, const D: usize>(
         let area = cloud.mass[j] / aj;
         if CONCENTRATION {
             concentration += r * (area * g);
+        }
+        if bed {
+            fill += w * area;
         }
         let grad_bar = (bi + cloud.correction[j].transpose()) * (r * (half * g));
         // The shear stress, along the tangential jump, with |grad W| = |g| |r|.
@@ -773,6 +777,7 @@ pub fn force<const CONCENTRATION: bool, R: Real, const D: usize>(
         }
     }
     if bed {
+        fill += own_fill(sums, k);
         // Across the directions its neighbours do not span (a lone particle, a row stranded
         // on a beach; see `correction`) the pair sums say nothing: there the bed pulls with
         // its own slope, which `grad_bed` holds in those directions.
@@ -782,6 +787,7 @@ pub fn force<const CONCENTRATION: bool, R: Real, const D: usize>(
             return Force {
                 accel: -(shared + inner) / ai - across,
                 concentration,
+                fill,
             };
         }
         // The edge pushes with the pressure of its reconstructed depth, P(A*) = g A*^2 / 2,
@@ -795,11 +801,13 @@ pub fn force<const CONCENTRATION: bool, R: Real, const D: usize>(
         return Force {
             accel: -(shared + inner * (R::one() - edge) + at_edge * edge + push) / ai - across,
             concentration,
+            fill,
         };
     }
     Force {
         accel: -(shared + pressure) / ai,
         concentration,
+        fill,
     }
 }
 
@@ -816,11 +824,36 @@ pub fn concentration<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) ->
     sum
 }
 
+/// The particles' concentration at entry `k`, C_k = sum_j V_j W_kj with entry k itself
+/// ([`crate::equations::overlap`]), as [`force`] sums it over a bed (the same pairs in the
+/// same order, so the two agree bitwise), for a cloud that has not been through the force
+/// pass.
+pub fn fill<R: Real, const D: usize>(k: usize, sums: Sums<'_, R, D>) -> R {
+    let cloud = sums.cloud;
+    let mut sum = R::zero();
+    sums.each_candidate_valued(k, |j, _, r2, g, w| {
+        if r2 != R::zero() && g != R::zero() {
+            sum += w * (cloud.mass[j] / cloud.depth[j]);
+        }
+    });
+    sum + own_fill(sums, k)
+}
+
+/// Entry `k`'s own share of its concentration, V_k W(0).
+#[inline(always)]
+fn own_fill<R: Real, const D: usize>(sums: Sums<'_, R, D>, k: usize) -> R {
+    let cloud = sums.cloud;
+    sums.kernel.w_inv(R::zero(), R::one() / cloud.h[k]) * (cloud.mass[k] / cloud.depth[k])
+}
+
 /// What [`force`] finds for one entry.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Force<R: Real, const D: usize> {
     /// The acceleration [m/s^2].
     pub accel: Vector<R, D>,
+    /// C_i = sum_j V_j W_ij, the particles' concentration, over a bed (zero over a flat
+    /// one), for [`crate::equations::overlap`].
+    pub fill: R,
     /// sum_j V_j grad W_ij [1/m], the gradient of the particles' concentration, for
     /// [`crate::equations::shifting`] (zero unless asked for).
     pub concentration: Vector<R, D>,

@@ -39,10 +39,11 @@ pub struct Riemann {
 }
 
 impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
-    /// The cloud, and what the next step's shift reads of the last evaluation: pass 3's
-    /// corrections and depth gradients and pass 4's concentration gradients, which depend
-    /// on the positions, depths, volumes and smoothing lengths alone (a restored or rolled
-    /// back run then shifts as the run it resumes would have).
+    /// The cloud, and what the next step's shift and overlap relaxation read of the last
+    /// evaluation: pass 3's corrections and depth gradients and pass 4's concentration
+    /// gradients and concentrations, which depend on the positions, depths, volumes and
+    /// smoothing lengths alone (a restored or rolled back run then shifts and relaxes as the
+    /// run it resumes would have).
     fn rebuild(&self, e: &mut Engine<R, D>) -> Result<()> {
         e.build_cloud(R::one())?;
         if e.config.shifting > R::zero() {
@@ -53,6 +54,14 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
                 .par_iter_mut()
                 .zip(e.nb.slot.par_iter())
                 .for_each(|(c, &k)| *c = riemann::concentration(k as usize, sums));
+        }
+        if overlaps(e) {
+            let sums = Sums::of(&e.nb, &e.kernel);
+            e.fill.resize(e.state.len(), R::zero());
+            e.fill
+                .par_iter_mut()
+                .zip(e.nb.slot.par_iter())
+                .for_each(|(c, &k)| *c = riemann::fill(k as usize, sums));
         }
         Ok(())
     }
@@ -126,7 +135,8 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         // Pass 3: the depth gradient at the new depth.
         depth_gradients(e);
         // Pass 4: the forces (and, for the next step's shift, each particle's concentration
-        // gradient; crate::equations::shifting).
+        // gradient, crate::equations::shifting; for its overlap relaxation over a bed, each
+        // particle's concentration, crate::equations::overlap).
         e.set_sound_speeds();
         let sums = Sums::of(&e.nb, &e.kernel);
         let (g, form) = (e.config.gravity, self.form);
@@ -137,22 +147,40 @@ impl<R: Real, const D: usize> EvolvedDepth<R, D> for Riemann {
         let shifts = e.config.shifting > R::zero();
         e.concentration
             .resize(if shifts { n } else { 0 }, Vector::zeros());
-        let forces = e.state.accel.par_iter_mut().zip(e.nb.slot.par_iter());
+        e.fill.resize(if overlaps(e) { n } else { 0 }, R::zero());
+        let forces = e
+            .state
+            .accel
+            .par_iter_mut()
+            .zip(e.nb.slot.par_iter())
+            .zip(optional_column(&mut e.fill, n));
         if shifts {
             forces
                 .zip(e.concentration.par_iter_mut())
-                .for_each(|((a, &k), c)| {
+                .for_each(|(((a, &k), fill), c)| {
                     let f = riemann::force::<true, R, D>(k as usize, sums, g, form, p0, kick);
                     (*a, *c) = (f.accel, f.concentration);
+                    if let Some(fill) = fill {
+                        *fill = f.fill;
+                    }
                 });
         } else {
-            forces.for_each(|(a, &k)| {
-                *a = riemann::force::<false, R, D>(k as usize, sums, g, form, p0, kick).accel
+            forces.for_each(|((a, &k), fill)| {
+                let f = riemann::force::<false, R, D>(k as usize, sums, g, form, p0, kick);
+                *a = f.accel;
+                if let Some(fill) = fill {
+                    *fill = f.fill;
+                }
             });
         }
         e.set_next_dt();
         Ok(())
     }
+}
+
+/// Whether the scene relaxes overlapping particles' depths (over a bed, `overlap` > 0).
+fn overlaps<R: Real, const D: usize>(e: &Engine<R, D>) -> bool {
+    e.config.overlap > R::zero() && e.terrain.bed.is_some()
 }
 
 /// Each particle's smoothing length grows with its volume, h = max(h, eta (m / A)^(1/D)), so
