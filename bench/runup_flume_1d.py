@@ -21,8 +21,9 @@ Results (docs/coast.md, "Water the swash packs", 2026-12-25): the reference keep
 0.028-0.030 m^2 above 12.5 m from 20 s on. Without the overlap relaxation the SPH run held
 1.2-1.6 times that to 40 s, then 0.13 times at 40-50 s and none from 70 s: its front stood
 as a cliff of packed particles (their concentration 4-6) that receded to 11 m. With it
-(the default) 0.88-1.36 times over the 120 s. With the end at 14 m the run diverges (at
-28.6 s with the relaxation, 16.1 s without): a film stands at the wall.
+(the default) 0.91-1.28 times over the 120 s (0.92-1.36 with the bed written (x - 8) / 10:
+the swash is chaotic). With the end at 14 m the run diverges (at 28.5 s with the
+relaxation, 16.1 s without): a film stands at the wall.
 """
 
 from __future__ import annotations

@@ -680,7 +680,7 @@ def test_regular_breaking_waves_keep_their_swash_on_a_beach_as_the_grid_referenc
     0.02 on the same flume, its left end a characteristic boundary sending in the maker's
     target wave: 0.028-0.030 m^2). The swash lens there is 2-3 particles deep (5 cm at
     dx 0.02), so first-order errors in its thickness are of the order of dx over its depth,
-    40 %; the factor 1.5 bounds them. Measured (bench/runup_flume_1d.py): 0.88-1.36 over
+    40 %; the factor 1.5 bounds them. Measured (bench/runup_flume_1d.py): 0.91-1.28 over
     120 s. Without the overlap relaxation the front's particles packed (their concentration
     4-6 by 60 s), the front stood as a cliff, and the swash zone held 0.13 of the
     reference's water at 40-50 s and none from 70 s."""
