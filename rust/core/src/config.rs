@@ -367,32 +367,35 @@ impl<R: Real> Config<R> {
                 ),
             ));
         }
-        if !(self.shifting.is_finite() && self.shifting >= R::zero()) {
-            return Err(Error::invalid(
+        // The coefficients of the terms that act on the Riemann scheme's evolved depth.
+        let riemann = matches!(self.formulation, Formulation::Riemann(_));
+        for (name, value, what) in [
+            (
                 "shifting",
-                format!("must be a finite number >= 0, got {}", self.shifting),
-            ));
-        }
-        if self.shifting > R::zero() && !matches!(self.formulation, Formulation::Riemann(_)) {
-            return Err(Error::invalid(
-                "shifting",
-                "particle shifting carries the depth with the Riemann scheme's corrected \
-                 gradient: it needs formulation='riemann' (the default); use shifting=0 with \
-                 the others",
-            ));
-        }
-        if !(self.overlap.is_finite() && self.overlap >= R::zero()) {
-            return Err(Error::invalid(
+                self.shifting,
+                "particle shifting carries the depth with the Riemann scheme's corrected gradient",
+            ),
+            (
                 "overlap",
-                format!("must be a finite number >= 0, got {}", self.overlap),
-            ));
-        }
-        if self.overlap > R::zero() && !matches!(self.formulation, Formulation::Riemann(_)) {
-            return Err(Error::invalid(
-                "overlap",
-                "the overlap relaxation acts on the Riemann scheme's evolved depth: it needs \
-                 formulation='riemann' (the default); use overlap=0 with the others",
-            ));
+                self.overlap,
+                "the overlap relaxation acts on the Riemann scheme's evolved depth",
+            ),
+        ] {
+            if !(value.is_finite() && value >= R::zero()) {
+                return Err(Error::invalid(
+                    name,
+                    format!("must be a finite number >= 0, got {value}"),
+                ));
+            }
+            if value > R::zero() && !riemann {
+                return Err(Error::invalid(
+                    name,
+                    format!(
+                        "{what}: it needs formulation='riemann' (the default); use {name}=0 \
+                         with the others"
+                    ),
+                ));
+            }
         }
         if let Some(split) = self.split {
             positive("dx", split.dx)?;
