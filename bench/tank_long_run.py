@@ -4,6 +4,11 @@ in y into an absorbing layer, both one wavelength wide, as in bench/oblique_refl
 
     python bench/tank_long_run.py                                  # 30 degrees, 1000 periods
     python bench/tank_long_run.py --periods 200 --every 20 --theta 45
+    python bench/tank_long_run.py --periods 10000 --every 250 --checkpoint run.npz   # resumable
+
+With ``--checkpoint`` the run is saved after every row (the rows with it, beside it as
+``.json``), and started again with the same command it resumes from there, bitwise as if it
+had never stopped: a run longer than one sitting is made in pieces.
 
 Every ``--every`` periods the surface is recorded on the 21 x 8 gauges for one period and
 fitted with the channel's plane waves: the incident amplitude (over the target), the
@@ -39,6 +44,8 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=None,
                         help="worker threads (default: all cores)")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "data" / "tank_long_run.json")
+    parser.add_argument("--checkpoint", type=Path, default=None,
+                        help="save the run here after every row, and resume from it if it exists")
     args = parser.parse_args()
     form = {} if args.drift is None else dict(drift=args.drift)
     theta = math.radians(args.theta)
@@ -48,19 +55,27 @@ def main() -> None:
                      boundaries={"x-": ss.AbsorbingLayer(width=LAM, incident=wave, **form),
                                  "x+": ss.AbsorbingLayer(width=LAM, **form),
                                  "y-": "periodic", "y+": "periodic"})
-    sim = ss.Simulation(scene, threads=args.threads)
+    rows = []
+    saved = args.checkpoint.with_suffix(".rows.json") if args.checkpoint else None
+    if args.checkpoint and args.checkpoint.exists():
+        sim = ss.Simulation.load(args.checkpoint, scene)
+        rows = json.loads(saved.read_text())["rows"]
+        print(f"resumed {args.checkpoint} at t = {sim.time:.1f} s ({len(rows)} rows)", flush=True)
+    else:
+        sim = ss.Simulation(scene, threads=args.threads)
     xs = np.linspace(0.5, 2.5, 21) * LAM
     ys = (np.arange(8) + 0.5) / 8 * ly
     points = np.array([[x, y] for y in ys for x in xs])
     per = 20
     start = 2 * PERIOD + 5.5 * LAM / (C * math.cos(theta)) + 2 * PERIOD
     first = math.ceil(start / PERIOD)
-    rows = []
-    wall = time.perf_counter()
+    wall = time.perf_counter() - (rows[-1]["wall"] if rows else 0.0)
     print(f"{'period':>7} {'a_I/a':>8} {'R %':>7} {'other %':>8} {'resid %':>8} "
           f"{'wave energy [J/rho]':>19} {'volume [m^3]':>15} {'mean v_y maker/domain/absorber [m/s]':>38} "
           f"{'wall s':>7}", flush=True)
     for n in range(first, args.periods + 1, args.every):
+        if rows and n <= rows[-1]["period"]:
+            continue
         times, eta, along = [], [], []
         for j in range(per):
             sim.run(until=(n + j / per) * PERIOD, progress=False)
@@ -87,13 +102,15 @@ def main() -> None:
               f"{row['wave_energy']:19.4e} {row['volume']:15.6f} {current[0]:12.2e} "
               f"{current[1]:12.2e} {current[2]:12.2e} {row['wall']:7.0f}", flush=True)
         # After every row, so that a run stopped early keeps what it measured.
+        text = json.dumps({"command": "python bench/tank_long_run.py",
+                           "theta": args.theta, "dx": args.dx, "amplitude": args.amplitude,
+                           "drift": scene.layers["x+"].drift,
+                           "particles": scene.n_particles, "rows": rows}, indent=1) + "\n"
         args.out.parent.mkdir(parents=True, exist_ok=True)
-        args.out.write_text(json.dumps({"command": "python bench/tank_long_run.py",
-                                        "theta": args.theta, "dx": args.dx,
-                                        "amplitude": args.amplitude,
-                                        "drift": scene.layers["x+"].drift,
-                                        "particles": scene.n_particles, "rows": rows},
-                                       indent=1) + "\n")
+        args.out.write_text(text)
+        if args.checkpoint:
+            sim.save(args.checkpoint)
+            saved.write_text(text)
 
 
 if __name__ == "__main__":
