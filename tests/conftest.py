@@ -31,6 +31,16 @@ def pytest_configure(config):
         os.sched_setaffinity(0, {cores[int(worker[2:]) % len(cores)]})
 
 
+def pytest_collection_modifyitems(config, items):
+    """Run the long physics checks (marked ``slow``) first, in their order, then the rest.
+
+    xdist's workers steal pending tests from each other, not running ones: a long test that
+    starts last keeps its worker busy while the other has nothing left to take. Started
+    first, the long tests are spread over both workers and the many short ones fill the end.
+    """
+    items.sort(key=lambda item: item.get_closest_marker("slow") is None)
+
+
 def gaussian(center, width, amplitude):
     """eta(p) = amplitude exp(-|p - center|^2 / width^2) for p of shape (N, dim)."""
     center = np.asarray(center, dtype=float)

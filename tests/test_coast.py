@@ -118,6 +118,7 @@ def test_a_scene_from_particles_takes_a_bed():
         ss.Scene.from_particles((0.0, 0.0), (1.0, 1.0), p, bed=bump, level=0.1)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("dx", [0.1, 0.15])
 def test_a_lake_at_rest_around_a_2d_island_stays_at_rest(dx):
     """SWASHES' emerged bump in 2D, 1e4 steps: round-off. Around the island the shoreline

@@ -135,6 +135,7 @@ def test_one_sided_damping_reflects(damp):
     assert r.amplitude >= 0.2
 
 
+@pytest.mark.slow
 def test_split_layer_beats_sponge_in_2d_corners():
     w = 1.0
     scenes = {}

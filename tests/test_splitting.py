@@ -65,6 +65,7 @@ def test_by_default_a_bore_keeps_the_middle_state_within_one_percent_for_two_min
         assert depth_error <= 0.01 and velocity_error <= 0.01, (t, depth_error, velocity_error)
 
 
+@pytest.mark.slow
 def test_a_planar_bore_leaves_through_split_layers_with_splitting_2d():
     """The same bore across a channel periodic in y (dx = 0.05 m, 0.6 m wide, 12 m long, so
     that both waves have left by 3.4 s) through split layers: at 6 s within issue 11's 2D
@@ -131,6 +132,7 @@ def test_a_long_run_that_reaches_the_particle_cap_stops_cleanly_and_keeps_its_bu
     assert abs(d["volume"] - start["volume"] - d["volume_exchanged"]) <= 1e-12 * expected
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("dim", [1, 2])
 def test_a_layer_a_current_empties_stops_the_run_and_names_the_fix(dim):
     """The same bore with the layers' splitting turned off (``layer_split_spacing=None``):

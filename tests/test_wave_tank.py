@@ -90,6 +90,7 @@ def test_a_steep_wave_loses_its_first_harmonic_as_the_shallow_water_equations_sa
     assert np.all(np.abs(amplitude / fubini - 1) <= 0.01), (amplitude, fubini)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("degrees", [45, 60])
 def test_a_2d_layer_reflects_a_plane_wave_at_most_1_percent_up_to_60_degrees(degrees):
     """Issue 12: a plane wave one layer width long reflects at most 1 % at every angle of
@@ -106,6 +107,7 @@ def test_a_2d_layer_reflects_a_plane_wave_at_most_1_percent_up_to_60_degrees(deg
     assert abs(row["incident"] - 1) <= 0.05
 
 
+@pytest.mark.slow
 def test_an_oblique_wave_enters_a_2d_basin_at_its_angle_and_amplitude():
     """30 degrees from the maker's normal into a channel periodic in y (its period, two
     wavelengths, fits the wave's): amplitude within 3 % (25 points per wavelength, second
