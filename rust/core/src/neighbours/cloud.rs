@@ -138,6 +138,13 @@ impl<R: Real, const D: usize> Cloud<R, D> {
 /// 1.1, 1.25 and 1.6 timed the same (BENCHMARKS.md).
 const FINE_CELLS: f64 = 1.25;
 
+/// How far, in a particle's own supports, [`Sums::each_candidate`] looks at most: where h
+/// varies by less than this factor the candidates are all within the grid's radius, as they
+/// were before the cap (a bore's rarefaction grows h 1.35x in 1D, 1.8x in the 2D circular
+/// dam break), and where it varies more (a thin film's h grows 16x) no particle pays for the
+/// largest.
+pub const CANDIDATE_REACH: f64 = 2.0;
+
 /// What a pair sum reads: the sorted cloud, its grid and the kernel.
 #[derive(Clone, Copy, Debug)]
 pub struct Sums<'a, R: Real, const D: usize> {
@@ -180,25 +187,61 @@ impl<R: Real, const D: usize> Sums<'_, R, D> {
             self.visit::<false>(k, reach, |j, r, r2, g, _| f(j, r, r2, g));
         } else {
             // Many candidates lie beyond their pair's support: skipped before the pair's
-            // arithmetic (which would add exact zeros).
-            self.visit::<true>(k, reach, |j, r, r2, g, _| f(j, r, r2, g));
+            // arithmetic (which would add exact zeros), and the cells where no pair's
+            // support reaches, h_k + h_j with the cell's largest h_j, are not searched.
+            self.visit_pairs(k, reach, |j, r, r2, g, _| f(j, r, r2, g));
         }
     }
 
     /// As [`Sums::each_pair`], for every entry within the grid's radius R = 2 h_max of entry
-    /// `k` (g is zero beyond the pair's support): for a quantity that looks as far as the
-    /// largest support wherever h varies, the force pass's blend weight, which was measured
-    /// with it. It depends on the largest h in the run, not only on the neighbours.
+    /// `k`, but no farther than [`CANDIDATE_REACH`] times its own support (g is zero beyond
+    /// the pair's support): for a quantity that looks as far as the largest support where h
+    /// varies, the force pass's blend weight, which was measured with it. Uncapped, it
+    /// depended on the largest h in the run, not on the neighbours: a single thin film's
+    /// particle of 5x the others' h made every particle's force pass search 5x as far.
     #[inline(always)]
     pub fn each_candidate(&self, k: usize, mut f: impl FnMut(usize, Vector<R, D>, R, R)) {
-        self.visit::<false>(k, self.grid.radius(), |j, r, r2, g, _| f(j, r, r2, g));
+        self.visit::<false>(k, self.candidate_reach(k), |j, r, r2, g, _| f(j, r, r2, g));
     }
 
     /// As [`Sums::each_candidate`], with the kernel's value W(|r|) at the pair's mean
     /// smoothing length as a fifth argument, `f(j, r, r2, g, w)`.
     #[inline(always)]
     pub fn each_candidate_valued(&self, k: usize, f: impl FnMut(usize, Vector<R, D>, R, R, R)) {
-        self.visit::<false>(k, self.grid.radius(), f);
+        self.visit::<false>(k, self.candidate_reach(k), f);
+    }
+
+    /// min(R, [`CANDIDATE_REACH`] 2 h_k) for entry `k`.
+    #[inline(always)]
+    fn candidate_reach(&self, k: usize) -> R {
+        (R::of(CANDIDATE_REACH * SUPPORT) * self.cloud.h[k]).min(self.grid.radius())
+    }
+
+    /// As [`Sums::visit`] with `CUT`, over the cells where a pair's support can reach
+    /// ([`CellGrid::for_each_in_reach`]).
+    #[inline(always)]
+    fn visit_pairs(&self, k: usize, reach: R, mut f: impl FnMut(usize, Vector<R, D>, R, R, R)) {
+        let (cloud, kernel) = (self.cloud, self.kernel);
+        let hk = cloud.h[k];
+        let inv_hk = R::one() / hk;
+        let support2 = R::of(SUPPORT * SUPPORT);
+        // |r| < SUPPORT (h_k + h_j) / 2: the cells hold their largest h (`bound_cells`).
+        let half = R::of(0.5 * SUPPORT);
+        let own = half * hk;
+        self.grid
+            .for_each_in_reach(&cloud.x[k], reach, own, &cloud.x, |j, r, r2| {
+                let inv_h = inverse_mean_h(hk, inv_hk, cloud.h[j]);
+                if r2 * inv_h * inv_h < support2 {
+                    let dist = r2.sqrt();
+                    f(
+                        j,
+                        r,
+                        r2,
+                        kernel.gradient_inv(dist, inv_h),
+                        kernel.w_inv(dist, inv_h),
+                    )
+                }
+            });
     }
 
     /// The entries within `reach` of entry `k` with their kernel gradient and value (which
@@ -438,6 +481,7 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
             c.omega.resize(order.len(), R::one());
         }
         c.sound.resize(order.len(), R::zero());
+        self.grid.bound_cells(&c.h, R::of(0.5 * SUPPORT));
         // Particle splitting (crate::refinement) adds particles between builds.
         self.slot.resize(n, 0);
         for (k, &p) in order.iter().enumerate() {
@@ -494,6 +538,16 @@ impl<R: Real, const D: usize> Neighbours<R, D> {
                 .zip(c.source.par_iter())
                 .for_each(|(d, &i)| *d = depth[i as usize]),
         }
+        if h_omega.is_some() {
+            self.bound_cells();
+        }
+    }
+
+    /// Bounds each grid cell by the largest half support, SUPPORT h / 2, of its entries, so
+    /// that the pair sums search only the cells their pairs' supports reach
+    /// ([`Sums::each_pair`]).
+    fn bound_cells(&mut self) {
+        self.grid.bound_cells(&self.cloud.h, R::of(0.5 * SUPPORT));
     }
 }
 

@@ -26,6 +26,9 @@ pub struct CellGrid<R: Real, const D: usize> {
     /// `cell_start[c]..cell_start[c + 1]` are the sorted positions of the points in cell `c`.
     cell_start: Vec<u32>,
     cell_of: Vec<u32>,
+    /// The largest reach of the points of each cell (see [`CellGrid::bound_cells`]; empty
+    /// unless set, and never on cells at least the radius wide).
+    cell_reach: Vec<R>,
 }
 
 impl<R: Real, const D: usize> CellGrid<R, D> {
@@ -79,6 +82,7 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
             coarse: cell >= radius,
             cell_start: Vec::new(),
             cell_of: Vec::new(),
+            cell_reach: Vec::new(),
         }
     }
 
@@ -93,13 +97,34 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
     ) {
         let cell_start = std::mem::take(&mut self.cell_start);
         let cell_of = std::mem::take(&mut self.cell_of);
+        let mut cell_reach = std::mem::take(&mut self.cell_reach);
+        cell_reach.clear();
         *self = Self::with_cells(lo, hi, radius, cell, periodic);
-        (self.cell_start, self.cell_of) = (cell_start, cell_of);
+        (self.cell_start, self.cell_of, self.cell_reach) = (cell_start, cell_of, cell_reach);
     }
 
     /// Heap bytes held.
     pub fn memory_bytes(&self) -> usize {
-        heap_bytes(&self.cell_start) + heap_bytes(&self.cell_of)
+        heap_bytes(&self.cell_start) + heap_bytes(&self.cell_of) + heap_bytes(&self.cell_reach)
+    }
+
+    /// Gives each cell the largest `scale * value[k]` of its points (`value` in sorted order,
+    /// after [`CellGrid::sort`]) as its reach, for [`CellGrid::for_each_in_reach`]. Cells at
+    /// least the radius wide keep none (a query there visits its 3^D cells whatever their
+    /// reach).
+    pub fn bound_cells(&mut self, value: &[R], scale: R) {
+        self.cell_reach.clear();
+        if self.coarse {
+            return;
+        }
+        let start = &self.cell_start;
+        self.cell_reach
+            .par_extend((0..start.len() - 1).into_par_iter().map(|c| {
+                scale
+                    * value[start[c] as usize..start[c + 1] as usize]
+                        .iter()
+                        .fold(R::zero(), |m, &r| m.max(r))
+            }));
     }
 
     /// Whether the cells are at least the largest radius wide.
@@ -230,6 +255,40 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
         x: &Vector<R, D>,
         radius: R,
         sorted: &[Vector<R, D>],
+        f: impl FnMut(usize, Vector<R, D>, R),
+    ) {
+        self.for_each_bounded(x, radius, None, sorted, f)
+    }
+
+    /// As [`CellGrid::for_each_neighbor`], skipping every cell c farther from `x` than
+    /// `own + reach_c`, `reach_c` the largest reach of its points ([`CellGrid::bound_cells`]):
+    /// the points j within `own + reach_j` of `x` are all visited, in the same order, and
+    /// none of the cells skipped holds one. A query for the pairs within their mean support,
+    /// |r| < h_x + h_j, then visits only the cells such a pair can lie in: where one particle's
+    /// h is large, the others do not search as far as it reaches (without the bound a single
+    /// particle of 5x the others' h made every step 6.5x dearer; BENCHMARKS.md). On cells at
+    /// least the radius wide, or before [`CellGrid::bound_cells`], it is
+    /// [`CellGrid::for_each_neighbor`].
+    #[inline(always)]
+    pub fn for_each_in_reach(
+        &self,
+        x: &Vector<R, D>,
+        radius: R,
+        own: R,
+        sorted: &[Vector<R, D>],
+        f: impl FnMut(usize, Vector<R, D>, R),
+    ) {
+        let own = (!self.cell_reach.is_empty()).then_some(own);
+        self.for_each_bounded(x, radius, own, sorted, f)
+    }
+
+    #[inline(always)]
+    fn for_each_bounded(
+        &self,
+        x: &Vector<R, D>,
+        radius: R,
+        own: Option<R>,
+        sorted: &[Vector<R, D>],
         mut f: impl FnMut(usize, Vector<R, D>, R),
     ) {
         debug_assert!(radius <= self.radius * R::of(1.000001));
@@ -295,14 +354,55 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
             let row_base = self.linear(&cell);
             let chord = (radius2 - d2).max(R::zero()).sqrt();
             let (l0, h0) = self.span(0, coord[0], chord);
-            self.scan_row(
-                row_base,
-                self.axis0_ranges(l0, h0),
-                x,
-                radius2,
-                sorted,
-                &mut f,
-            );
+            let ranges = self.axis0_ranges(l0, h0);
+            match own {
+                None => self.scan_row(row_base, ranges, x, radius2, sorted, &mut f),
+                Some(own) => self.scan_row_bounded(
+                    row_base, ranges, coord[0], d2, own, x, radius2, sorted, &mut f,
+                ),
+            }
+        }
+    }
+
+    /// As [`CellGrid::scan_row`], cell by cell, skipping a cell whose distance from `x` (its
+    /// gap `d2` squared on axes 1..D and its own on axis 0, from the cell coordinate `f0`)
+    /// is at least `own` plus its reach.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn scan_row_bounded(
+        &self,
+        row_base: usize,
+        ranges: [(isize, isize); 2],
+        f0: R,
+        d2: R,
+        own: R,
+        x: &Vector<R, D>,
+        radius2: R,
+        sorted: &[Vector<R, D>],
+        f: &mut impl FnMut(usize, Vector<R, D>, R),
+    ) {
+        let n0 = self.dims[0] as isize;
+        let periodic = self.period[0].is_some();
+        for (a, b) in ranges {
+            for i in a..=b {
+                let cell = row_base + i as usize;
+                // The gap on axis 0 to the cell (its nearest image on a periodic axis).
+                let gap = |i: isize| {
+                    let below = R::of(i as f64) - f0;
+                    let above = f0 - R::of((i + 1) as f64);
+                    below.max(above).max(R::zero())
+                };
+                let mut g = gap(i);
+                if periodic {
+                    g = g.min(gap(i - n0)).min(gap(i + n0));
+                }
+                let g = g * self.width[0];
+                let reach = own + self.cell_reach[cell];
+                if d2 + g * g > reach * reach * R::of(1.0 + 1e-9) {
+                    continue;
+                }
+                self.scan_row(row_base, [(i, i), (0, -1)], x, radius2, sorted, f);
+            }
         }
     }
 
@@ -468,6 +568,61 @@ mod tests {
                 check_cells::<2>([false, true], 400, seed, factor);
                 check_cells::<2>([true, true], 400, seed, factor);
             }
+        }
+    }
+
+    /// Random points with reaches varying 8-fold on cells narrower than the radius: the
+    /// bounded query finds every point j within `own + reach_j` (brute force), in the order
+    /// the unbounded query visits them.
+    fn check_reach<const D: usize>(periodic: [bool; D], n: usize, seed: u64) {
+        let mut s = seed;
+        let lo = Vector::<f64, D>::zeros();
+        let mut hi = Vector::<f64, D>::zeros();
+        for a in 0..D {
+            hi[a] = 3.0 + 7.0 * lcg(&mut s);
+        }
+        let points: Vec<Vector<f64, D>> = (0..n)
+            .map(|_| Vector::from_fn(|a, _| hi[a] * lcg(&mut s)))
+            .collect();
+        let reach: Vec<f64> = (0..n).map(|_| 0.05 + 0.35 * lcg(&mut s).powi(4)).collect();
+        let largest = reach.iter().cloned().fold(0.0, f64::max);
+        let radius = 2.0 * largest;
+        let mut grid = CellGrid::with_cells(lo, hi, radius, 0.1, periodic);
+        let mut order = Vec::new();
+        grid.sort(&points, &mut order);
+        let sorted: Vec<_> = order.iter().map(|&i| points[i as usize]).collect();
+        let sorted_reach: Vec<f64> = order.iter().map(|&i| reach[i as usize]).collect();
+        grid.bound_cells(&sorted_reach, 1.0);
+        let (mut visited, mut candidates) = (0, 0);
+        for (i, x) in points.iter().enumerate() {
+            let own = reach[i];
+            let within =
+                |j: u32| grid.separation(x, &points[j as usize]).norm() < own + reach[j as usize];
+            let mut all = Vec::new();
+            grid.for_each_neighbor(x, own + largest, &sorted, |k, _, _| all.push(order[k]));
+            let mut found = Vec::new();
+            grid.for_each_in_reach(x, own + largest, own, &sorted, |k, _, _| {
+                found.push(order[k])
+            });
+            let expected: Vec<u32> = all.iter().copied().filter(|&j| within(j)).collect();
+            let kept: Vec<u32> = found.iter().copied().filter(|&j| within(j)).collect();
+            assert_eq!(kept, expected, "point {i}, periodic {periodic:?}");
+            let brute = (0..n as u32).filter(|&j| within(j)).count();
+            assert_eq!(kept.len(), brute, "point {i}, periodic {periodic:?}");
+            (visited, candidates) = (visited + found.len(), candidates + all.len());
+        }
+        // The bound skips cells: most points' reach is far below the largest.
+        assert!(10 * visited < 9 * candidates, "{visited} of {candidates}");
+    }
+
+    #[test]
+    fn a_query_bounded_by_the_cells_reach_finds_every_pair_in_order() {
+        for seed in 30..34 {
+            check_reach::<1>([false], 300, seed);
+            check_reach::<1>([true], 300, seed);
+            check_reach::<2>([false, false], 600, seed);
+            check_reach::<2>([true, false], 600, seed);
+            check_reach::<2>([true, true], 600, seed);
         }
     }
 
