@@ -1,5 +1,5 @@
 """What one particle of large smoothing length costs all the others (issue 13: "cost per
-particle-step flat"; found 2026-12-25, not fixed).
+particle-step flat"; found and mostly fixed 2026-12-25).
 
 A 2D lake at rest on a 100 x 100 lattice (dx = 0.1 m, 1 m deep, walls), one thread, with
 one particle in the middle given `growth`^2 times the lattice's area (so its h, following
@@ -9,11 +9,13 @@ terms). Prints the median wall time per particle-step over `--repeat` runs of 20
     python bench/one_large_h.py
     python bench/one_large_h.py --growth 1 2 3 5 --repeat 3
 
-Every particle's search reaches the grid's radius, which the largest h in the run sets:
-pass 1-3's pair sums visit cells within h_k + h_max, and the force pass's blend sensor looks
-at every candidate within 2 h_max (`Sums::each_pair` and `Sums::each_candidate` in
-rust/core/src/neighbours/cloud.rs). A thin film's particle on a beach, whose h grows as
-it spreads, then slows the whole run (BENCHMARKS.md, 2026-12-25).
+Every particle's search used to reach as far as the largest h in the run let any pair
+reach (h_k + h_max for the pair sums, 2 h_max for the force pass's blend sensor), so a
+thin film's particle whose h grew as it spread slowed the whole run: 5x the others' h made
+every step 5-6x dearer. Now the pair sums skip the cells no pair's support reaches, and
+the sensor looks at most twice a particle's own support (`Sums::each_pair`,
+`Sums::each_candidate`, rust/core/src/neighbours/cloud.rs): 2-3x at 5x (BENCHMARKS.md,
+2026-12-25).
 """
 
 from __future__ import annotations

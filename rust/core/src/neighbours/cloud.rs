@@ -189,7 +189,7 @@ impl<R: Real, const D: usize> Sums<'_, R, D> {
             // Many candidates lie beyond their pair's support: skipped before the pair's
             // arithmetic (which would add exact zeros), and the cells where no pair's
             // support reaches, h_k + h_j with the cell's largest h_j, are not searched.
-            self.visit_pairs(k, reach, |j, r, r2, g, _| f(j, r, r2, g));
+            self.visit::<true>(k, reach, |j, r, r2, g, _| f(j, r, r2, g));
         }
     }
 
@@ -217,33 +217,6 @@ impl<R: Real, const D: usize> Sums<'_, R, D> {
         (R::of(CANDIDATE_REACH * SUPPORT) * self.cloud.h[k]).min(self.grid.radius())
     }
 
-    /// As [`Sums::visit`] with `CUT`, over the cells where a pair's support can reach
-    /// ([`CellGrid::for_each_in_reach`]).
-    #[inline(always)]
-    fn visit_pairs(&self, k: usize, reach: R, mut f: impl FnMut(usize, Vector<R, D>, R, R, R)) {
-        let (cloud, kernel) = (self.cloud, self.kernel);
-        let hk = cloud.h[k];
-        let inv_hk = R::one() / hk;
-        let support2 = R::of(SUPPORT * SUPPORT);
-        // |r| < SUPPORT (h_k + h_j) / 2: the cells hold their largest h (`bound_cells`).
-        let half = R::of(0.5 * SUPPORT);
-        let own = half * hk;
-        self.grid
-            .for_each_in_reach(&cloud.x[k], reach, own, &cloud.x, |j, r, r2| {
-                let inv_h = inverse_mean_h(hk, inv_hk, cloud.h[j]);
-                if r2 * inv_h * inv_h < support2 {
-                    let dist = r2.sqrt();
-                    f(
-                        j,
-                        r,
-                        r2,
-                        kernel.gradient_inv(dist, inv_h),
-                        kernel.w_inv(dist, inv_h),
-                    )
-                }
-            });
-    }
-
     /// The entries within `reach` of entry `k` with their kernel gradient and value (which
     /// the callers that do not read it never compute: the closure is inlined and the value
     /// is pure arithmetic); with `CUT`, only those within the pair's support.
@@ -258,8 +231,11 @@ impl<R: Real, const D: usize> Sums<'_, R, D> {
         let hk = cloud.h[k];
         let inv_hk = R::one() / hk;
         let support2 = R::of(SUPPORT * SUPPORT);
+        // With CUT, only the pairs |r| < SUPPORT (h_k + h_j) / 2 count: the cells no such pair
+        // can lie in (their largest h, `bound_cells`, is too small) are not searched.
+        let own = CUT.then(|| R::of(0.5 * SUPPORT) * hk);
         self.grid
-            .for_each_neighbor(&cloud.x[k], reach, &cloud.x, |j, r, r2| {
+            .for_each_in_reach(&cloud.x[k], reach, own, &cloud.x, |j, r, r2| {
                 let inv_h = inverse_mean_h(hk, inv_hk, cloud.h[j]);
                 if !CUT || r2 * inv_h * inv_h < support2 {
                     let dist = r2.sqrt();

@@ -257,7 +257,7 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
         sorted: &[Vector<R, D>],
         f: impl FnMut(usize, Vector<R, D>, R),
     ) {
-        self.for_each_bounded(x, radius, None, sorted, f)
+        self.for_each_in_reach(x, radius, None, sorted, f)
     }
 
     /// As [`CellGrid::for_each_neighbor`], skipping every cell c farther from `x` than
@@ -268,22 +268,9 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
     /// h is large, the others do not search as far as it reaches (without the bound a single
     /// particle of 5x the others' h made every step 6.5x dearer; BENCHMARKS.md). On cells at
     /// least the radius wide, or before [`CellGrid::bound_cells`], it is
-    /// [`CellGrid::for_each_neighbor`].
+    /// [`CellGrid::for_each_neighbor`], and so it is with `own` = `None`.
     #[inline(always)]
     pub fn for_each_in_reach(
-        &self,
-        x: &Vector<R, D>,
-        radius: R,
-        own: R,
-        sorted: &[Vector<R, D>],
-        f: impl FnMut(usize, Vector<R, D>, R),
-    ) {
-        let own = (!self.cell_reach.is_empty()).then_some(own);
-        self.for_each_bounded(x, radius, own, sorted, f)
-    }
-
-    #[inline(always)]
-    fn for_each_bounded(
         &self,
         x: &Vector<R, D>,
         radius: R,
@@ -291,6 +278,7 @@ impl<R: Real, const D: usize> CellGrid<R, D> {
         sorted: &[Vector<R, D>],
         mut f: impl FnMut(usize, Vector<R, D>, R),
     ) {
+        let own = own.filter(|_| !self.cell_reach.is_empty());
         debug_assert!(radius <= self.radius * R::of(1.000001));
         if self.coarse {
             return self.for_each_neighbor_coarse(x, radius, sorted, f);
@@ -601,7 +589,7 @@ mod tests {
             let mut all = Vec::new();
             grid.for_each_neighbor(x, own + largest, &sorted, |k, _, _| all.push(order[k]));
             let mut found = Vec::new();
-            grid.for_each_in_reach(x, own + largest, own, &sorted, |k, _, _| {
+            grid.for_each_in_reach(x, own + largest, Some(own), &sorted, |k, _, _| {
                 found.push(order[k])
             });
             let expected: Vec<u32> = all.iter().copied().filter(|&j| within(j)).collect();
