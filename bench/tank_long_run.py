@@ -41,6 +41,8 @@ def main() -> None:
     parser.add_argument("--amplitude", type=float, default=A, help="wave amplitude [m]")
     parser.add_argument("--drift", type=float, default=None,
                         help="the layers' drift sink share (default: its default; 0: none)")
+    parser.add_argument("--shifting", type=float, default=None,
+                        help="particle shifting's coefficient (default: its default; 0: none)")
     parser.add_argument("--threads", type=int, default=None,
                         help="worker threads (default: all cores)")
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "data" / "tank_long_run.json")
@@ -62,7 +64,8 @@ def main() -> None:
         rows = json.loads(saved.read_text())["rows"]
         print(f"resumed {args.checkpoint} at t = {sim.time:.1f} s ({len(rows)} rows)", flush=True)
     else:
-        sim = ss.Simulation(scene, threads=args.threads)
+        shift = {} if args.shifting is None else dict(shifting=args.shifting)
+        sim = ss.Simulation(scene, threads=args.threads, **shift)
     xs = np.linspace(0.5, 2.5, 21) * LAM
     ys = (np.arange(8) + 0.5) / 8 * ly
     points = np.array([[x, y] for y in ys for x in xs])
