@@ -31,12 +31,12 @@
 //!
 //! (clamp between the two bounds in either order), and never less than the reconstruction's
 //! A*: the reconstruction's depth for a level surface, the whole depth for a surface
-//! parallel to the bed, and on a flat or falling bed the whole depth as before. The particle is therefore pushed by the conservative sum's
-//! free-surface part, 2 P sum_j V_j B-bar_ij grad W_ij, with the pressure of that depth,
-//! P(A*) = g A*^2 / 2, by its edge weight e_i (zero for a full support). [`dry_side`] returns
-//! e_i A* / A_i. A front spreads as SPH's free surface makes it,
-//! while a shoreline at rest keeps the consistent sum that the bed term balances exactly, and
-//! stays at rest.
+//! parallel to the bed, and on a flat or falling bed the whole depth as before. The
+//! particle is therefore pushed by the conservative sum's free-surface part,
+//! 2 P sum_j V_j B-bar_ij grad W_ij, with the pressure of that depth, P(A*) = g A*^2 / 2,
+//! by its edge weight e_i (zero for a full support). [`dry_side`] returns e_i A* / A_i. A
+//! front spreads as SPH's free surface makes it, while a shoreline at rest keeps the
+//! consistent sum that the bed term balances exactly, and stays at rest.
 //!
 //! That is the only weight the push has (in the default pressure form,
 //! [`crate::equations::riemann::force`]). It used to act by the larger of this weight and

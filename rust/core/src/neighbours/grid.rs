@@ -497,6 +497,22 @@ mod tests {
         (*state >> 11) as f64 / (1u64 << 53) as f64
     }
 
+    /// A box of random sides from 3 to 10 with `n` random points in it, drawn from `s`.
+    fn random_box<const D: usize>(
+        s: &mut u64,
+        n: usize,
+    ) -> (Vector<f64, D>, Vector<f64, D>, Vec<Vector<f64, D>>) {
+        let lo = Vector::<f64, D>::zeros();
+        let mut hi = Vector::<f64, D>::zeros();
+        for a in 0..D {
+            hi[a] = 3.0 + 7.0 * lcg(s);
+        }
+        let points = (0..n)
+            .map(|_| Vector::from_fn(|a, _| hi[a] * lcg(s)))
+            .collect();
+        (lo, hi, points)
+    }
+
     fn check<const D: usize>(periodic: [bool; D], n: usize, seed: u64) {
         check_cells(periodic, n, seed, 1.0);
     }
@@ -504,14 +520,7 @@ mod tests {
     /// As `check`, on cells `cell_factor` times the largest radius wide.
     fn check_cells<const D: usize>(periodic: [bool; D], n: usize, seed: u64, cell_factor: f64) {
         let mut s = seed;
-        let lo = Vector::<f64, D>::zeros();
-        let mut hi = Vector::<f64, D>::zeros();
-        for a in 0..D {
-            hi[a] = 3.0 + 7.0 * lcg(&mut s);
-        }
-        let points: Vec<Vector<f64, D>> = (0..n)
-            .map(|_| Vector::from_fn(|a, _| hi[a] * lcg(&mut s)))
-            .collect();
+        let (lo, hi, points) = random_box::<D>(&mut s, n);
         let radius = 0.4 + 0.5 * lcg(&mut s);
         let mut grid = CellGrid::with_cells(lo, hi, radius, cell_factor * radius, periodic);
         let mut order = Vec::new();
@@ -564,14 +573,7 @@ mod tests {
     /// the unbounded query visits them.
     fn check_reach<const D: usize>(periodic: [bool; D], n: usize, seed: u64) {
         let mut s = seed;
-        let lo = Vector::<f64, D>::zeros();
-        let mut hi = Vector::<f64, D>::zeros();
-        for a in 0..D {
-            hi[a] = 3.0 + 7.0 * lcg(&mut s);
-        }
-        let points: Vec<Vector<f64, D>> = (0..n)
-            .map(|_| Vector::from_fn(|a, _| hi[a] * lcg(&mut s)))
-            .collect();
+        let (lo, hi, points) = random_box::<D>(&mut s, n);
         let reach: Vec<f64> = (0..n).map(|_| 0.05 + 0.35 * lcg(&mut s).powi(4)).collect();
         let largest = reach.iter().cloned().fold(0.0, f64::max);
         let radius = 2.0 * largest;
