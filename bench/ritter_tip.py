@@ -2,7 +2,9 @@
 
 For the two leading particles it prints their position over 2 c0 t, their velocity over
 2 c0, the Riemann invariant (u + 2c) / 2 c0 (1 everywhere in the exact fan, so no water may
-have more), their depth and their volume (docs/coast.md, "What the tip does wrong").
+have more), their depth and their volume (docs/coast.md, "What the tip does wrong"); at the end, the
+depth profile's mean |error| over the wet region in % of h0 (the measure of
+tests/test_coast.py) and the leading particle against 2 c0 t.
 
     python bench/ritter_tip.py 0.01                  # dx, no splitting
     python bench/ritter_tip.py 0.005 --split 2       # split_spacing = 2
@@ -53,6 +55,13 @@ def main() -> None:
                          f"{(u + 2 * math.sqrt(G * depth)) / (2 * c0):.4f} {depth:.2e} "
                          f"{p['volume'][i]:.2e}")
         print(f"{t:4.2f} {len(x):6d}  " + "  |  ".join(cells), flush=True)
+    t = 1.0
+    xs = np.linspace(-1.35 * c0 * t, 1.6 * c0 * t, 600)
+    exact, _ = ss.analysis.ritter(xs, t, 1.0)
+    wet = exact > 0
+    error = np.mean(np.abs(np.nan_to_num(sim.depth_at(xs[:, None]))[wet] - exact[wet]))
+    front = sim.particles()["position"][:, 0].max() / (2 * c0 * t) - 1
+    print(f"profile mean |error| {100 * error:.3f} % of h0, leading particle {100 * front:+.2f} %")
 
 
 if __name__ == "__main__":
