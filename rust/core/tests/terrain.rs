@@ -171,11 +171,14 @@ fn a_lake_at_rest_over_a_bump_a_step_and_an_island_stays_at_rest_in_1d() {
 }
 
 /// The island's shoreline cuts the lattice in every direction; before the pressure blend had
-/// a floor its shallowest ring grew from round-off (docs/scheme.md, finding 10).
+/// a floor its shallowest ring grew from round-off (docs/scheme.md, finding 10: 1.2e-4 m/s
+/// within the first 1000 steps at dx 0.15). In 2D the stepper is checked here over 2000
+/// steps; issue 15's 1e4 steps in 2D are tests/test_coast.py's (the same beds through the
+/// Python API), which CI runs as well.
 #[test]
 fn a_lake_at_rest_over_a_bump_a_step_and_an_island_stays_at_rest_in_2d() {
-    lake_stays_at_rest::<2>(3.0, 0.25, 10_000, &["bump", "step"]);
-    lake_stays_at_rest::<2>(3.0, 0.15, 10_000, &["island"]);
+    lake_stays_at_rest::<2>(3.0, 0.25, 2_000, &["bump", "step"]);
+    lake_stays_at_rest::<2>(3.0, 0.15, 2_000, &["island"]);
 }
 
 /// A wall over a sloping bed: its images mirror the surface and stand on the bed continued
@@ -184,7 +187,8 @@ fn a_lake_at_rest_over_a_bump_a_step_and_an_island_stays_at_rest_in_2d() {
 #[test]
 fn a_lake_at_rest_against_walls_up_a_slope_stays_at_rest_in_1d_and_2d() {
     lake_stays_at_rest::<1>(4.0, 0.02, 10_000, &["slope"]);
-    lake_stays_at_rest::<2>(3.0, 0.15, 10_000, &["slope"]);
+    // 2000 steps in 2D, as above (tests/test_coast.py runs the 2D slope for 1e4).
+    lake_stays_at_rest::<2>(3.0, 0.15, 2_000, &["slope"]);
 }
 
 /// Manning's uniform current in a periodic flat channel: u(t) = u0 / (1 + g n^2 u0 t / h^(4/3)).
