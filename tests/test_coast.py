@@ -652,12 +652,14 @@ def test_a_solitary_wave_runs_up_a_plane_beach_as_synolakis_law(ratio):
 @pytest.mark.slow
 def test_thackers_radial_oscillation_keeps_its_surface_and_shoreline_in_2d():
     """The curved-surface oscillation in a paraboloid over three periods (SWASHES: a = 1 m,
-    h0 = 0.1 m, r0 = 0.8 m): mean |surface error| along a ray <= 2 % of the amplitude at
-    dx = 0.0125, shoreline within 2 dx, volume exact. Measured 9.8, 2.7, 0.68 % at dx = 0.05,
-    0.025, 0.0125 (order 1.8 then 2.0), the shoreline within 1.79, 1.25, 1.00 dx. (With the
-    free edge pushed by the shock sensor as well, before 2026-12-24: 3.2 and 0.93 % at dx =
-    0.05 and 0.025, but a beach gained energy at every runup; docs/coast.md.)"""
-    a, h0, r0, dx = 1.0, 0.1, 0.8, 0.0125
+    h0 = 0.1 m, r0 = 0.8 m): mean |surface error| along a ray <= 2 % of the amplitude (issue
+    15), shoreline within 2 dx, volume exact. Measured 9.8, 2.7, 0.68 % at dx = 0.05, 0.025,
+    0.0125 (order 1.8 then 2.0), the shoreline within 1.79, 1.25, 1.00 dx; the test runs
+    dx = 0.025 / sqrt(2), the coarsest spacing second order puts under 2 % with a margin
+    (measured 1.24 %, shoreline 1.10 dx), at a third of dx 0.0125's cost. (With the free
+    edge pushed by the shock sensor as well, before 2026-12-24: 3.2 and 0.93 % at dx = 0.05
+    and 0.025, but a beach gained energy at every runup; docs/coast.md.)"""
+    a, h0, r0, dx = 1.0, 0.1, 0.8, 0.025 / math.sqrt(2.0)
     omega = math.sqrt(8 * G * h0) / a
     period = 2 * math.pi / omega
     radial = lambda r, t: ss.analysis.thacker_radial(r, t, a, h0, r0)
