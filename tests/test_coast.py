@@ -172,6 +172,42 @@ def test_ritters_dry_dam_break_has_the_exact_depth_profile_in_2d():
     assert np.max(np.abs(sim.particles()["velocity"][:, 1])) < 1e-9
 
 
+@pytest.mark.parametrize("dim, until", [(1, 2.0), (2, 0.5)])
+def test_a_split_front_onto_a_dry_bed_runs_no_faster_than_any_water_can(dim, until):
+    """Ritter's dam break with the domain's particles split as they stretch
+    (`split_spacing`): the water that runs onto the dry bed has u + 2c = 2 c0 in the exact
+    fan, so no particle may move faster than 2 c0 and the front cannot pass 2 c0 t. The split
+    tip once ran at 1.12-1.14 x 2 c0 in 1D and 1.24 in 2D (its daughters carried their
+    parent's depth), ahead of the exact front by more as dx fell; the free edge's invariant
+    bound (rust/core/src/equations/invariant.rs) keeps it to what its neighbours had. 1D to
+    2 s (the rarefaction reaches the wall at 2.6 s), and the 2D walled channel, which stays
+    planar. The depth profile keeps the unsplit tests' bounds (first order: 2 % at dx 0.01, 8 %
+    at 0.04); measured 0.105 % (1D, 2 s) and 0.97 % (2D, 0.5 s), the leading particle 4.6 % and
+    19.9 % behind the exact front. Without the bound both fail at once: 1D 6.64 m/s at
+    0.25 s, 2D 6.39 m/s at 0.31 s, against 2 c0 = 6.26 m/s."""
+    c0 = math.sqrt(G)
+    if dim == 1:
+        scene = ss.Scene(lo=(-12.0,), hi=(16.0,), dx=0.01, bed=0.0, level=1.0,
+                         eta=lambda p: np.where(p[:, 0] < 0.0, 0.0, -1.0))
+        split, bound = 2.0, 0.02
+    else:
+        scene = ss.Scene(lo=(-4.0, 0.0), hi=(6.0, 0.4), dx=0.04, bed=0.0, level=1.0,
+                         eta=lambda p: np.where(p[:, 0] < 0.0, 0.0, -1.0))
+        split, bound = 1.5, 0.08
+    sim = ss.Simulation(scene, split_spacing=split)
+    n, volume = len(sim), sim.diagnostics()["volume"]
+    for t in np.linspace(until / 8, until, 8):
+        sim.run(until=float(t))
+        p = sim.particles()
+        assert np.max(p["velocity"][:, 0]) <= 2 * c0, t
+        assert np.max(p["position"][:, 0]) <= 2 * c0 * t, t
+    assert len(sim) > n  # the tip was split
+    assert _ritter_error(sim, until) <= bound
+    assert sim.diagnostics()["volume"] == pytest.approx(volume, rel=1e-14)
+    if dim == 2:
+        assert np.max(np.abs(sim.particles()["velocity"][:, 1])) < 1e-9
+
+
 def _thacker(dim, dx, periods=3.0, a=1.0, h0=0.5, amplitude=0.5):
     omega = math.sqrt(2 * G * h0) / a
     period = 2 * math.pi / omega

@@ -168,8 +168,13 @@ class Simulation:
         fill with ever thinner particles. For flows that stretch the particles for good: a
         mean current that draws water out of an absorbing layer (a bore leaving through
         layers keeps Stoker's middle state within 1 % with 1.5 to 80 s in 1D, at a
-        bounded count, docs/absorbing-layers.md). Not for dry fronts: there the daughters outrun the exact
-        front (docs/coast.md). Default None: only the layers' particles are split (below).
+        bounded count, docs/absorbing-layers.md). Over a bed, a front running onto dry
+        ground is refined by it, and no particle near a free edge may then gain more
+        u . n + 2 c (the Riemann invariant, 2 sqrt(g h0) in Ritter's fan) than its
+        neighbours had at the step's start: without that bound the daughters outran the
+        exact front, by more as dx fell. With it Ritter's front trails the exact one by
+        7.6, 4.6 and 2.7 % at dx 0.01, 0.005 and 0.0025 (split 2, t = 1 s; docs/coast.md).
+        Default None: only the layers' particles are split (below).
         Daughters are appended with new ids (``particles()["id"]``); of a merged pair the
         lower index keeps its id and the other is removed, so the rows after it move up.
         Run files then hold a ``particle_id`` and as many rows per snapshot as the most

@@ -7,6 +7,7 @@ use rayon::prelude::*;
 use crate::boundary::sink::Absorber;
 use crate::boundary::{mirrored_gradient, Domain};
 use crate::config::Config;
+use crate::equations::invariant::{self, Bound};
 use crate::equations::riemann::{self, Matrix};
 use crate::equations::{overlap, shifting};
 use crate::error::{Error, Result};
@@ -330,6 +331,102 @@ impl<R: Real, const D: usize> Engine<R, D> {
             a.volume_exchanged = checkpoint.volume_exchanged;
         }
     }
+}
+
+impl<R: Real, const D: usize> Engine<R, D> {
+    /// The invariant bounds of the state as it stands ([`invariant_bounds`]).
+    pub fn invariant_bounds(&self, dt: R) -> Vec<Bound<R>> {
+        let inside = self.absorber.as_ref().map(|a| a.inside.as_slice());
+        invariant_bounds(
+            &self.state,
+            &self.nb,
+            &self.kernel,
+            &self.config,
+            inside,
+            dt,
+        )
+    }
+
+    /// Lowers the depth of each particle of `bounds` (and its depth parts in a split layer)
+    /// until no invariant exceeds its bound.
+    pub fn clip_invariants(&mut self, bounds: &[Bound<R>]) {
+        let (g, st) = (self.config.gravity, &mut self.state);
+        let dirs = invariant::directions::<R, D>();
+        for bound in bounds {
+            let i = bound.particle as usize;
+            let before = st.depth[i];
+            if invariant::clip(&mut st.depth[i], &st.v[i], &bound.b, &dirs, g) {
+                if let Some(parts) = st.depth_parts.get_mut(i) {
+                    *parts *= st.depth[i] / before;
+                }
+            }
+        }
+    }
+}
+
+/// The free edge's invariant bound of every particle in the domain (`inside`, where there
+/// are layers) near a free edge (its support cut by a dry side, or a neighbour's), from the
+/// state `st` as it stands and the last evaluation's cloud in `nb` (its neighbours, edges and
+/// bed slopes), with the bed's pull over `dt` ([`crate::equations::invariant`]). Empty unless
+/// the domain's particles are split (`split_spacing`) over a bed, whose free edges the
+/// Riemann scheme's cloud marks.
+pub fn invariant_bounds<R: Real, const D: usize>(
+    st: &State<R, D>,
+    nb: &Neighbours<R, D>,
+    kernel: &Kernel<R, D>,
+    config: &Config<R>,
+    inside: Option<&[bool]>,
+    dt: R,
+) -> Vec<Bound<R>> {
+    let c = &nb.cloud;
+    let on = config.split.is_some_and(|s| !s.layers_only) && !c.edge.is_empty();
+    if !on || nb.slot.len() != st.len() {
+        return Vec::new();
+    }
+    let (g, sums) = (config.gravity, Sums::of(nb, kernel));
+    let dirs = invariant::directions::<R, D>();
+    (0..st.len())
+        .into_par_iter()
+        .filter(|&i| inside.is_none_or(|inside| inside[i]))
+        .filter_map(|i| {
+            let k = nb.slot[i] as usize;
+            let mut near = c.edge[k] > R::zero();
+            if !near {
+                in_support(sums, k, |j| near |= c.edge[j] > R::zero());
+            }
+            if !near {
+                return None;
+            }
+            let mut b = [R::of(f64::NEG_INFINITY); invariant::DIRECTIONS];
+            in_support(sums, k, |j| {
+                // Each entry's particle as it now stands; an image with its velocity mirrored
+                // and the depth under its mirrored surface.
+                let p = c.source[j] as usize;
+                let v = crate::boundary::mirrored(&st.v[p], c.flip[j]);
+                let lift = nb.ghosts.lift_of(nb.order[j], st.len());
+                let depth = crate::neighbours::cloud::standing(lift, st.depth[p], st.mass[p]).0;
+                for (b, n) in b.iter_mut().zip(&dirs.0).take(dirs.1) {
+                    *b = b.max(invariant::invariant(&v, depth, n, g));
+                }
+            });
+            for (b, n) in b.iter_mut().zip(&dirs.0).take(dirs.1) {
+                *b += (-c.grad_bed[k].dot(n)).max(R::zero()) * g * dt;
+            }
+            Some(Bound {
+                particle: i as u32,
+                b,
+            })
+        })
+        .collect()
+}
+
+/// Calls `f(j)` for entry `k` itself and every entry j within its pair support.
+fn in_support<R: Real, const D: usize>(sums: Sums<'_, R, D>, k: usize, mut f: impl FnMut(usize)) {
+    sums.each_pair(k, |j, _, _, g| {
+        if g != R::zero() || j == k {
+            f(j)
+        }
+    });
 }
 
 /// Particle shifting before the drift of a step `dt` ([`crate::equations::shifting`]; nothing

@@ -52,9 +52,12 @@ pub fn advance<R: Real, const D: usize>(
             return Err(stalled(e, dt));
         }
         if let Some(split) = e.config.split {
+            // The free edge's invariant bounds before the particles change, which a split
+            // passes on to its daughters (none unless the domain's particles split over a bed).
+            let mut bounds = e.invariant_bounds(R::zero());
+            let merged = crate::refinement::merge_engine(e, &split, &mut bounds);
             // The new particles' rates and the step they allow, before the step takes them.
-            let merged = crate::refinement::merge_engine(e, &split);
-            if crate::refinement::split_engine(e, &split) || merged {
+            if crate::refinement::split_engine(e, &split, bounds) || merged {
                 scheme.start(e)?;
                 continue;
             }
@@ -145,12 +148,17 @@ fn leapfrog<R: Real, const D: usize>(
     let half = R::of(0.5) * dt;
     // Bed friction, split: half here, half after the last kick (nothing without one).
     e.apply_friction(half);
+    // The free edge's invariant bound where the front is refined (nothing otherwise), taken
+    // just before the drift (after the shift and the overlap relaxation, whose changes it
+    // bounds as well) and applied after the last kick; friction's halves lie outside it.
+    let bounds;
     match &mut e.absorber {
         None => {
             // Particle shifting and the overlap relaxation, on the last evaluation's cloud
             // (nothing without them).
             crate::engine::shift(&mut e.state, &e.nb, &e.concentration, &e.config, dt);
             crate::engine::relax_overlap(&mut e.state, &e.nb, &e.fill, &e.config, dt);
+            bounds = e.invariant_bounds(dt);
             let (domain, st) = (&e.domain, &mut e.state);
             st.x.par_iter_mut()
                 .zip(st.v.par_iter_mut())
@@ -175,6 +183,8 @@ fn leapfrog<R: Real, const D: usize>(
             absorber.filter(st, &e.nb, &e.kernel, dt);
             crate::engine::shift(st, &e.nb, &e.concentration, &e.config, dt);
             crate::engine::relax_overlap(st, &e.nb, &e.fill, &e.config, dt);
+            let inside = Some(absorber.inside.as_slice());
+            bounds = crate::engine::invariant_bounds(st, &e.nb, &e.kernel, &e.config, inside, dt);
             let domain = &e.domain;
             st.x.par_iter_mut()
                 .zip(st.v.par_iter_mut())
@@ -198,6 +208,7 @@ fn leapfrog<R: Real, const D: usize>(
     if let Some(switch) = e.config.switch {
         switch.advance_all(st, e.config.gravity, dt);
     }
+    e.clip_invariants(&bounds);
     e.apply_friction(half);
     if let Some(absorber) = &mut e.absorber {
         absorber.end_step();

@@ -42,6 +42,7 @@ use rayon::prelude::*;
 
 use crate::boundary::Domain;
 use crate::engine::Engine;
+use crate::equations::invariant::Bound;
 use crate::equations::riemann::Matrix;
 use crate::math::{retain, Real, Vector};
 use crate::particles::State;
@@ -132,9 +133,16 @@ impl Lineage {
 
 /// Splits the stretched particles of `e` ([`split_stretched`]) along each one's strain (the
 /// last evaluation's velocity gradient), and keeps the engine's books: each daughter's
-/// lineage, and its side of the absorbing layers' inner edges (a daughter placed across one
-/// carries its water over). Returns whether any particle was split.
-pub fn split_engine<R: Real, const D: usize>(e: &mut Engine<R, D>, split: &Splitting<R>) -> bool {
+/// lineage, its side of the absorbing layers' inner edges (a daughter placed across one
+/// carries its water over), and its parent's invariant bound, of `bounds`
+/// ([`crate::engine::invariant_bounds`] before the particles changed; none unless the
+/// domain's particles split over a bed), which parents and daughters are then held to.
+/// Returns whether any particle was split.
+pub fn split_engine<R: Real, const D: usize>(
+    e: &mut Engine<R, D>,
+    split: &Splitting<R>,
+    mut bounds: Vec<Bound<R>>,
+) -> bool {
     let nb = &e.nb;
     let gradient = |i: usize| nb.velocity_gradient(i);
     let inside = e.absorber.as_ref().map(|a| a.inside.as_slice());
@@ -147,6 +155,23 @@ pub fn split_engine<R: Real, const D: usize>(e: &mut Engine<R, D>, split: &Split
     if parents.is_empty() {
         return false;
     }
+    if !bounds.is_empty() {
+        let of: std::collections::HashMap<u32, usize> = bounds
+            .iter()
+            .enumerate()
+            .map(|(b, x)| (x.particle, b))
+            .collect();
+        for (d, &p) in parents.iter().enumerate() {
+            if let Some(&b) = of.get(&(p as u32)) {
+                let daughter = Bound {
+                    particle: (n + d) as u32,
+                    ..bounds[b]
+                };
+                bounds.push(daughter);
+            }
+        }
+        e.clip_invariants(&bounds);
+    }
     let lineage = e.lineage.get_or_insert_with(|| Lineage::start(n));
     parents.iter().for_each(|&p| lineage.push_daughter(p));
     if let Some(a) = &mut e.absorber {
@@ -158,8 +183,14 @@ pub fn split_engine<R: Real, const D: usize>(e: &mut Engine<R, D>, split: &Split
 }
 
 /// Merges the particles a current piles up in the absorbing layers ([`merge_thin`]) and
-/// keeps the engine's books. Returns whether any particle was merged.
-pub fn merge_engine<R: Real, const D: usize>(e: &mut Engine<R, D>, split: &Splitting<R>) -> bool {
+/// keeps the engine's books, the invariant `bounds` of the particles that stay included
+/// (renumbered; a merged pair lies in a layer, where no particle has one). Returns whether
+/// any particle was merged.
+pub fn merge_engine<R: Real, const D: usize>(
+    e: &mut Engine<R, D>,
+    split: &Splitting<R>,
+    bounds: &mut Vec<Bound<R>>,
+) -> bool {
     let Some(absorber) = &mut e.absorber else {
         return false;
     };
@@ -173,6 +204,18 @@ pub fn merge_engine<R: Real, const D: usize>(e: &mut Engine<R, D>, split: &Split
         return false;
     };
     absorber.retain(&keep);
+    if !bounds.is_empty() {
+        let mut index = Vec::with_capacity(keep.len());
+        let mut next = 0u32;
+        for &k in &keep {
+            index.push(next);
+            next += k as u32;
+        }
+        bounds.retain(|b| keep[b.particle as usize]);
+        bounds
+            .iter_mut()
+            .for_each(|b| b.particle = index[b.particle as usize]);
+    }
     retain(&mut e.omega, &keep);
     retain(&mut e.v_eval, &keep);
     retain(&mut e.concentration, &keep);

@@ -2,6 +2,7 @@
 //! (well balanced), and Manning's friction decays a uniform current as the exact solution does.
 //! Each property has a 1D and a 2D case.
 
+use shallowsph_core::refinement::Splitting;
 use shallowsph_core::{
     Config, Domain, Formulation, InitialState, PressureForm, Raster, Side, Simulation, Terrain,
     Vector,
@@ -330,4 +331,76 @@ fn packed_water_shows_in_the_depth_in_1d() {
 #[test]
 fn packed_water_shows_in_the_depth_in_2d() {
     packed_water_shows_in_the_depth::<2>();
+}
+
+/// Ritter's dam break (1 m deep for x < 0, dry beyond) with the domain's particles split as
+/// they stretch: no water may run faster than the front, 2 sqrt(g h0), and the front cannot
+/// pass 2 sqrt(g h0) t. Without the free edge's invariant bound (`equations::invariant`) the
+/// split tip ran at 1.06x that by 0.25 s. In 2D, a walled channel across the flow, which stays
+/// planar.
+#[test]
+fn a_split_front_onto_a_dry_bed_runs_no_faster_than_the_exact_front() {
+    fn check<const D: usize>(dx: f64, width: f64) {
+        let (lo, hi) = (-4.0, 8.0);
+        let mut domain = Domain::<f64, D> {
+            lo: Vector::from_element(0.0),
+            hi: Vector::from_element(width),
+            sides: [[Side::Wall; 2]; D],
+        };
+        (domain.lo[0], domain.hi[0]) = (lo, hi);
+        let rows = (width / dx).round() as usize;
+        let columns = (-lo / dx).round() as usize;
+        let position: Vec<Vector<f64, D>> = (0..columns * rows.pow(D as u32 - 1))
+            .map(|k| {
+                let mut x = Vector::<f64, D>::zeros();
+                x[0] = lo + ((k % columns) as f64 + 0.5) * dx;
+                if D == 2 {
+                    x[1] = ((k / columns) as f64 + 0.5) * dx;
+                }
+                x
+            })
+            .collect();
+        let n = position.len();
+        let initial = InitialState {
+            velocity: vec![Vector::zeros(); n],
+            depth: vec![1.0; n],
+            area: vec![dx.powi(D as i32); n],
+            position,
+        };
+        let mut bed = raster::<D>(hi - lo, 0.5 * dx, |_| 0.0);
+        bed.origin = domain.lo;
+        let terrain = Terrain {
+            bed: Some(bed),
+            manning: None,
+            max_smoothing: Some(16.0 * 1.3 * dx),
+        };
+        let split = Splitting {
+            dx,
+            ratio: 2.0,
+            max_particles: 4 * n,
+            layers_only: false,
+        };
+        let config = Config {
+            split: Some(split),
+            dx,
+            ..config(0.0)
+        };
+        let mut sim = Simulation::build(domain, initial, config, None, terrain).unwrap();
+        let front = 2.0 * 9.81f64.sqrt();
+        for t in [0.1, 0.2, 0.3, 0.4, 0.5] {
+            sim.advance_limited(t, None, None).unwrap();
+            let st = sim.state();
+            let fastest = st.v.iter().map(|v| v[0]).fold(f64::MIN, f64::max);
+            let ahead = st.x.iter().map(|x| x[0]).fold(f64::MIN, f64::max);
+            assert!(fastest <= front, "{D}D, t = {t}: {fastest} m/s");
+            assert!(ahead <= front * t, "{D}D, t = {t}: front at {ahead} m");
+            if D == 2 {
+                let across = st.v.iter().map(|v| v[D - 1].abs()).fold(0.0, f64::max);
+                assert!(across < 1e-9, "{D}D: v_y = {across}");
+            }
+        }
+        assert!(sim.state().len() > n, "{D}D: the tip was split");
+    }
+    check::<1>(0.01, 0.0);
+    check::<2>(0.04, 0.4);
 }

@@ -11,6 +11,7 @@
 //! - [`pressure`]: the pressure gradient in the forms the [`crate::config::Formulation`]s
 //!   need, with the artificial viscosity.
 //! - [`friction`]: Manning's bed friction, integrated exactly over a step.
+//! - [`invariant`]: the free edge's bound on u . n + 2 c where a front is refined.
 //! - [`riemann`]: the Riemann-solver pair terms (depth flux, pressure) and corrected gradients.
 //! - [`shifting`]: particle shifting down the concentration gradient (the arrangement's
 //!   disorder).
@@ -22,6 +23,7 @@ pub mod bed;
 pub mod continuity;
 pub mod depth;
 pub mod friction;
+pub mod invariant;
 pub mod overlap;
 pub mod pressure;
 pub mod riemann;
