@@ -384,19 +384,22 @@ pub fn invariant_bounds<R: Real, const D: usize>(
         return Vec::new();
     }
     let (g, sums) = (config.gravity, Sums::of(nb, kernel));
+    // The particles within the support of an edge entry (the pair support is symmetric):
+    // a free edge is a few particles deep, so this visits few.
+    let mut near = vec![false; st.len()];
+    for k in (0..c.len()).filter(|&k| c.edge[k] > R::zero()) {
+        in_support(sums, k, |j| {
+            if c.flip[j] == 0 {
+                near[c.source[j] as usize] = true;
+            }
+        });
+    }
     let dirs = invariant::directions::<R, D>();
     (0..st.len())
         .into_par_iter()
-        .filter(|&i| inside.is_none_or(|inside| inside[i]))
-        .filter_map(|i| {
+        .filter(|&i| near[i] && inside.is_none_or(|inside| inside[i]))
+        .map(|i| {
             let k = nb.slot[i] as usize;
-            let mut near = c.edge[k] > R::zero();
-            if !near {
-                in_support(sums, k, |j| near |= c.edge[j] > R::zero());
-            }
-            if !near {
-                return None;
-            }
             let mut b = [R::of(f64::NEG_INFINITY); invariant::DIRECTIONS];
             in_support(sums, k, |j| {
                 // Each entry's particle as it now stands; an image with its velocity mirrored
@@ -412,10 +415,10 @@ pub fn invariant_bounds<R: Real, const D: usize>(
             for (b, n) in b.iter_mut().zip(&dirs.0).take(dirs.1) {
                 *b += (-c.grad_bed[k].dot(n)).max(R::zero()) * g * dt;
             }
-            Some(Bound {
+            Bound {
                 particle: i as u32,
                 b,
-            })
+            }
         })
         .collect()
 }

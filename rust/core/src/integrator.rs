@@ -53,8 +53,17 @@ pub fn advance<R: Real, const D: usize>(
         }
         if let Some(split) = e.config.split {
             // The free edge's invariant bounds before the particles change, which a split
-            // passes on to its daughters (none unless the domain's particles split over a bed).
-            let mut bounds = e.invariant_bounds(R::zero());
+            // passes on to its daughters (none unless the domain's particles split over a
+            // bed, and none needed while no particle is stretched to its split).
+            let splits = !split.layers_only
+                && (0..e.state.len())
+                    .into_par_iter()
+                    .any(|i| split.stretched(&e.state, i));
+            let mut bounds = if splits {
+                e.invariant_bounds(R::zero())
+            } else {
+                Vec::new()
+            };
             let merged = crate::refinement::merge_engine(e, &split, &mut bounds);
             // The new particles' rates and the step they allow, before the step takes them.
             if crate::refinement::split_engine(e, &split, bounds) || merged {

@@ -61,6 +61,15 @@ pub struct Splitting<R: Real> {
     pub layers_only: bool,
 }
 
+impl<R: Real> Splitting<R> {
+    /// Whether particle `i` of `st` is stretched beyond the split limit: its area m / A
+    /// exceeds (ratio dx)^D.
+    pub fn stretched<const D: usize>(&self, st: &State<R, D>, i: usize) -> bool {
+        let (m, a) = (st.mass[i], st.depth[i]);
+        a > R::zero() && m / a > (self.ratio * self.dx).powi(D as i32)
+    }
+}
+
 /// The unit direction the strain rate sym(`grad_v`) stretches most (the axis in 1D).
 pub fn stretch_direction<R: Real, const D: usize>(grad_v: &Matrix<R, D>) -> Vector<R, D> {
     let mut e = Vector::<R, D>::zeros();
@@ -372,14 +381,9 @@ pub fn split_stretched<R: Real, const D: usize>(
     grad_v: impl Fn(usize) -> Matrix<R, D>,
     splittable: impl Fn(usize) -> bool + Sync,
 ) -> Vec<usize> {
-    let limit = (split.ratio * split.dx).powi(D as i32);
-    let mut parents: Vec<usize> = st
-        .mass
-        .par_iter()
-        .zip(st.depth.par_iter())
-        .enumerate()
-        .filter(|(i, (&m, &a))| a > R::zero() && m / a > limit && splittable(*i))
-        .map(|(i, _)| i)
+    let mut parents: Vec<usize> = (0..st.len())
+        .into_par_iter()
+        .filter(|&i| split.stretched(st, i) && splittable(i))
         .collect();
     let room = split.max_particles.saturating_sub(st.x.len());
     if parents.len() > room {
