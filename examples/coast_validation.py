@@ -37,27 +37,41 @@ def _load(name, quick):
 
 
 def ritter(quick, plt):
+    """The scene file's run, and the same with its front refined (``split_spacing=1.2``,
+    which keeps the free edge's invariant bound): the inset shows the fronts."""
     sf, sim = _load("ritter_1d", quick)
+    refined = sf.make_simulation(split_spacing=1.2)
     h0, until = 1.0, 0.5 if quick else float(sf.run["until"])
     fig, ax = plt.subplots(figsize=(7, 3.6))
+    inset = ax.inset_axes([0.6, 0.2, 0.36, 0.36])
     errors = []
-    x = np.linspace(-8.0, 12.0, 2001)
+    x = np.linspace(-8.0, 12.0, 4001)
     for t in np.linspace(until / 4, until, 4):
-        sim.run(until=t)
         exact, _ = ss.analysis.ritter(x, t, h0)
-        depth = np.nan_to_num(sim.depth_at(x[:, None]))
         wet = exact > 0
-        errors.append(float(np.mean(np.abs(depth[wet] - exact[wet]))) / h0)
-        ax.plot(x, exact, "k-", lw=0.8)
-        ax.plot(x, depth, "C0--", lw=1.2)
-    lead = float(sim.particles()["position"][:, 0].max())
+        for run, style in ((sim, "C0--"), (refined, "C1:")):
+            run.run(until=t)
+            depth = np.nan_to_num(run.depth_at(x[:, None]))
+            if run is sim:
+                errors.append(float(np.mean(np.abs(depth[wet] - exact[wet]))) / h0)
+            for axes in (ax, inset):
+                axes.plot(x, depth, style, lw=1.2)
+        for axes in (ax, inset):
+            axes.plot(x, exact, "k-", lw=0.8)
     front = 2 * math.sqrt(G * h0) * until
+    lead = float(sim.particles()["position"][:, 0].max())
+    lead_refined = float(refined.particles()["position"][:, 0].max())
     ax.plot([], [], "k-", lw=0.8, label="Ritter (exact)")
     ax.plot([], [], "C0--", label=f"shallowsph, dx = {sf.scene.dx} m")
+    ax.plot([], [], "C1:", label="the same, split_spacing = 1.2")
     ax.set(xlim=(-6, 9), xlabel="x [m]", ylabel="depth [m]",
            title=f"Ritter's dry dam break, t = {until / 4:g} ... {until:g} s")
-    ax.legend(loc="upper right")
-    return fig, {"depth error / h0": max(errors), "leading particle behind the front": 1 - lead / front}
+    inset.set(xlim=(0.7 * front, 1.02 * front), ylim=(0.0, 0.02))
+    inset.set_title("the front at the last time", fontsize=8)
+    inset.tick_params(labelsize=7)
+    ax.legend(loc="upper right", fontsize=8)
+    return fig, {"depth error / h0": max(errors), "leading particle behind the front": 1 - lead / front,
+                 "refined: leading particle behind the front": 1 - lead_refined / front}
 
 
 def thacker_planar(quick, plt):
