@@ -9,7 +9,10 @@
 //! their parent's depth, ran at 1.12-1.14 of 2 c0 in 1D and 1.24 in 2D, faster than any water
 //! can, and by more as dx fell (docs/coast.md, "What the tip does wrong").
 //!
-//! For each direction n (two in 1D, eight in 2D) a particle takes, at the step's start,
+//! For each direction n (two in 1D, eight in 2D) a particle takes, at the step's start (just
+//! before the drift: after the particle shift and the overlap relaxation, and where there are
+//! layers after the first half kick and their sinks too, which act on the particles in them
+//! alone),
 //!
 //! ```text
 //! b_n = max_j (v_j . n + 2 c_j) + g max(0, -grad z_b . n) dt
