@@ -337,10 +337,16 @@ fn packed_water_shows_in_the_depth_in_2d() {
 /// they stretch: no water may run faster than the front, 2 sqrt(g h0), and the front cannot
 /// pass 2 sqrt(g h0) t. Without the free edge's invariant bound (`equations::invariant`) the
 /// split tip ran at 1.06x that by 0.25 s. In 2D, a walled channel across the flow, which stays
-/// planar.
+/// planar. On one thread the run is bitwise the one on two.
 #[test]
 fn a_split_front_onto_a_dry_bed_runs_no_faster_than_the_exact_front() {
     fn check<const D: usize>(dx: f64, width: f64) {
+        let one = run::<D>(dx, width, 1);
+        let two = run::<D>(dx, width, 2);
+        let (a, b) = (one.state(), two.state());
+        assert!(a.x == b.x && a.v == b.v && a.depth == b.depth && a.h == b.h);
+    }
+    fn run<const D: usize>(dx: f64, width: f64, threads: usize) -> Simulation<f64, D> {
         let (lo, hi) = (-4.0, 8.0);
         let mut domain = Domain::<f64, D> {
             lo: Vector::from_element(0.0),
@@ -383,6 +389,7 @@ fn a_split_front_onto_a_dry_bed_runs_no_faster_than_the_exact_front() {
         let config = Config {
             split: Some(split),
             dx,
+            threads: Some(threads),
             ..config(0.0)
         };
         let mut sim = Simulation::build(domain, initial, config, None, terrain).unwrap();
@@ -400,6 +407,7 @@ fn a_split_front_onto_a_dry_bed_runs_no_faster_than_the_exact_front() {
             }
         }
         assert!(sim.state().len() > n, "{D}D: the tip was split");
+        sim
     }
     check::<1>(0.01, 0.0);
     check::<2>(0.04, 0.4);
