@@ -180,7 +180,7 @@ def test_a_split_front_onto_a_dry_bed_runs_no_faster_than_any_water_can(dim, unt
     tip once ran at 1.12-1.14 x 2 c0 in 1D and 1.24 in 2D (its daughters carried their
     parent's depth), ahead of the exact front by more as dx fell; the free edge's invariant
     bound (rust/core/src/equations/invariant.rs) keeps it to what its neighbours had. 1D to
-    2 s (the rarefaction reaches the wall at 2.6 s), and the 2D walled channel, which stays
+    2 s (the rarefaction reaches the wall at 3.8 s), and the 2D walled channel, which stays
     planar. The depth profile keeps the unsplit tests' bounds (first order: 2 % at dx 0.01, 8 %
     at 0.04); measured 0.105 % (1D, 2 s) and 0.97 % (2D, 0.5 s), the leading particle 4.6 % and
     19.9 % behind the exact front. Without the bound both fail at once: 1D 6.64 m/s at
