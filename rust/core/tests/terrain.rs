@@ -93,6 +93,16 @@ fn config(background: f64) -> Config<f64> {
     }
 }
 
+/// The terrain of a frictionless scene over `bed` at spacing `dx`, with the smoothing-length
+/// limit a drying particle takes (16 times the lattice's).
+fn on_bed<const D: usize>(bed: Raster<f64, D>, dx: f64) -> Terrain<f64, D> {
+    Terrain {
+        bed: Some(bed),
+        manning: None,
+        max_smoothing: Some(16.0 * 1.3 * dx),
+    }
+}
+
 fn max_speed<const D: usize>(sim: &Simulation<f64, D>) -> f64 {
     sim.state().v.iter().map(|v| v.norm()).fold(0.0, f64::max)
 }
@@ -132,13 +142,14 @@ fn walled_lake<const D: usize>(
     initial: InitialState<f64, D>,
     steps: u64,
 ) -> (Simulation<f64, D>, f64) {
-    let terrain = Terrain {
-        bed: Some(bed),
-        manning: None,
-        max_smoothing: Some(16.0 * 1.3 * dx),
-    };
-    let mut sim =
-        Simulation::build(domain(len, Side::Wall), initial, config(0.0), None, terrain).unwrap();
+    let mut sim = Simulation::build(
+        domain(len, Side::Wall),
+        initial,
+        config(0.0),
+        None,
+        on_bed(bed, dx),
+    )
+    .unwrap();
     let volume = sim.diagnostics().volume;
     sim.advance_limited(f64::MAX, None, Some(steps)).unwrap();
     assert_eq!(sim.steps(), steps);
@@ -289,11 +300,7 @@ fn packed_lake<const D: usize>(packing: f64, overlap: f64, time: f64) -> Vec<f64
     let flat = Raster::<f64, D>::uniform(0.0);
     let mut initial = lake(len, dx, &flat, depth, Vector::zeros());
     initial.area = vec![packing * dx.powi(D as i32); initial.position.len()];
-    let terrain = Terrain {
-        bed: Some(flat),
-        manning: None,
-        max_smoothing: Some(16.0 * 1.3 * dx),
-    };
+    let terrain = on_bed(flat, dx);
     let config = Config {
         overlap,
         ..config(0.0)
@@ -373,13 +380,7 @@ fn a_split_front_onto_a_dry_bed_runs_no_faster_than_the_exact_front() {
             area: vec![dx.powi(D as i32); n],
             position,
         };
-        let mut bed = raster::<D>(hi - lo, 0.5 * dx, |_| 0.0);
-        bed.origin = domain.lo;
-        let terrain = Terrain {
-            bed: Some(bed),
-            manning: None,
-            max_smoothing: Some(16.0 * 1.3 * dx),
-        };
+        let terrain = on_bed(Raster::uniform(0.0), dx);
         let split = Splitting {
             dx,
             ratio: 2.0,
