@@ -4,6 +4,15 @@
     python bench/cost_accuracy.py --quick                                  # coarse rows only
     python bench/cost_accuracy.py --cases gauss2d --codes shallowsph --presets fast
 
+PySPH (its shallow-water scheme, as its own 2D example runs it; `worker_pysph` says what
+that is) runs in bench/.venv-pysph, which `python bench/pysph_compare.py --install-only`
+makes (pysph 1.0b2 from source, about 4 minutes), or in `--pysph-python`.
+
+A code's lake at rest on the same lattice, for its stability alone (not a row; it reports the
+fastest particle after `until`):
+
+    python bench/cost_accuracy.py --worker '{"code": "pysph", "case": "still2d", "dx": 0.1, "until": 2.5, "threads": 2, "tmp": "/tmp"}'
+
 ANUGA has a wheel (`python -m venv v && v/bin/pip install anuga`: 4.2 here, with numpy, scipy
 and its mesher); it runs in that interpreter, `--anuga-python`, so neither package is
 installed into the other's environment. Without it the ANUGA rows are left out.
@@ -68,12 +77,17 @@ SHALLOWSPH = {
 }
 #: ANUGA: cells per side of `rectangular_cross_domain` (4 triangles per cell).
 ANUGA = [50, 100, 200, 400]
-QUICK = dict(shallowsph=[0.2, 0.1], anuga=[50, 100])
+#: PySPH: dx [m] of the rows (its 2D step costs about 20x ours per particle).
+PYSPH = [0.2, 0.15, 0.1, 0.07]
+PYSPH_VENV = ROOT / "bench" / ".venv-pysph" / "bin" / "python"
+QUICK = dict(shallowsph=[0.2, 0.1], anuga=[50, 100], pysph=[0.2, 0.1])
 
 
 def initial_surface(case, x, y):
     """The case's initial depth [m] at points (x, y) (arrays): plain numpy, for both codes."""
     r2 = (x - CENTRE) ** 2 + (y - CENTRE) ** 2
+    if case == "still2d":   # a lake at rest: not a row, a check of a code's lattice (--worker)
+        return np.ones_like(x)
     if case == "gauss2d":
         return 1.0 + 0.01 * np.exp(-r2)
     return np.where(r2 < 2.5**2, 1.0, 0.5)
@@ -103,17 +117,19 @@ def _peak_rss_mib():
 def worker_shallowsph(spec):
     import shallowsph as ss
 
-    case, until = spec["case"], CASES[spec["case"]]["until"]
+    case = spec["case"]
+    until = spec["until"] if "until" in spec else CASES[case]["until"]
     start = time.perf_counter()
-    scene = ss.Scene(lo=(0.0, 0.0), hi=(BOX, BOX), dx=spec["dx"], depth=1.0 if case == "gauss2d" else 0.5,
-                     eta=lambda p: initial_surface(case, p[:, 0], p[:, 1])
-                     - (1.0 if case == "gauss2d" else 0.5))
+    still = 0.5 if case == "dambreak2d" else 1.0
+    scene = ss.Scene(lo=(0.0, 0.0), hi=(BOX, BOX), dx=spec["dx"], depth=still,
+                     eta=lambda p: initial_surface(case, p[:, 0], p[:, 1]) - still)
     sim = ss.Simulation(scene, preset=spec["preset"], threads=spec["threads"])
     sim.run(until=until)
     seconds = time.perf_counter() - start
     pts, _ = sample_points(case)
     return dict(seconds=seconds, size=len(sim), steps=sim.steps, time=sim.time,
-                depth=sim.depth_at(pts).tolist(), rss_mib=_peak_rss_mib())
+                depth=sim.depth_at(pts).tolist(), rss_mib=_peak_rss_mib(),
+                max_speed=float(np.linalg.norm(sim.particles()["velocity"], axis=1).max()))
 
 
 def worker_anuga(spec):
@@ -140,6 +156,91 @@ def worker_anuga(spec):
     return dict(seconds=seconds, size=len(domain), steps=steps, time=float(domain.get_time()),
                 depth=np.asarray(stage, dtype=float).tolist(), rss_mib=_peak_rss_mib(),
                 algorithm=domain.get_flow_algorithm())
+
+
+def worker_pysph(spec):
+    """PySPH's shallow-water scheme as its own 2D example, cylindrical_dambreak, runs it
+    (Rodriguez-Paz & Bonet 2005: cubic spline, h = 1.5 dx, summation depth with a variable h
+    by Newton-Raphson, Lax-Friedrichs stabilisation, its SWEIntegrator, CFL 0.3), with the
+    example's equations and solver, on the case's square lattice. The box is periodic, which
+    for these centred, mirror-symmetric cases is the walled box of the other codes (the
+    solution is even about the centre, so a period of 20 m makes it even about the sides).
+    Its stabilisation is called directly (PySPH-LF, bench/pysph_compare.py: the same results,
+    and it compiles with OpenMP). The depth is read with PySPH's Shepard interpolator and the
+    same kernel. Run inside the PySPH venv (`python bench/pysph_compare.py --install-only`)."""
+    import os
+
+    os.chdir(spec["tmp"])
+    sys.path.insert(0, str(HERE.parent))
+    import pysph.examples.shallow_water.cylindrical_dambreak as example
+    from pysph.base.kernels import CubicSpline
+    from pysph.base.nnps import DomainManager
+    from pysph.base.utils import get_particle_array_swe
+    from pysph.sph.equation import Group
+    from pysph.sph.swe.basic import SWEOS, CorrectionFactorVariableSmoothingLength, SummationDensity
+    from pysph.tools.interpolator import Interpolator
+    from pysph.tools.sph_evaluator import SPHEvaluator
+
+    from pysph_compare import lf_acceleration
+
+    example.ParticleAcceleration = lf_acceleration(spec["tmp"])
+    case, dx = spec["case"], spec["dx"]
+    until = spec["until"] if "until" in spec else CASES[case]["until"]
+    rho_w, hdx = 1000.0, 1.5
+
+    def domain():
+        return DomainManager(xmin=0.0, xmax=BOX, ymin=0.0, ymax=BOX, periodic_in_x=True,
+                             periodic_in_y=True)
+
+    class Case(example.CylindricalDamBreak):
+        def create_domain(self):
+            return domain()
+
+        def create_particles(self):
+            side = int(round(BOX / dx))
+            g = (np.arange(side) + 0.5) * (BOX / side)
+            x, y = (a.ravel() for a in np.meshgrid(g, g))
+            dw = initial_surface(case, x, y)
+            h = np.full_like(x, hdx * BOX / side)
+            pa = get_particle_array_swe(x=x, y=y, m=dw * rho_w * (BOX / side) ** 2,
+                                        rho=dw * rho_w, rho0=dw * rho_w, h=h, h0=h.copy(),
+                                        name="fluid")
+            # The masses that make PySPH's own summation give the initial depth: on this
+            # lattice the cubic spline at h = 1.5 dx sums to 1.003 of it, an offset three
+            # times the wave's height at 2.5 s.
+            for _ in range(2):
+                SPHEvaluator([pa], [Group(equations=[
+                    SummationDensity(dest="fluid", sources=["fluid"])])], dim=2,
+                    kernel=CubicSpline(dim=2), domain_manager=domain()).evaluate()
+                real = slice(0, pa.num_real_particles)
+                pa.m[real] *= pa.rho0[real] / pa.summation_rho[real]
+            SPHEvaluator([pa], [Group(equations=[
+                CorrectionFactorVariableSmoothingLength(dest="fluid", sources=["fluid"]),
+                SWEOS(dest="fluid")])], dim=2, kernel=CubicSpline(dim=2),
+                domain_manager=domain()).evaluate()
+            return [pa]
+
+        def create_solver(self):
+            solver = super().create_solver()
+            solver.set_final_time(until)
+            solver.set_output_at_times([])
+            return solver
+
+    start = time.perf_counter()
+    app = Case()
+    app.setup(["--disable-output", "-q", "-d", spec["tmp"], "--logfile",
+               os.path.join(spec["tmp"], "log"), "--tf", repr(until),
+               "--openmp" if spec["threads"] > 1 else "--no-openmp"])
+    app.solver.solve(False)
+    seconds = time.perf_counter() - start
+    pa = app.particles[0]
+    pts, _ = sample_points(case)
+    depth = Interpolator([pa], x=pts[:, 0], y=pts[:, 1], kernel=CubicSpline(dim=2),
+                         domain_manager=domain(), method="shepard").interpolate("dw")
+    real = slice(0, pa.num_real_particles)
+    return dict(seconds=seconds, size=int(pa.num_real_particles), steps=app.solver.count,
+                time=float(app.solver.t), depth=np.asarray(depth, dtype=float).tolist(),
+                rss_mib=_peak_rss_mib(), max_speed=float(np.hypot(pa.u[real], pa.v[real]).max()))
 
 
 _REFERENCE = {}
@@ -170,8 +271,11 @@ def error(case, depth):
 
 
 def run_worker(python, spec):
+    import os
+
+    env = dict(os.environ, OMP_NUM_THREADS=str(spec["threads"]))   # PySPH's OpenMP loops
     out = subprocess.run([python, str(HERE), "--worker", json.dumps(spec)], capture_output=True,
-                         text=True)
+                         text=True, env=env)
     if out.returncode != 0:
         tail = out.stderr.strip().splitlines()[-3:]
         return dict(failed=" | ".join(tail) or f"exit {out.returncode}")
@@ -264,9 +368,12 @@ def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--worker", help=argparse.SUPPRESS)
     parser.add_argument("--cases", default=",".join(CASES))
-    parser.add_argument("--codes", default="shallowsph,anuga")
+    parser.add_argument("--codes", default="shallowsph,anuga,pysph")
     parser.add_argument("--presets", default=",".join(SHALLOWSPH))
     parser.add_argument("--anuga-python", help="an interpreter with anuga installed")
+    parser.add_argument("--pysph-python", default=str(PYSPH_VENV) if PYSPH_VENV.exists() else None,
+                        help="an interpreter with pysph (default: bench/.venv-pysph, which "
+                             "`python bench/pysph_compare.py --install-only` makes)")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--quick", action="store_true", help="the two coarsest rows of each")
     parser.add_argument("--json", help="write the rows here")
@@ -275,7 +382,8 @@ def main(argv=None):
 
     if args.worker:
         spec = json.loads(args.worker)
-        out = (worker_anuga if spec["code"] == "anuga" else worker_shallowsph)(spec)
+        workers = dict(anuga=worker_anuga, pysph=worker_pysph, shallowsph=worker_shallowsph)
+        out = workers[spec["code"]](spec)
         print(json.dumps(out))
         return
 
@@ -285,6 +393,9 @@ def main(argv=None):
     if "anuga" in codes and not args.anuga_python:
         print("no --anuga-python: the ANUGA rows are left out", file=sys.stderr)
         codes.remove("anuga")
+    if "pysph" in codes and not args.pysph_python:
+        print("no --pysph-python: the PySPH rows are left out", file=sys.stderr)
+        codes.remove("pysph")
     results = {}
     with tempfile.TemporaryDirectory() as tmp:
         for case in args.cases.split(","):
@@ -301,6 +412,15 @@ def main(argv=None):
                 jobs += [("ANUGA", f"{4 * m * m // 1000}k tri", args.anuga_python,
                           dict(code="anuga", case=case, cells=m, threads=args.threads, tmp=tmp))
                          for m in cells]
+            if "pysph" in codes:
+                dxs = QUICK["pysph"] if args.quick else PYSPH
+                jobs += [("PySPH", f"dx {dx:g}", args.pysph_python,
+                          dict(code="pysph", case=case, dx=dx, threads=args.threads, tmp=tmp))
+                         for dx in dxs]
+                # PySPH generates and compiles its step on a first run (cached in
+                # ~/.pysph): an untimed short run makes sure no timed row includes that.
+                run_worker(args.pysph_python, dict(code="pysph", case=case, dx=0.5, until=0.01,
+                                                   threads=args.threads, tmp=tmp))
             for code, resolution, python, spec in jobs:
                 row = run_worker(python, spec)
                 row.update(resolution=resolution)

@@ -102,7 +102,7 @@ QUICK_SIZES = {"1d wet dam break": [(5.0, 400)], "2d cylindrical dam break": [(5
 WARM_STEPS = 3
 
 PYSPH_WORKER = r'''
-import importlib, inspect, json, os, sys, tempfile, time
+import json, os, sys, time
 cfg = json.loads(sys.argv[1])
 out = os.getcwd()   # a temporary directory of the parent, removed after the run
 if cfg["dim"] == 1:
@@ -118,15 +118,9 @@ else:
             self.n = int(self.n)   # the option is parsed as a float; the ring loop needs an int
     argv = ["--n", str(int(cfg["size"]))]
 if cfg["variant"] == "lf":
-    from pysph.sph.swe import basic
-    src = inspect.getsource(basic.ParticleAcceleration)
-    assert src.count("self.viscous_func(") == 1, "PySPH's ParticleAcceleration changed"
-    with open(os.path.join(out, "pysph_swe_lf.py"), "w") as f:
-        f.write("from pysph.sph.equation import Equation\n"
-                "from pysph.sph.swe.basic import mu_calc, artificial_visc, viscosity_LF\n\n"
-                + src.replace("self.viscous_func(", "viscosity_LF("))
-    sys.path.insert(0, out)
-    example.ParticleAcceleration = importlib.import_module("pysph_swe_lf").ParticleAcceleration
+    sys.path.insert(0, cfg["bench"])
+    from pysph_compare import lf_acceleration
+    example.ParticleAcceleration = lf_acceleration(out)
 argv += ["--disable-output", "-q", "-d", out, "--logfile", os.path.join(out, "log"),
          "--tf", "1e9", "--max-steps", str(cfg["warm"] + cfg["steps"]),
          "--openmp" if cfg["threads"] > 1 else "--no-openmp"]
@@ -173,6 +167,26 @@ steps = sim.steps - s0
 print(json.dumps(dict(n=len(sim), steps=steps, seconds=seconds, rate=len(sim) * steps / seconds,
                       t=sim.time)))
 '''
+
+
+def lf_acceleration(out: str):
+    """PySPH's `ParticleAcceleration` with its stabilisation called directly (PySPH-LF, see
+    the module docstring): the class's source from the installed pysph with the one call
+    `self.viscous_func(...)` made `viscosity_LF(...)`, written as a module into `out` and
+    imported (PySPH reads an equation's source from its file). Run inside the PySPH venv."""
+    import importlib
+    import inspect
+
+    from pysph.sph.swe import basic
+
+    src = inspect.getsource(basic.ParticleAcceleration)
+    assert src.count("self.viscous_func(") == 1, "PySPH's ParticleAcceleration changed"
+    with open(os.path.join(out, "pysph_swe_lf.py"), "w") as f:
+        f.write("from pysph.sph.equation import Equation\n"
+                "from pysph.sph.swe.basic import mu_calc, artificial_visc, viscosity_LF\n\n"
+                + src.replace("self.viscous_func(", "viscosity_LF("))
+    sys.path.insert(0, out)
+    return importlib.import_module("pysph_swe_lf").ParticleAcceleration
 
 
 def venv_python() -> pathlib.Path:
@@ -280,7 +294,8 @@ def compare(threads=(1, 2), repeat=3, quick=False, log=print, ours_python=None):
         dim = spec["dim"]
         for size, steps in (QUICK_SIZES[case] if quick else spec["sizes"]):
             for t in threads:
-                base = dict(dim=dim, size=size, steps=steps, warm=WARM_STEPS, threads=t)
+                base = dict(dim=dim, size=size, steps=steps, warm=WARM_STEPS, threads=t,
+                            bench=str(ROOT / "bench"))
                 result = {}
                 for variant in ("shipped", "lf"):
                     if (dim, variant, t > 1) in failures:
