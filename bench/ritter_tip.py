@@ -10,6 +10,7 @@ tests/test_coast.py) and the leading particle against 2 c0 t.
     python bench/ritter_tip.py 0.005 --split 2       # split_spacing = 2
     python bench/ritter_tip.py 0.01 --cfl 0.1
     python bench/ritter_tip.py 0.01 --pressure symmetric
+    python bench/ritter_tip.py 0.005 --split 1.2 --start 0.05   # from the exact fan at 0.05 s
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ def main() -> None:
     parser.add_argument("--split", type=float, default=None, help="split_spacing (default: off)")
     parser.add_argument("--cfl", type=float, default=None)
     parser.add_argument("--pressure", default=None, help="the pressure form (default: its default)")
+    parser.add_argument("--start", type=float, default=0.0,
+                        help="start from the exact solution at this time [s] (default: the dam)")
     args = parser.parse_args()
     options = {}
     if args.split is not None:
@@ -38,14 +41,21 @@ def main() -> None:
         options["cfl"] = args.cfl
     if args.pressure is not None:
         options["pressure"] = args.pressure
-    scene = ss.Scene(lo=(-8.0,), hi=(12.0,), dx=args.dx, bed=0.0, level=1.0,
-                     eta=lambda p: np.where(p[:, 0] < 0.0, 0.0, -1.0))
+    t0 = args.start
+    if t0 > 0.0:
+        start = dict(eta=lambda p: ss.analysis.ritter(p[:, 0], t0, 1.0)[0] - 1.0,
+                     velocity=lambda p: ss.analysis.ritter(p[:, 0], t0, 1.0)[1][:, None])
+    else:
+        start = dict(eta=lambda p: np.where(p[:, 0] < 0.0, 0.0, -1.0))
+    scene = ss.Scene(lo=(-8.0,), hi=(12.0,), dx=args.dx, bed=0.0, level=1.0, **start)
     sim = ss.Simulation(scene, **options)
     c0 = math.sqrt(G)
     print("t [s], particles; then per leading particle: x / 2 c0 t, u / 2 c0, (u + 2c) / 2 c0, "
           "depth [m], volume [m^2]")
     for t in (0.05, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0):
-        sim.run(until=t, progress=False)
+        if t <= t0:
+            continue
+        sim.run(until=t - t0, progress=False)
         p = sim.particles()
         x = p["position"][:, 0]
         cells = []
