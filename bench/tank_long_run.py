@@ -60,7 +60,8 @@ def main() -> None:
     rows = []
     saved = args.checkpoint.with_suffix(".rows.json") if args.checkpoint else None
     if args.checkpoint and args.checkpoint.exists():
-        sim = ss.Simulation.load(args.checkpoint, scene)
+        threads = {} if args.threads is None else dict(threads=args.threads)
+        sim = ss.Simulation.load(args.checkpoint, scene, **threads)
         rows = json.loads(saved.read_text())["rows"]
         print(f"resumed {args.checkpoint} at t = {sim.time:.1f} s ({len(rows)} rows)", flush=True)
     else:

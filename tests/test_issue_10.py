@@ -39,6 +39,34 @@ def test_issue_10_load_refuses_a_scene_that_is_not_the_runs(tmp_path):
         ss.Simulation.load(tmp_path / "run.ckpt", scene=small_scene(layer=False))
 
 
+def test_a_run_resumes_on_any_number_of_threads_bitwise(tmp_path):
+    """`Simulation.load(path, threads=N)` resumes on N worker threads (by default the saved
+    run's): in 1D and 2D the continuation is bitwise the run that was not saved (which
+    also lands on the save's time)."""
+    plane = ss.Scene(lo=(0.0, 0.0), hi=(4.0, 3.0), dx=0.2,
+                     boundaries={"x-": "wall", "x+": ss.AbsorbingLayer(1.0), "y-": "wall",
+                                 "y+": "wall"},
+                     eta=ss.shape("gaussian", center=[1.5, 1.5], width=0.6, amplitude=0.02))
+    for scene in (small_scene(layer=True), plane):
+        whole = ss.Simulation(scene, threads=2)
+        whole.run(until=0.2)
+        whole.run(until=0.4)
+        part = ss.Simulation(scene, threads=2)
+        part.run(until=0.2)
+        part.save(tmp_path / "run.ckpt")
+        assert ss.Simulation.load(tmp_path / "run.ckpt", scene).user_options["threads"] == 2
+        one = ss.Simulation.load(tmp_path / "run.ckpt", scene, threads=1)
+        assert one.user_options["threads"] == 1
+        one.run(until=0.4)
+        assert same_particles(one, whole)
+        assert ss.Simulation.load(tmp_path / "run.ckpt", scene, threads=None).user_options[
+            "threads"] is None
+    with pytest.raises(ValueError, match="threads"):
+        ss.Simulation.load(tmp_path / "run.ckpt", plane, threads=0)
+    with pytest.raises(TypeError, match="threads"):
+        ss.Simulation.load(tmp_path / "run.ckpt", plane, threads="all")
+
+
 def test_knobs_after_the_scene_are_keyword_only():
     with pytest.raises(TypeError):
         ss.Simulation(small_scene(), "cubic_spline")

@@ -782,8 +782,9 @@ def test_cli_checkpoint_restart_and_plot(tmp_path, capsys, monkeypatch):
     assert main(["run", str(scene), "--until", "0.25", "--checkpoint", str(ckpt), "--out", "",
                  "--plot", "", "--no-progress"]) == 0
     assert ss.Simulation.load(ckpt).time == 0.25
-    assert main(["run", str(scene), "--restart", str(ckpt), "--out", str(out), "--plot", "",
-                 "--no-progress"]) == 0
+    # Resumed on one thread: the same run (the count never changes the results).
+    assert main(["run", str(scene), "--restart", str(ckpt), "--threads", "1", "--out", str(out),
+                 "--plot", "", "--no-progress"]) == 0
     assert "resumed from" in capsys.readouterr().out
     straight = ss.scenefile.load(scene).make_simulation()
     straight.run(until=0.25)

@@ -17,7 +17,7 @@ from . import _checks
 from ._core import CoreSimulation, __version__
 from .errors import CheckpointError, ShallowSphError
 from .layers import AbsorbingLayer
-from .options import core_arguments, core_layout, core_options
+from .options import check_threads, core_arguments, core_layout, core_options
 from .scene import Scene
 
 __all__ = ["CheckpointError", "save", "load", "read", "to_bytes", "FORMAT", "VERSION"]
@@ -321,9 +321,11 @@ def _scene(s: dict, terrain: Optional[dict] = None) -> Scene:
     return scene
 
 
-def load(cls, path, scene=None, data: Optional[bytes] = None):
+def load(cls, path, scene=None, data: Optional[bytes] = None, threads="saved"):
     """Resumes the simulation saved at ``path`` (or in the bytes ``data``) as a ``cls`` (see
-    :meth:`Simulation.load`)."""
+    :meth:`Simulation.load`), on the saved run's worker threads unless ``threads`` is given."""
+    if not (isinstance(threads, str) and threads == "saved"):
+        threads = check_threads(threads)
     meta, arrays = read(path, data)
     layout = meta["layout"]
     n = len(arrays["still_depth"])
@@ -355,6 +357,8 @@ def load(cls, path, scene=None, data: Optional[bytes] = None):
     # Checkpoints from before an option existed ran without it.
     resolved = {"layer_split_spacing": None, "shifting": 0.0, "overlap": 0.0,
                 **meta["user_options"]}
+    if threads != "saved":
+        resolved["threads"] = threads
     options = core_options(resolved, meta["scene"]["gravity"], meta["scene"]["dx"])
     try:
         core = CoreSimulation.restore(data=data, terrain=terrain,

@@ -177,13 +177,13 @@ def _prepare(args):
     scene, its initial state, the options (the simulation is built, or resumed from
     ``--restart``) and the gauges."""
     sf = _load(args.scene, getattr(args, "set", None) or ())
-    sim = sf.make_simulation(**({"threads": args.threads} if getattr(args, "threads", None)
-                                else {}))
+    threads = {"threads": args.threads} if getattr(args, "threads", None) else {}
+    sim = sf.make_simulation(**threads)
     restart = getattr(args, "restart", None)
     if restart:
         from .simulation import Simulation
 
-        sim = Simulation.load(restart, scene=sf.scene)
+        sim = Simulation.load(restart, scene=sf.scene, **threads)
     return sf, sim, sf.make_gauges(sim)
 
 

@@ -141,13 +141,7 @@ def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0,
             if values[key] == DEFAULTS[key]:
                 values[key] = value
     out = {name: BY_NAME[name].check(value) for name, value in values.items()}
-    cores = available_cores()
-    if out["threads"] is not None and out["threads"] > THREADS_PER_CORE * cores:
-        raise ValueError(
-            f"`threads` = {out['threads']} is more than {THREADS_PER_CORE} per core on this "
-            f"machine's {cores} core(s); results are bitwise identical for any count, so extra "
-            "threads only cost (each spins for work). Leave `threads` out to use all cores"
-        )
+    out["threads"] = check_threads(out["threads"])
     if out["alpha_min"] is not None and out["alpha_min"] > out["alpha_max"]:
         raise ValueError(
             f"`alpha_min` ({out['alpha_min']}) must not exceed `alpha_max` ({out['alpha_max']})"
@@ -208,6 +202,20 @@ def resolve(given: Mapping[str, Any], *, layered: bool, min_depth: float = 0.0,
 #: Most worker threads per available core (a thousand threads on two cores made a
 #: 17-step run take over 40 s).
 THREADS_PER_CORE = 8
+
+
+def check_threads(threads):
+    """``threads`` checked (a whole number >= 1, or None for all cores) and returned; more
+    than :data:`THREADS_PER_CORE` per available core is a ValueError."""
+    threads = BY_NAME["threads"].check(threads)
+    cores = available_cores()
+    if threads is not None and threads > THREADS_PER_CORE * cores:
+        raise ValueError(
+            f"`threads` = {threads} is more than {THREADS_PER_CORE} per core on this "
+            f"machine's {cores} core(s); results are bitwise identical for any count, so extra "
+            "threads only cost (each spins for work). Leave `threads` out to use all cores"
+        )
+    return threads
 
 
 def available_cores() -> int:

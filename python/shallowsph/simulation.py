@@ -6,7 +6,7 @@ import copy
 import functools
 import inspect
 import threading
-from typing import Optional
+from typing import Optional, Union
 
 import numpy as np
 
@@ -461,7 +461,8 @@ class Simulation:
         _checkpoint.save(self, path)
 
     @classmethod
-    def load(cls, path, scene: Optional[Scene] = None) -> "Simulation":
+    def load(cls, path, scene: Optional[Scene] = None, *,
+             threads: Union[int, None, str] = "saved") -> "Simulation":
         """Resumes a simulation saved by :meth:`save`.
 
         Parameters
@@ -470,6 +471,10 @@ class Simulation:
         scene : Scene, optional
             The scene, if its still-water depth was a Python function (a checkpoint stores
             the domain, boundaries and layers, not functions).
+        threads : int, None or "saved", optional
+            Worker threads for the resumed run; None uses all cores, ``"saved"`` (the
+            default) the saved run's. The results are bitwise the same for any count, so a
+            run can be resumed on another machine.
 
         Raises
         ------
@@ -477,8 +482,12 @@ class Simulation:
             If the file is missing, truncated, corrupt (its time not finite, ...), a single
             ``.npy`` array, or of another format version, or ``scene`` is not the one the run
             was made with (another dimension, particle count, box, sides, layers or gravity).
+        TypeError
+            If ``threads`` is not ``"saved"``, None or an int.
+        ValueError
+            If ``threads`` is below 1 or more than 8 per core on this machine.
         """
-        return _checkpoint.load(cls, path, scene)
+        return _checkpoint.load(cls, path, scene, threads=threads)
 
     # -- copies and pickles: through the checkpoint ----------------------------------------
     @_exclusive
