@@ -5,6 +5,7 @@ in y into an absorbing layer, both one wavelength wide, as in bench/oblique_refl
     python bench/tank_long_run.py                                  # 30 degrees, 1000 periods
     python bench/tank_long_run.py --periods 200 --every 20 --theta 45
     python bench/tank_long_run.py --periods 10000 --every 250 --checkpoint run.npz   # resumable
+    python bench/tank_long_run.py --checkpoint run.npz --arrangement   # its particles' spacing
 
 With ``--checkpoint`` the run is saved after every row (the rows with it, beside it as
 ``.json``), and started again with the same command it resumes from there, bitwise as if it
@@ -48,6 +49,9 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=ROOT / "docs" / "data" / "tank_long_run.json")
     parser.add_argument("--checkpoint", type=Path, default=None,
                         help="save the run here after every row, and resume from it if it exists")
+    parser.add_argument("--arrangement", action="store_true",
+                        help="print the nearest-neighbour spacing of the particles across the "
+                             "channel (of the checkpoint, or of the run's start) and stop")
     args = parser.parse_args()
     form = {} if args.drift is None else dict(drift=args.drift)
     theta = math.radians(args.theta)
@@ -67,6 +71,9 @@ def main() -> None:
     else:
         shift = {} if args.shifting is None else dict(shifting=args.shifting)
         sim = ss.Simulation(scene, threads=args.threads, **shift)
+    if args.arrangement:
+        arrangement(sim, ly, args.dx)
+        return
     xs = np.linspace(0.5, 2.5, 21) * LAM
     ys = (np.arange(8) + 0.5) / 8 * ly
     points = np.array([[x, y] for y in ys for x in xs])
@@ -115,6 +122,30 @@ def main() -> None:
         if args.checkpoint:
             sim.save(args.checkpoint)
             saved.write_text(text)
+
+
+def arrangement(sim, ly, dx):
+    """Each particle's distance to its nearest neighbour (periodic in y), in 12 bands across
+    the channel (the maker's 4, the domain's 4, the absorbing layer's 4): its mean and spread
+    over dx (1 and 0 on the lattice the run starts from), and its smallest."""
+    x = sim.particles()["position"]
+    nearest = np.empty(len(x))
+    for s in range(0, len(x), 500):
+        d = x[s:s + 500, None, :] - x[None, :, :]
+        d[..., 1] -= ly * np.round(d[..., 1] / ly)
+        r = np.hypot(d[..., 0], d[..., 1])
+        r[r == 0.0] = np.inf
+        nearest[s:s + 500] = r.min(axis=1)
+    edges = np.concatenate([np.linspace(-LAM, 0.0, 5), np.linspace(0.0, 3 * LAM, 5)[1:],
+                            np.linspace(3 * LAM, 4 * LAM, 5)[1:]])
+    band = np.digitize(x[:, 0], edges)
+    print(f"t = {sim.time / PERIOD:.0f} periods, {len(x)} particles; nearest neighbour / dx:")
+    print(f"{'x [m]':>15} {'particles':>9} {'mean':>7} {'spread':>7} {'least':>7}")
+    for b in range(1, len(edges)):
+        r = nearest[band == b] / dx
+        if len(r):
+            print(f"{edges[b - 1]:7.1f}-{edges[b]:6.1f} {len(r):9d} {r.mean():7.4f} {r.std():7.4f} "
+                  f"{r.min():7.4f}")
 
 
 if __name__ == "__main__":
