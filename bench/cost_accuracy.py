@@ -50,6 +50,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import pathlib
 import subprocess
 import sys
@@ -114,11 +115,15 @@ def _peak_rss_mib():
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+def _until(spec):
+    """The run's end time [s]: the spec's own (a check's), or its case's."""
+    return spec["until"] if "until" in spec else CASES[spec["case"]]["until"]
+
+
 def worker_shallowsph(spec):
     import shallowsph as ss
 
-    case = spec["case"]
-    until = spec["until"] if "until" in spec else CASES[case]["until"]
+    case, until = spec["case"], _until(spec)
     start = time.perf_counter()
     still = 0.5 if case == "dambreak2d" else 1.0
     scene = ss.Scene(lo=(0.0, 0.0), hi=(BOX, BOX), dx=spec["dx"], depth=still,
@@ -133,8 +138,6 @@ def worker_shallowsph(spec):
 
 
 def worker_anuga(spec):
-    import os
-
     os.chdir(spec["tmp"])  # ANUGA may write small files next to it
     import anuga
 
@@ -168,8 +171,6 @@ def worker_pysph(spec):
     Its stabilisation is called directly (PySPH-LF, bench/pysph_compare.py: the same results,
     and it compiles with OpenMP). The depth is read with PySPH's Shepard interpolator and the
     same kernel. Run inside the PySPH venv (`python bench/pysph_compare.py --install-only`)."""
-    import os
-
     os.chdir(spec["tmp"])
     sys.path.insert(0, str(HERE.parent))
     import pysph.examples.shallow_water.cylindrical_dambreak as example
@@ -184,13 +185,16 @@ def worker_pysph(spec):
     from pysph_compare import lf_acceleration
 
     example.ParticleAcceleration = lf_acceleration(spec["tmp"])
-    case, dx = spec["case"], spec["dx"]
-    until = spec["until"] if "until" in spec else CASES[case]["until"]
-    rho_w, hdx = 1000.0, 1.5
+    case, dx, until = spec["case"], spec["dx"], _until(spec)
+    rho_w, hdx, kernel = 1000.0, 1.5, CubicSpline(dim=2)
 
     def domain():
         return DomainManager(xmin=0.0, xmax=BOX, ymin=0.0, ymax=BOX, periodic_in_x=True,
                              periodic_in_y=True)
+
+    def evaluate(pa, *equations):
+        SPHEvaluator([pa], [Group(equations=list(equations))], dim=2, kernel=kernel,
+                     domain_manager=domain()).evaluate()
 
     class Case(example.CylindricalDamBreak):
         def create_domain(self):
@@ -208,16 +212,12 @@ def worker_pysph(spec):
             # The masses that make PySPH's own summation give the initial depth: on this
             # lattice the cubic spline at h = 1.5 dx sums to 1.003 of it, an offset three
             # times the wave's height at 2.5 s.
+            real = slice(0, pa.num_real_particles)
             for _ in range(2):
-                SPHEvaluator([pa], [Group(equations=[
-                    SummationDensity(dest="fluid", sources=["fluid"])])], dim=2,
-                    kernel=CubicSpline(dim=2), domain_manager=domain()).evaluate()
-                real = slice(0, pa.num_real_particles)
+                evaluate(pa, SummationDensity(dest="fluid", sources=["fluid"]))
                 pa.m[real] *= pa.rho0[real] / pa.summation_rho[real]
-            SPHEvaluator([pa], [Group(equations=[
-                CorrectionFactorVariableSmoothingLength(dest="fluid", sources=["fluid"]),
-                SWEOS(dest="fluid")])], dim=2, kernel=CubicSpline(dim=2),
-                domain_manager=domain()).evaluate()
+            evaluate(pa, CorrectionFactorVariableSmoothingLength(dest="fluid", sources=["fluid"]),
+                     SWEOS(dest="fluid"))
             return [pa]
 
         def create_solver(self):
@@ -235,7 +235,7 @@ def worker_pysph(spec):
     seconds = time.perf_counter() - start
     pa = app.particles[0]
     pts, _ = sample_points(case)
-    depth = Interpolator([pa], x=pts[:, 0], y=pts[:, 1], kernel=CubicSpline(dim=2),
+    depth = Interpolator([pa], x=pts[:, 0], y=pts[:, 1], kernel=kernel,
                          domain_manager=domain(), method="shepard").interpolate("dw")
     real = slice(0, pa.num_real_particles)
     return dict(seconds=seconds, size=int(pa.num_real_particles), steps=app.solver.count,
@@ -271,8 +271,6 @@ def error(case, depth):
 
 
 def run_worker(python, spec):
-    import os
-
     env = dict(os.environ, OMP_NUM_THREADS=str(spec["threads"]))   # PySPH's OpenMP loops
     out = subprocess.run([python, str(HERE), "--worker", json.dumps(spec)], capture_output=True,
                          text=True, env=env)

@@ -324,7 +324,8 @@ def _scene(s: dict, terrain: Optional[dict] = None) -> Scene:
 def load(cls, path, scene=None, data: Optional[bytes] = None, threads="saved"):
     """Resumes the simulation saved at ``path`` (or in the bytes ``data``) as a ``cls`` (see
     :meth:`Simulation.load`), on the saved run's worker threads unless ``threads`` is given."""
-    if not (isinstance(threads, str) and threads == "saved"):
+    saved_threads = isinstance(threads, str) and threads == "saved"
+    if not saved_threads:
         threads = check_threads(threads)
     meta, arrays = read(path, data)
     layout = meta["layout"]
@@ -357,7 +358,7 @@ def load(cls, path, scene=None, data: Optional[bytes] = None, threads="saved"):
     # Checkpoints from before an option existed ran without it.
     resolved = {"layer_split_spacing": None, "shifting": 0.0, "overlap": 0.0,
                 **meta["user_options"]}
-    if threads != "saved":
+    if not saved_threads:
         resolved["threads"] = threads
     options = core_options(resolved, meta["scene"]["gravity"], meta["scene"]["dx"])
     try:
